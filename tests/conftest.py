@@ -56,3 +56,17 @@ def tiny_model_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     from tests.tiny_sd import save_tiny_sd
 
     return save_tiny_sd(tmp_path_factory.mktemp("tiny_sd"))
+
+
+def system_font(path: str) -> Path:
+    """A font installed from a Debian package (``.ci/run`` installs them); skipped here when it is absent.
+
+    CI sets ``WAI_FONT_SYSTEM_FONTS=require``, so there a missing font fails the test instead of
+    skipping it: a regression test on a real font must never pass by not running.
+    """
+    font = Path(path)
+    if not font.exists():
+        if os.environ.get("WAI_FONT_SYSTEM_FONTS") == "require":
+            pytest.fail(f"{path} is missing: install its Debian package (see .ci/run)")
+        pytest.skip(f"{path} is not installed (a Debian font package, see .ci/run)")
+    return font
