@@ -102,6 +102,24 @@ def test_learning_rate_landmarks():
     assert learning_rate(499, 500) == pytest.approx(0.4, abs=0.001)
 
 
+@pytest.mark.parametrize("steps", [10, 20, 50, 100])
+def test_learning_rate_schedule_scales_with_the_step_count(steps):
+    """A short trial follows the paper's 500-step curve squeezed to its length, so it reaches the same peak."""
+    scale = 500 // steps
+    curve = [learning_rate(t, steps) for t in range(steps)]
+    assert curve == pytest.approx([learning_rate(t * scale, 500) for t in range(steps)], rel=1e-12)
+    assert curve[0] == pytest.approx(0.1)
+    assert max(curve) > 0.83  # the paper's run peaks at about 0.84 (step 92); a fixed 100-step warm-up: 0.44 at 20
+    assert curve[-1] == pytest.approx(0.4 ** ((steps - 1) / steps), rel=1e-9)
+
+
+def test_ten_step_run_moves_points_at_the_peak_rate(glyph_b):
+    """The loop itself uses the scaled schedule: at 10 steps, step 2 runs at the peak."""
+    result = optimize([glyph_b], None, replace(OptimizeConfig(), steps=10, sds_weight=0.0), generator())
+    rates = [h.lr for h in result.history]
+    assert rates.index(max(rates)) == 2 and max(rates) == pytest.approx(0.4 ** 0.2)
+
+
 def test_regularisers_alone_leave_the_glyph_where_it_is(glyph_b):
     # ACAP and tone are both at their minimum for the initial outline, so nothing may move.
     result = optimize([glyph_b], None, replace(SMALL, sds_weight=0.0), generator())

@@ -55,8 +55,9 @@ class OptimizeConfig:
     """Number of optimisation steps."""
     lr: float = 1.0
     """Peak learning rate in canvas pixels; :func:`learning_rate` scales it per step."""
-    lr_warmup_steps: int = 100
-    """Steps of the sine warm-up from ``lr_warmup_start`` to 1."""
+    lr_warmup_fraction: float = 0.2
+    """Share of the run spent in the sine warm-up from ``lr_warmup_start`` to 1 (the paper: 100 of 500
+    steps), so a short trial run reaches the peak learning rate too."""
     lr_warmup_start: float = 0.1
     """Warm-up multiplier at step 0."""
     lr_final_ratio: float = 0.4
@@ -128,15 +129,18 @@ class OptimizeResult:
     skipped_steps: int
 
 
-def learning_rate(step: int, steps: int, *, warmup_steps: int = 100, warmup_start: float = 0.1,
+def learning_rate(step: int, steps: int, *, warmup_fraction: float = 0.2, warmup_start: float = 0.1,
                   final_ratio: float = 0.4) -> float:
-    """Multiplier of the peak learning rate at ``step`` (the official mip-NeRF-style schedule).
+    """Multiplier of the peak learning rate at ``step`` of ``steps`` (the official mip-NeRF-style schedule).
 
-    A sine warm-up from ``warmup_start`` to 1 over ``warmup_steps``, times a log-linear decay from 1 to
-    ``final_ratio`` over ``steps``: 0.1 at step 0, about 0.84 at step 92, 0.4 at step 499 of 500.
+    A sine warm-up from ``warmup_start`` to 1 over the first ``warmup_fraction`` of the run, times a
+    log-linear decay from 1 to ``final_ratio`` over the whole run. Both parts are scaled to the step
+    count, so the curve has one shape whatever the length: at 500 steps (the paper) it is 0.1 at step 0,
+    about 0.84 at step 92 and 0.4 at step 499; at 20 steps it peaks at step 4.
     """
-    warmup = warmup_start + (1.0 - warmup_start) * math.sin(0.5 * math.pi * min(max(step / warmup_steps, 0.0), 1.0))
     progress = min(max(step / max(steps, 1), 0.0), 1.0)
+    warmed = min(progress / warmup_fraction, 1.0) if warmup_fraction > 0 else 1.0
+    warmup = warmup_start + (1.0 - warmup_start) * math.sin(0.5 * math.pi * warmed)
     return warmup * math.exp(progress * math.log(final_ratio))
 
 
@@ -186,7 +190,7 @@ def optimize(outlines: Sequence[Outline], guidance: Guidance | None, config: Opt
     for step in range(first, config.steps):
         started = time.perf_counter()
         # 1. Learning rate and tone weight for this step.
-        lr = config.lr * learning_rate(step, config.steps, warmup_steps=config.lr_warmup_steps,
+        lr = config.lr * learning_rate(step, config.steps, warmup_fraction=config.lr_warmup_fraction,
                                        warmup_start=config.lr_warmup_start, final_ratio=config.lr_final_ratio)
         for group in adam.param_groups:
             group["lr"] = lr
