@@ -26,11 +26,13 @@ final outline, just before it is written; the optimiser itself never sees the ch
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
+import shapely
 
-from wai_font.fontio.segments import LINE_TOLERANCE, cubic_segments, is_line
+from wai_font.fontio.segments import LINE_TOLERANCE, cubic_segments, flatten_contour, is_line
 from wai_font.geometry.contours import contour_signed_area
 
 _FLAT_AXIS = 1e-9
@@ -154,14 +156,76 @@ def split_at_extrema(contours: Sequence[np.ndarray], *, min_fraction: float = 0.
     return result
 
 
+def _collapsed(controls: np.ndarray, tolerance: float) -> np.ndarray:
+    """Per segment, whether all four points lie within ``tolerance`` of each other.
+
+    Shape:
+        controls: ``(k, 4, 2)``; returns ``(k,)`` bool.
+    """
+    spread = np.linalg.norm(controls[:, :, None, :] - controls[:, None, :, :], axis=-1).max(axis=(1, 2))
+    return spread <= tolerance
+
+
+def _without_collapsed(contour: np.ndarray, tolerance: float) -> np.ndarray:
+    """One contour with collapsed segments removed, each removal handing its end to its predecessor.
+
+    The kept segments form a stack. A segment is judged once its end is known: when the next kept
+    segment arrives (or, for the last, the first kept one, around the cycle). Removing the top
+    changes only its predecessor, now the top, which is judged again against the same end. Each
+    segment is pushed and popped at most once, so the cost is linear in the segment count; a
+    segment whose end did not change reuses the vectorised test of the whole contour.
+
+    Shape:
+        contour: ``(3k, 2)``; returns ``(3k', 2)`` with ``k' <= k``.
+    """
+    triples = contour.reshape(-1, 3, 2)
+    count = len(triples)
+    original = _collapsed(cubic_segments(contour), tolerance)
+    if not original.any():
+        return contour
+
+    def collapsed(index: int, end: int) -> bool:
+        if end == (index + 1) % count:
+            return bool(original[index])
+        points = [*triples[index].tolist(), triples[end][0].tolist()]
+        return all(math.dist(a, b) <= tolerance for n, a in enumerate(points) for b in points[n + 1:])
+
+    kept: list[int] = []
+    for index in range(count):
+        while kept and collapsed(kept[-1], index):
+            kept.pop()
+        kept.append(index)
+    while len(kept) > 1 and collapsed(kept[-1], kept[0]):
+        kept.pop()
+    if len(kept) == 1 and collapsed(kept[0], kept[0]):
+        kept.pop()
+    return triples[kept].reshape(-1, 2)
+
+
+def _has_ink(contour: np.ndarray, tolerance: float) -> bool:
+    """Whether a contour fills more than a strip ``tolerance`` wide along its longer side.
+
+    The signed area decides almost every contour at once. A self-intersecting one (a bow-tie, a
+    figure eight) has lobes of opposite sign that cancel, yet each lobe is ink under the nonzero
+    rule, so a contour that fails the quick test is measured again lobe by lobe (shapely's
+    ``make_valid`` splits it at its crossings).
+    """
+    extent = float((contour.max(axis=0) - contour.min(axis=0)).max())
+    if abs(contour_signed_area(contour)) > tolerance * extent:
+        return True
+    lobes = shapely.make_valid(shapely.Polygon(flatten_contour(contour)))
+    return float(lobes.area) > tolerance * extent
+
+
 def drop_degenerate_segments(contours: Sequence[np.ndarray], *, tolerance: float = 0.5) -> list[np.ndarray]:
     """Contours without segments that collapsed to a point, and without contours that collapsed entirely.
 
     A segment is degenerate when all four of its points lie within ``tolerance`` of each other. It is
     removed and the previous segment ends where it ended instead, which moves that one end by at most
     ``tolerance``. This repeats until no segment is degenerate (a removal can shorten a neighbour), so
-    the result is stable under a second call. A contour is dropped when fewer than two segments are
-    left or its area is below a strip ``tolerance`` wide along its longer side: it fills no visible ink.
+    the result is stable under a second call; the work is linear in the number of segments. A contour
+    is dropped when fewer than two segments are left or the ink it fills (each lobe of a
+    self-intersecting contour counted) is below a strip ``tolerance`` wide along its longer side.
 
     Args:
         contours: closed cubic contours, in font units (``tolerance`` is in the same units).
@@ -175,33 +239,77 @@ def drop_degenerate_segments(contours: Sequence[np.ndarray], *, tolerance: float
     result = []
     for contour in contours:
         contour = np.asarray(contour, dtype=np.float64)
-        while len(contour) >= 3:
-            controls = cubic_segments(contour)
-            spread = np.linalg.norm(controls[:, :, None, :] - controls[:, None, :, :], axis=-1).max(axis=(1, 2))
-            degenerate = np.flatnonzero(spread <= tolerance)
-            if degenerate.size == 0:
-                break
-            # One at a time: removing a segment changes its predecessor, which must be measured again.
-            first = int(degenerate[0])
-            contour = np.delete(contour, np.s_[3 * first : 3 * first + 3], axis=0)
-        if len(contour) < 6:
-            continue
-        extent = float((contour.max(axis=0) - contour.min(axis=0)).max())
-        if abs(contour_signed_area(contour)) <= tolerance * extent:
+        if len(contour) >= 3:
+            contour = _without_collapsed(contour, tolerance)
+        if len(contour) < 6 or not _has_ink(contour, tolerance):
             continue
         result.append(contour)
     return result
 
 
-def _straight_run(controls: np.ndarray, first: int, last: int, tolerance: float) -> bool:
-    """Whether segments ``first..last`` (cyclic indices) are lines along one chord, within ``tolerance``."""
-    count = len(controls)
-    run = [controls[i % count] for i in range(first, last + 1)]
-    start, end = run[0][0], run[-1][3]
-    if not all(is_line(*segment, tolerance=tolerance) for segment in run):
-        return False
-    # every joint, not only the newest, stays within tolerance of the run's chord: no slow drift
-    return all(is_line(start, segment[3], segment[3], end, tolerance=tolerance) for segment in run[:-1])
+def _lines(p0: np.ndarray, c1: np.ndarray, c2: np.ndarray, p1: np.ndarray, tolerance: float) -> np.ndarray:
+    """:func:`wai_font.fontio.segments.is_line` for many cubics at once, with the same arithmetic.
+
+    Shape:
+        each argument: ``(n, 2)``; returns ``(n,)`` bool.
+    """
+    chord = p1 - p0
+    length = np.hypot(chord[:, 0], chord[:, 1])
+    ok = np.ones(len(p0), dtype=bool)
+    point = length == 0.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for handle in (c1, c2):
+            offset = handle - p0
+            along = (offset[:, 0] * chord[:, 0] + offset[:, 1] * chord[:, 1]) / length
+            across = np.abs(chord[:, 0] * offset[:, 1] - chord[:, 1] * offset[:, 0]) / length
+            on_chord = (along >= -tolerance) & (along <= length + tolerance) & (across <= tolerance)
+            ok &= np.where(point, np.hypot(offset[:, 0], offset[:, 1]) <= tolerance, on_chord)
+    return ok
+
+
+class _Sleeve:
+    """The directions a straight run from ``start`` may still take so every joint stays within tolerance.
+
+    A joint at distance ``d > tolerance`` from the start lies within ``tolerance`` of the chord exactly
+    when the chord's direction is within ``asin(tolerance / d)`` of the joint's own direction; the run
+    keeps the intersection of those angular intervals (measured from the first such joint, so they
+    never wrap), one joint at a time. That is what makes merging a run linear in its length instead of
+    re-testing every joint against every new chord. A joint must also project onto the chord; the
+    sleeve asks that no joint be farther from the start than the end plus ``tolerance``, which is that
+    test or slightly stricter, so a run is never merged where the joint-by-joint test would refuse it.
+    """
+
+    def __init__(self, start: np.ndarray, tolerance: float) -> None:
+        self.start, self.tolerance = start, tolerance
+        self.reference: np.ndarray | None = None
+        self.low, self.high, self.farthest = -math.pi, math.pi, 0.0
+
+    @staticmethod
+    def _angle(reference: np.ndarray, vector: np.ndarray) -> float:
+        """Signed angle from ``reference`` to ``vector``, in ``(-pi, pi]``."""
+        return math.atan2(reference[0] * vector[1] - reference[1] * vector[0],
+                          reference[0] * vector[0] + reference[1] * vector[1])
+
+    def admits(self, joint: np.ndarray, end: np.ndarray) -> bool:
+        """Whether the run may extend to ``end`` with ``joint`` (its previous end) inside it; if so, keep it."""
+        offset = joint - self.start
+        distance = math.hypot(offset[0], offset[1])
+        low, high, reference = self.low, self.high, self.reference
+        if distance > self.tolerance:
+            if reference is None:
+                reference = offset
+            centre = self._angle(reference, offset)
+            half = math.asin(self.tolerance / distance)
+            low, high = max(low, centre - half), min(high, centre + half)
+        farthest = max(self.farthest, distance)
+        chord = end - self.start
+        length = math.hypot(chord[0], chord[1])
+        if low > high or farthest > length + self.tolerance:
+            return False
+        if reference is not None and not low <= self._angle(reference, chord) <= high:
+            return False
+        self.low, self.high, self.reference, self.farthest = low, high, reference, farthest
+        return True
 
 
 def merge_collinear_lines(contours: Sequence[np.ndarray], *, tolerance: float = LINE_TOLERANCE) -> list[np.ndarray]:
@@ -211,7 +319,8 @@ def merge_collinear_lines(contours: Sequence[np.ndarray], *, tolerance: float = 
     and every joint inside it lies within ``tolerance`` of the straight line from the run's start to
     its end, so merging moves no ink by more than ``tolerance``. The merged line has its handles at
     1/3 and 2/3, as a line read from a font does. A contour whose start point is inside a run starts
-    at the run's start instead; every other on-curve point keeps its place.
+    at the run's start instead; every other on-curve point keeps its place. The work is linear in the
+    number of segments (see :class:`_Sleeve`).
 
     Shape:
         each contour: ``(3k, 2)``; returns contours ``(3k', 2)`` with ``k' <= k``.
@@ -221,20 +330,27 @@ def merge_collinear_lines(contours: Sequence[np.ndarray], *, tolerance: float = 
         contour = np.asarray(contour, dtype=np.float64)
         count = len(contour) // 3
         controls = cubic_segments(contour)
-        # Start at a joint that stays (a corner or a curve), so no run wraps around the start.
-        keep = [i for i in range(count) if not _straight_run(controls, i - 1, i, tolerance)]
-        if count < 3 or not keep:
+        lines = _lines(*np.moveaxis(controls, 1, 0), tolerance)
+        before = np.roll(controls, 1, axis=0)
+        # A joint stays (a corner or a curve) unless both its segments are lines along one chord.
+        through = lines & np.roll(lines, 1) & _lines(before[:, 0], controls[:, 0], controls[:, 0], controls[:, 3], tolerance)
+        keep = np.flatnonzero(~through)
+        if count < 3 or not keep.size or through.sum() == 0:
             result.append(contour.copy())
             continue
-        order = np.roll(np.arange(count), -keep[0])
+        # Start at a joint that stays, so no run wraps around the start.
+        order = np.roll(np.arange(count), -int(keep[0]))
+        ordered, ordered_lines = controls[order], lines[order]
         rows, i = [], 0
         while i < count:
             j = i
-            while j + 1 < count and _straight_run(controls[order], i, j + 1, tolerance):
-                j += 1
-            start, end = controls[order[i]][0], controls[order[j]][3]
+            if ordered_lines[i]:
+                sleeve = _Sleeve(ordered[i][0], tolerance)
+                while j + 1 < count and ordered_lines[j + 1] and sleeve.admits(ordered[j][3], ordered[j + 1][3]):
+                    j += 1
+            start, end = ordered[i][0], ordered[j][3]
             if j == i:
-                rows.append(controls[order[i]][:3])
+                rows.append(ordered[i][:3])
             else:
                 rows.append(np.stack([start, start + (end - start) / 3.0, start + 2.0 * (end - start) / 3.0]))
             i = j + 1
