@@ -87,8 +87,38 @@ def test_bad_options(quicksand: Path, inter_vf: Path) -> None:
 
 
 def test_save_into_missing_folder(tmp_path: Path) -> None:
-    with pytest.raises(OutputError, match="Cannot write the proof"):
+    with pytest.raises(OutputError, match="Cannot write in .*nowhere"):
         save_png(Image.new("L", (4, 4), 255), tmp_path / "nowhere" / "proof.png")
+
+
+@pytest.mark.parametrize("umask, mode", [(0o022, 0o644), (0o002, 0o664), (0o077, 0o600)])
+def test_png_mode_follows_the_umask_like_the_fonts(tmp_path: Path, umask: int, mode: int) -> None:
+    import os
+
+    from wai_font.fontio import atomic_write_bytes
+
+    previous = os.umask(umask)
+    try:
+        save_png(Image.new("L", (4, 4), 255), tmp_path / "proof.png")
+        atomic_write_bytes(tmp_path / "font.ttf", b"font")
+    finally:
+        os.umask(previous)
+    assert (tmp_path / "proof.png").stat().st_mode & 0o777 == mode
+    assert (tmp_path / "font.ttf").stat().st_mode & 0o777 == mode
+
+
+def test_unencoded_glyphs_are_drawn_by_name_after_the_text(font_with_alternate: Path) -> None:
+    """B.test has no character: the pair (B, B.test) puts B in the first line and B.test in the second."""
+    plain = proof_image(font_with_alternate, "H", {}, caption=False)
+    top, bottom = _halves(proof_image(font_with_alternate, "H", {}, caption=False, glyphs=[("B", "B.test")]))
+    assert top.shape[1] > np.asarray(plain).shape[1]
+    changed = _ink_columns(np.where(top != bottom, 0, 255))
+    h_ends = _ink_columns(np.asarray(plain))[-1]
+    assert changed.size > 0 and changed.min() > h_ends  # only the appended glyph differs
+    only = proof_image(font_with_alternate, "", {}, caption=False, glyphs=[("B", "B.test")])
+    assert not np.array_equal(*_halves(only))
+    with pytest.raises(ConfigError, match="has no glyph 'B.nope'"):
+        proof_image(font_with_alternate, "H", {}, glyphs=[("B", "B.nope")])
 
 
 # shapes

@@ -11,20 +11,22 @@ the other::
     ss01               <- the features in hb-shape syntax: ``ss01``, ``-liga``, ``salt=2``
     Bear                  the same text with the features: here B is the alternate B.bear
 
+Glyphs that no character reaches (a designer's ``a.sc``) cannot be typed, so they are drawn by name after
+the text, each line with its own glyph of a pair: the base in the first, its alternate in the second.
+
 Positions come from HarfBuzz in font units and are scaled to pixels exactly; FreeType places each glyph at
 its fractional pen position (``FT_Set_Transform``'s sub-pixel delta), unhinted, so the proof shows the
 outlines as designed. Ink is combined by taking the darker of overlapping glyphs; black on white, 8-bit gray.
 
 Everything is deterministic: the same font bytes, text and options give the same pixels, and
-:func:`save_png` writes them with no timestamp or metadata chunk, so the same proof has the same bytes.
+:func:`save_png` writes them with no timestamp or metadata chunk, so the same proof has the same bytes;
+the file gets the same permissions as the fonts beside it (those the umask allows).
 """
 
 from __future__ import annotations
 
 import io
-import os
-import tempfile
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -33,7 +35,8 @@ import numpy as np
 import uharfbuzz as hb
 from PIL import Image
 
-from wai_font.errors import ConfigError, InputFontError, OutputError
+from wai_font.errors import ConfigError, InputFontError
+from wai_font.fontio.output import atomic_write_bytes
 
 __all__ = ["proof_image", "save_png"]
 
@@ -140,13 +143,21 @@ def _feature_caption(features: Mapping[str, bool | int]) -> str:
 
 
 def _render_line(
-    hb_font: hb.Font, ft_face: freetype.Face, text: str, features: Mapping[str, bool | int], size_px: int
+    hb_font: hb.Font,
+    ft_face: freetype.Face,
+    text: str,
+    features: Mapping[str, bool | int],
+    size_px: int,
+    glyphs: Sequence[int] = (),
 ) -> _Line:
-    """Shape ``text`` with HarfBuzz and render every glyph with FreeType at ``size_px`` pixels per em."""
+    """Shape ``text`` with HarfBuzz, append ``glyphs`` (ids, unshaped) and render all with FreeType."""
     buffer = hb.Buffer()
     buffer.add_str(text)
     buffer.guess_segment_properties()
     hb.shape(hb_font, buffer, dict(features))
+    placed = [(info.codepoint, pos.x_advance, pos.x_offset, pos.y_offset)
+              for info, pos in zip(buffer.glyph_infos, buffer.glyph_positions or ())]
+    placed += [(glyph, hb_font.get_glyph_h_advance(glyph), 0, 0) for glyph in glyphs]
 
     px_per_unit = size_px / ft_face.units_per_EM
     ft_face.set_pixel_sizes(0, size_px)
@@ -155,19 +166,19 @@ def _render_line(
 
     sprites = []
     pen_units = 0
-    for info, position in zip(buffer.glyph_infos, buffer.glyph_positions):
-        origin_x = (pen_units + position.x_offset) * px_per_unit
-        origin_y = position.y_offset * px_per_unit  # y up, as in the font
+    for glyph, x_advance, x_offset, y_offset in placed:
+        origin_x = (pen_units + x_offset) * px_per_unit
+        origin_y = y_offset * px_per_unit  # y up, as in the font
         whole_x, whole_y = int(np.floor(origin_x)), int(np.floor(origin_y))
         delta = freetype.FT_Vector(round((origin_x - whole_x) * 64), round((origin_y - whole_y) * 64))
         ft_face.set_transform(identity, delta)
-        ft_face.load_glyph(info.codepoint, flags)
+        ft_face.load_glyph(glyph, flags)
         slot = ft_face.glyph
         bitmap = slot.bitmap
         if bitmap.rows and bitmap.width:
             coverage = np.array(bitmap.buffer, dtype=np.uint8).reshape(bitmap.rows, bitmap.pitch)[:, : bitmap.width]
             sprites.append(_Sprite(coverage, whole_x + slot.bitmap_left, -(whole_y + slot.bitmap_top)))
-        pen_units += position.x_advance
+        pen_units += x_advance
     ft_face.set_transform(identity, freetype.FT_Vector(0, 0))
 
     advance_px = int(np.ceil(pen_units * px_per_unit))
@@ -179,8 +190,20 @@ def _render_line(
         right=max([advance_px, *(s.column + s.coverage.shape[1] for s in sprites)]),
         top=min([-ascender_px, *(s.row for s in sprites)]),
         bottom=max([descender_px, *(s.row + s.coverage.shape[0] for s in sprites)]),
-        has_missing_glyphs=any(info.codepoint == 0 for info in buffer.glyph_infos),
+        has_missing_glyphs=any(glyph == 0 for glyph, *_ in placed),
     )
+
+
+def _glyph_ids(hb_font: hb.Font, pairs: Sequence[tuple[str, str]], font_path: Path) -> tuple[list[int], list[int]]:
+    """The glyph ids of each line's half of ``pairs``."""
+    lines: tuple[list[int], list[int]] = ([], [])
+    for pair in pairs:
+        for ids, name in zip(lines, pair):
+            glyph = hb_font.get_glyph_from_name(name)
+            if glyph is None:
+                raise ConfigError(f"{Path(font_path).name} has no glyph {name!r} to show in the proof.")
+            ids.append(glyph)
+    return lines
 
 
 def _stamp(ink: np.ndarray, line: _Line, column: int, row: int) -> None:
@@ -201,6 +224,7 @@ def proof_image(
     variations: Mapping[str, float] | None = None,
     caption: bool = True,
     label: str | None = None,
+    glyphs: Sequence[tuple[str, str]] = (),
 ) -> Image.Image:
     """Render ``text`` from the font file twice: with no features, then with ``features``.
 
@@ -217,15 +241,18 @@ def proof_image(
         caption: put a small caption naming the features above each line, set in the same font.
         label: words after the second caption's feature names, e.g. the concept (``ss01 bear``); left
             out when the font cannot render them.
+        glyphs: glyphs no character reaches, as pairs of names (first line, second line), e.g.
+            ``[("a.sc", "a.sc.bear")]``; drawn after the text, one space apart.
 
     Returns:
         An 8-bit gray (``"L"``) image, black text on white.
 
     Raises:
         InputFontError: the file cannot be read or is not a font.
-        ConfigError: empty text, a bad size, feature tag or value, or a variation the font does not have.
+        ConfigError: empty text and no glyphs, a bad size, feature tag or value, a glyph name the font does
+            not have, or a variation the font does not have.
     """
-    if not text:
+    if not text and not glyphs:
         raise ConfigError("The proof text is empty; pass the word to show.")
     if size_px < 1:
         raise ConfigError(f"The proof size must be a positive number of pixels per em, got {size_px}.")
@@ -233,7 +260,9 @@ def proof_image(
     hb_font, ft_face = _open_font(font_path)
     _set_variations(hb_font, ft_face, variations or {}, font_path)
 
-    lines = [_render_line(hb_font, ft_face, text, {}, size_px), _render_line(hb_font, ft_face, text, features, size_px)]
+    text = f"{text} " if text and glyphs else text
+    lines = [_render_line(hb_font, ft_face, text, line_features, size_px, ids)
+             for line_features, ids in zip(({}, features), _glyph_ids(hb_font, glyphs, font_path))]
     caption_px = max(12, size_px // 5)
     captions = [
         _render_line(hb_font, ft_face, words, {}, caption_px) for words in ("default", _feature_caption(features))
@@ -269,22 +298,15 @@ def save_png(image: Image.Image, path: Path) -> None:
     """Write ``image`` as a PNG with no metadata, atomically: a complete file or none at ``path``.
 
     The pixels are copied into a fresh image first, so no ``info`` of the source (ICC profile, DPI, text)
-    reaches the file; Pillow writes no timestamp. The bytes go to a temporary file in the same folder, which
-    replaces ``path`` in one step (``os.replace``).
+    reaches the file; Pillow writes no timestamp. The file is written like every other output
+    (:func:`wai_font.fontio.output.atomic_write_bytes`): through a temporary sibling, with the mode the
+    umask gives.
 
     Raises:
         OutputError: the folder does not exist or cannot be written.
     """
     path = Path(path)
     bare = Image.frombytes(image.mode, image.size, image.tobytes())
-    try:
-        handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    except OSError as error:
-        raise OutputError(f"Cannot write the proof {path}: {error.strerror or error}.") from error
-    try:
-        with os.fdopen(handle, "wb") as file:
-            bare.save(file, format="PNG", optimize=False, compress_level=9)
-        os.replace(temporary, path)
-    except OSError as error:
-        Path(temporary).unlink(missing_ok=True)
-        raise OutputError(f"Cannot write the proof {path}: {error.strerror or error}.") from error
+    data = io.BytesIO()
+    bare.save(data, format="PNG", optimize=False, compress_level=9)
+    atomic_write_bytes(path, data.getvalue())
