@@ -17,12 +17,14 @@ import re
 import unicodedata
 import zlib
 from pathlib import Path
+from collections.abc import Collection, Iterable, Mapping
 from typing import TYPE_CHECKING
 
 from wai_font.errors import ConfigError, GlyphError
 
 if TYPE_CHECKING:
     from fontTools.ttLib import TTFont
+    from fontTools.ttLib.tables._n_a_m_e import NameRecord
 
     from wai_font.fontio.reader import FontSource
 
@@ -37,6 +39,8 @@ _FAMILY_IDS = (1, 4, 16, 18, 21)
 _POSTSCRIPT_IDS = (6, 20, 25)
 """Name IDs whose text starts with the PostScript family name."""
 _POSTSCRIPT_FORBIDDEN = re.compile(r"[^\x21-\x7e]|[\[\](){}<>/%]")
+MAX_POSTSCRIPT_LENGTH = 63
+"""The longest PostScript name (and name ID 6) the OpenType spec allows."""
 
 
 def _ascii_fold(text: str) -> str:
@@ -93,7 +97,7 @@ def default_output_path(font: FontSource, concept: str, family_name: str | None 
     convention ``InterBear[wght].ttf``, so tools that read the style from the file name see a VF.
     """
     family = family_name or family_with_concept(font.family, concept)
-    stem = postscript_part(family) or f"Wai{concept_suffix(concept)}"
+    stem = postscript_family(family, font.family)
     extension = {"ttf": ".ttf", "otf": ".otf", "ufo": ".ufo"}[font.format]
     if font.is_variable and font.ttfont is not None and "fvar" in font.ttfont:
         axes = ",".join(axis.axisTag for axis in font.ttfont["fvar"].axes)
@@ -107,47 +111,150 @@ def _font_family(ttfont: TTFont) -> str:
     return str(name.getDebugName(16) or name.getDebugName(1) or "")
 
 
-def _set_record(record, text: str) -> None:
-    """Set a name record's text, folding to ASCII where its (Mac) encoding cannot hold it."""
-    record.string = text
-    try:
-        record.toBytes()
-    except UnicodeEncodeError:
-        record.string = _ascii_fold(text)
+def _addition(old_family: str, new_family: str) -> str | None:
+    """What ``new_family`` adds to ``old_family`` (``" Bear"``), or None when it is a name of its own."""
+    if old_family and new_family.startswith(old_family) and len(new_family) > len(old_family):
+        return new_family[len(old_family):]
+    return None
+
+
+def _ascii_addition(addition: str) -> str:
+    """``addition`` in ASCII: folded (``" Café"`` -> ``" Cafe"``), else ``" Wai"`` and a hash of it."""
+    folded = " ".join(_ascii_fold(addition).split())
+    if any(ch.isalpha() for ch in folded):
+        return f" {folded}"
+    return f" Wai{zlib.crc32(addition.strip().encode('utf-8')):08x}"
+
+
+def ascii_family(old_family: str, new_family: str) -> str:
+    """``new_family`` for places that hold only ASCII: ``"Quicksand 熊"`` -> ``"Quicksand Wai1a2b3c4d"``."""
+    if new_family.isascii():
+        return new_family
+    addition = _addition(old_family, new_family)
+    if addition is not None:
+        return _ascii_fold(old_family) + _ascii_addition(addition)
+    return " ".join(_ascii_fold(new_family).split()) or postscript_family(new_family, old_family)
+
+
+def postscript_family(new_family: str, old_family: str = "") -> str:
+    """The PostScript family part of ``new_family``: ASCII, no spaces or hyphens, never the old family's.
+
+    ``"Quicksand Bear"`` -> ``"QuicksandBear"``. A family whose new part has no ASCII letters
+    (``"Quicksand 熊"``) would fold back to the original's name and install over it, so it gets
+    ``Wai`` and a stable hash of that part instead: ``"QuicksandWai1a2b3c4d"``.
+    """
+    part = postscript_part(new_family).replace("-", "")
+    old_part = postscript_part(old_family).replace("-", "")
+    if not part or part == old_part:
+        addition = _addition(old_family, new_family)
+        part = old_part + _ascii_addition(addition if addition is not None else new_family).strip()
+    return part[:MAX_POSTSCRIPT_LENGTH]
+
+
+def postscript_name(family_part: str, style_part: str, old_name: str = "") -> str:
+    """``Family-Style`` within the 63 characters PostScript allows, and never equal to ``old_name``."""
+    style_part = postscript_part(style_part)
+    name = (f"{family_part}-{style_part}" if style_part else family_part)[:MAX_POSTSCRIPT_LENGTH].rstrip("-")
+    if name == old_name:
+        # Only truncation of a very long family can make the two meet; a hash keeps them apart.
+        name = f"{name[:MAX_POSTSCRIPT_LENGTH - 9]}-{zlib.crc32(family_part.encode()):08x}"
+    return name
+
+
+def _set_record(record: NameRecord, text: str, fallback: str) -> None:
+    """Set a record's text; where its platform encoding cannot hold it, the ASCII ``fallback``."""
+    for candidate in (text, fallback, _ascii_fold(fallback)):
+        record.string = candidate
+        try:
+            record.toBytes()
+            return
+        except UnicodeEncodeError:
+            continue
+
+
+def _localized(group: Mapping[int, NameRecord], old_family: str) -> tuple[str, str | None]:
+    """The family and style one language's records carry (``나눔고딕``, ``Regular``)."""
+    texts = {name_id: record.toUnicode() for name_id, record in group.items()}
+    family = texts.get(16) or (old_family if old_family and old_family in texts.get(1, "") else texts.get(1)) or old_family
+    return family, texts.get(17) or texts.get(2)
+
+
+def rename_name_records(
+    records: Iterable[NameRecord],
+    old_family: str,
+    new_family: str,
+    old_postscript: str,
+    new_postscript: str,
+    postscript_ids: Collection[int] = (),
+) -> None:
+    """Rename the family in ``name`` records, each in its own language, so the font installs beside the original.
+
+    Records are grouped by platform, encoding and language. Each group's own family (ID 16, else 1)
+    is what gets renamed in its family-bearing records (IDs 1, 4, 16, 18, 21): ``new_family`` is
+    ``old_family`` plus an addition (``" Bear"``), so the Korean ``나눔고딕`` becomes ``나눔고딕 Bear``
+    rather than being overwritten with English; a ``new_family`` of its own replaces every language's
+    family. The PostScript family is replaced in IDs 6, 20, 25 and ``postscript_ids`` (named
+    instances), and the unique ID 3 is rewritten. A record whose encoding (Mac Roman, Mac Korean, ...)
+    cannot hold the new text gets the new part folded to ASCII instead (``Wai`` and a hash when nothing
+    of it folds), never the old name.
+    """
+    records = list(records)
+    addition = _addition(old_family, new_family)
+    old_ps_family = old_postscript.split("-")[0]
+    new_ps_family = new_postscript.split("-")[0]
+    groups: dict[tuple[int, int, int], dict[int, NameRecord]] = {}
+    for record in records:
+        groups.setdefault((record.platformID, record.platEncID, record.langID), {})[record.nameID] = record
+    # Read every language's family before renaming any record of it.
+    localized = {key: _localized(group, old_family) for key, group in groups.items()}
+    for record in records:
+        text = record.toUnicode()
+        if record.nameID in _FAMILY_IDS:
+            local_old, local_style = localized[(record.platformID, record.platEncID, record.langID)]
+            local_new = local_old + addition if addition is not None else new_family
+            local_ascii = local_old + _ascii_addition(addition) if addition is not None else ascii_family(old_family, new_family)
+            if local_old and local_old in text:
+                renamed, fallback = text.replace(local_old, local_new, 1), text.replace(local_old, local_ascii, 1)
+            elif old_family and old_family in text:
+                renamed = text.replace(old_family, new_family, 1)
+                fallback = text.replace(old_family, ascii_family(old_family, new_family), 1)
+            elif record.nameID in (1, 16, 21) or not local_style:
+                renamed, fallback = local_new, local_ascii
+            else:
+                renamed, fallback = f"{local_new} {local_style}", f"{local_ascii} {local_style}"
+            _set_record(record, renamed, fallback)
+        elif record.nameID in _POSTSCRIPT_IDS or record.nameID in postscript_ids:
+            if old_ps_family and old_ps_family in text:
+                _set_record(record, text.replace(old_ps_family, new_ps_family, 1)[:MAX_POSTSCRIPT_LENGTH], new_postscript)
+        elif record.nameID == 3:
+            unique = (text.replace(old_postscript, new_postscript) if old_postscript and old_postscript in text
+                      else f"{text};{new_postscript}")
+            unique = unique if unique.endswith(";wai") else f"{unique};wai"
+            _set_record(record, unique, f"{new_postscript};wai")
 
 
 def rename_binary(ttfont: TTFont, new_family: str) -> None:
     """Rename a binary font's family in place so it installs beside the original.
 
-    Replaces the family in name IDs 1, 4, 16, 18, 21 and the PostScript family in 6, 20, 25 and
-    in named-instance PostScript names, rewrites the unique ID 3, and sets the CFF FontName,
-    FamilyName and FullName.
+    Renames the family of every language in name IDs 1, 4, 16, 18, 21, the PostScript family in 6,
+    20, 25 and in named-instance PostScript names, and the unique ID 3 (:func:`rename_name_records`),
+    and sets the CFF FontName, FamilyName and FullName.
     """
     name_table = ttfont["name"]
     old_family = _font_family(ttfont)
     old_postscript = str(name_table.getDebugName(6) or postscript_part(old_family))
-    old_ps_family = old_postscript.split("-")[0]
-    new_ps_family = postscript_part(new_family)
+    old_ps_family, _, old_ps_style = old_postscript.partition("-")
+    new_ps_family = postscript_family(new_family, old_family)
     if not new_ps_family:
         raise ConfigError(f"Family name {new_family!r} has no ASCII letters; pass an ASCII --family-name.")
-    new_postscript = old_postscript.replace(old_ps_family, new_ps_family, 1)[:63]
+    new_postscript = postscript_name(new_ps_family, old_ps_style, old_postscript)
 
     instance_ps_ids = set()
     if "fvar" in ttfont:
         instance_ps_ids = {
             inst.postscriptNameID for inst in ttfont["fvar"].instances if inst.postscriptNameID not in (0, 0xFFFF)
         }
-    for record in name_table.names:
-        text = record.toUnicode()
-        if record.nameID in _FAMILY_IDS and old_family and old_family in text:
-            _set_record(record, text.replace(old_family, new_family, 1))
-        elif record.nameID in _FAMILY_IDS and record.nameID in (1, 16, 21):
-            _set_record(record, new_family)
-        elif record.nameID in _POSTSCRIPT_IDS or record.nameID in instance_ps_ids:
-            _set_record(record, text.replace(old_ps_family, new_ps_family, 1)[:63])
-        elif record.nameID == 3:
-            unique = text.replace(old_postscript, new_postscript) if old_postscript in text else f"{text};{new_postscript}"
-            _set_record(record, unique if unique.endswith(";wai") else f"{unique};wai")
+    rename_name_records(name_table.names, old_family, new_family, old_postscript, new_postscript, instance_ps_ids)
 
     if "CFF " in ttfont:
         cff = ttfont["CFF "].cff
@@ -156,4 +263,5 @@ def rename_binary(ttfont: TTFont, new_family: str) -> None:
         for key in ("FamilyName", "FullName"):
             value = getattr(top, key, None)
             if isinstance(value, str) and old_family and old_family in value:
-                setattr(top, key, _ascii_fold(value.replace(old_family, new_family, 1)))
+                # CFF strings are ASCII by convention, so a non-ASCII family goes in as its ASCII form.
+                setattr(top, key, _ascii_fold(value.replace(old_family, ascii_family(old_family, new_family), 1)))

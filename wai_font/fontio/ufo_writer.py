@@ -21,6 +21,15 @@ and the font compiled from the new UFO (ufo2ft, fontmake) behaves like the origi
 * what was added is recorded under the lib key ``org.waifont.alternates`` so :func:`inspect_ufo` and
   later runs know which alternates, concepts and feature tags are wai-font's.
 
+``include()`` statements in features.fea resolve as ufo2ft resolves them (relative to the folder that
+holds the UFO, whatever the current directory), and only inside that folder: an absolute path
+elsewhere, ``../`` out of it, or a symbolic link leaving it is refused before the file is opened, so a
+UFO cannot make wai-font read (or quote in an error) any other file on the machine. Every parse and
+compile of a UFO's features goes through :func:`read_features`, which reads each included file once,
+checks it, and inlines it between marker comments; ufo2ft then compiles the inlined text and never
+opens an include itself. A new UFO saved in the same folder keeps the designer's include statements
+(they still resolve); saved anywhere else, it gets the inlined text, so it compiles wherever it goes.
+
 The input UFO is never touched: :func:`ufo_with_alternates` makes the new ``ufoLib2.Font`` from a deep
 copy, in memory; :func:`write_ufo_alternates` then saves it as a UFO directory or, for a ``.ttf`` /
 ``.otf`` output, compiles it with ufo2ft as fontmake does (cubics to quadratics at 0.001 em for TTF,
@@ -33,8 +42,10 @@ from __future__ import annotations
 import copy
 import io
 import logging
+import os
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
 
@@ -42,16 +53,24 @@ import numpy as np
 import ufoLib2
 from fontTools.feaLib import ast as fea_ast
 from fontTools.feaLib.error import FeatureLibError
+from fontTools.feaLib.lexer import Lexer
 from fontTools.feaLib.parser import Parser
-from ufoLib2.objects import Contour, Point
+from fontTools.ttLib.tables._n_a_m_e import makeName
+from fontTools.ufoLib.errors import UFOLibError
+from ufoLib2.objects import Contour, Features, Point
+from ufoLib2.objects.info import NameRecord
 
-from wai_font.errors import GlyphError, InputFontError, OutputError
+from wai_font.errors import GlyphError, InputFontError, OutputError, WaiFontError
 from wai_font.fontio.naming import (
     alternate_glyph_name,
+    ascii_family,
     concept_suffix,
     default_output_path,
     family_with_concept,
+    postscript_family,
+    postscript_name,
     postscript_part,
+    rename_name_records,
 )
 from wai_font.fontio.output import atomic_write_bytes, atomic_write_dir, check_output_kind, check_output_path
 from wai_font.fontio.reader import FontSource
@@ -67,6 +86,11 @@ MAX_GLYPHS = 65535
 STYLISTIC_SETS = tuple(f"ss{i:02d}" for i in range(1, 21))
 SALT_BEGIN = "# wai-font salt begin: rewritten by each wai-font run, edit the ssNN blocks instead"
 SALT_END = "# wai-font salt end"
+MAX_INCLUDE_DEPTH = 5
+"""Nested ``include()`` levels allowed: feaLib's own limit (it also stops include cycles)."""
+MAX_COORDINATE = 32767
+"""Largest coordinate magnitude a point may have: what the int16 glyf/CFF data compiled from a UFO holds."""
+_LIB_RECORD_KEYS = ("base", "name", "concept", "feature")
 
 
 def write_ufo_alternates(
@@ -77,6 +101,7 @@ def write_ufo_alternates(
     *,
     family_name: str | None = None,
     force: bool = False,
+    dry_run: bool = False,
 ) -> WriteReport:
     """Write ``font``'s UFO plus one alternate per base glyph for ``concept``, as a UFO or compiled.
 
@@ -88,6 +113,7 @@ def write_ufo_alternates(
             for the default ``.ufo`` name beside the input.
         family_name: the new family name; default ``family_with_concept(font.family, concept)``.
         force: replace an existing output.
+        dry_run: run every check, and for a ``.ttf`` / ``.otf`` the whole compile, but write nothing.
 
     Shape:
         each contour: ``(3k, 2)``, k cubic segments ``[p0, c1, c2, p1, ...]`` closed implicitly.
@@ -97,21 +123,28 @@ def write_ufo_alternates(
         production names (``uni0042.bear``).
 
     Raises:
-        GlyphError: a base glyph is missing, an alternate is empty, or its name is taken.
-        InputFontError: the UFO's glyph count would pass 65,535 or its features.fea does not parse.
+        GlyphError: a base glyph is missing, an alternate is empty, its name is taken, or a point
+            cannot be stored (not finite, or beyond +-32767 font units).
+        InputFontError: the UFO's glyph count would pass 65,535, its features.fea does not parse or
+            includes a file outside its folder, or its wai-font lib record is damaged.
         OutputError: from :func:`check_output_kind` (an extension other than .ufo, .ttf, .otf) or
-            :func:`check_output_path` (output is the input, or exists without ``force``), or ufo2ft
-            could not compile the new UFO.
+            :func:`check_output_path` (output is, holds or lies inside the input, or exists without
+            ``force``), or the new UFO could not be compiled or saved.
     """
     out = Path(output) if output is not None else default_output_path(font, concept, family_name)
     kind = check_output_kind(font, out)
     check_output_path(Path(font.path), out, force)
-    ufo, report = ufo_with_alternates(font, concept, alternates, out, family_name=family_name)
+    # Includes still resolve when the new UFO sits in the same folder; anywhere else they are inlined.
+    inline = kind != "ufo" or include_root(out) != include_root(Path(font.path))
+    ufo, report = ufo_with_alternates(font, concept, alternates, out, family_name=family_name, inline_includes=inline)
     if kind == "ufo":
-        save_ufo(ufo, out)
+        if not dry_run:
+            save_ufo(ufo, out)
     else:
-        atomic_write_bytes(out, compile_ufo(ufo, kind, out))
-    log.info("wrote %s with %s", out, ", ".join(report.alternates.values()))
+        data = compile_ufo(ufo, kind, out, original=font.ufo, original_path=Path(font.path))
+        if not dry_run:
+            atomic_write_bytes(out, data)
+    log.info("%s %s with %s", "checked" if dry_run else "wrote", out, ", ".join(report.alternates.values()))
     return report
 
 
@@ -122,34 +155,39 @@ def ufo_with_alternates(
     output: Path,
     *,
     family_name: str | None = None,
+    inline_includes: bool = False,
 ) -> tuple[ufoLib2.Font, WriteReport]:
     """The new UFO (``font``'s copied, with alternates, kerning, lib keys, features and family) and its report.
 
-    Writes nothing; ``output`` only goes into the report. Arguments and errors as
-    :func:`write_ufo_alternates`.
+    Writes nothing; ``output`` only goes into the report. ``inline_includes``: the new features.fea
+    carries the included files' text instead of the include statements (for a UFO saved in another
+    folder, or compiled). Other arguments and errors as :func:`write_ufo_alternates`.
 
     Shape:
         each contour: ``(3k, 2)``.
     """
+    path = Path(font.path)
     suffix = concept_suffix(concept)
-    names = _check_alternates(font.ufo, Path(font.path), alternates, suffix)
-    features = _parse_features(font.ufo.features.text or "", font.ufo, Path(font.path))
+    names = _check_alternates(font.ufo, path, alternates, suffix)
+    features = read_features(font.ufo.features.text or "", font.ufo.keys(), path)
+    previous = [r for r in wai_records(font.ufo, path) if r["name"] in font.ufo]
     ufo = copy.deepcopy(font.ufo)
-    free = [tag for tag in STYLISTIC_SETS if tag not in _feature_tags(features)]
+    free = [tag for tag in STYLISTIC_SETS if tag not in _feature_tags(features.tree)]
     tag = free[0] if free else None
     warnings: list[str] = []
     if tag is None:
-        warnings.append(f"All twenty stylistic sets of {Path(font.path).name} are taken; {concept!r} is reachable through salt only.")
+        warnings.append(f"All twenty stylistic sets of {path.name} are taken; {concept!r} is reachable through salt only.")
 
     for base, contours in alternates.items():
         _add_glyph(ufo, base, names[base], contours)
         _inherit_kerning(ufo, base, names[base])
         _inherit_lib(ufo, base, names[base], suffix)
 
-    records = list(ufo.lib.get(LIB_KEY, []))
-    records += [{"base": base, "name": names[base], "concept": concept, "feature": tag or ""} for base in alternates]
+    records = previous + [{"base": base, "name": names[base], "concept": concept, "feature": tag or ""} for base in alternates]
     ufo.lib[LIB_KEY] = records
-    ufo.features.text = _with_wai_features(ufo.features.text or "", features, concept, names, tag, records)
+    text = features.inlined if inline_includes else features.text
+    ufo.features.text = _with_wai_features(text, features.tree, concept, names, tag, records)
+    _check_generated_features(ufo, path, include_root(path))
     _rename_family(ufo.info, font.family, family_name or family_with_concept(font.family, concept))
     salt = _salt_lists(records)
     report = WriteReport(
@@ -164,42 +202,272 @@ def ufo_with_alternates(
 
 def save_ufo(ufo: ufoLib2.Font, output: Path) -> None:
     """Save ``ufo`` as the directory ``output``, atomically (an existing one is replaced only on success)."""
-    atomic_write_dir(output, lambda path: ufo.save(path, overwrite=True))
+
+    def save(path: Path) -> None:
+        try:
+            ufo.save(path, overwrite=True)
+        except UFOLibError as error:
+            raise OutputError(f"ufoLib could not save {output}: {_one_line(error)}; nothing was written.") from error
+
+    atomic_write_dir(output, save)
 
 
-def compile_ufo(ufo: ufoLib2.Font, kind: Literal["ttf", "otf"], output: Path) -> bytes:
+def compile_ufo(
+    ufo: ufoLib2.Font,
+    kind: Literal["ttf", "otf"],
+    output: Path,
+    *,
+    original: ufoLib2.Font | None = None,
+    original_path: Path | None = None,
+) -> bytes:
     """``ufo`` compiled in memory by ufo2ft, as fontmake builds a static font: the font file's bytes.
 
     ``ttf`` gives glyf outlines (cubics to quadratics at ufo2ft's 0.001 em), ``otf`` subroutinized
     CFF; overlaps are removed with skia-pathops and glyphs get their production names. Kerning and
-    marks reach the alternates through the kerning groups and anchors they inherited. ``output``
-    only names the file in an error.
+    marks reach the alternates through the kerning groups and anchors they inherited. Includes in its
+    features.fea resolve against the folder of ``ufo.path`` (or of ``original_path`` for a UFO only
+    in memory) through :func:`read_features`. ``output`` only names the file in an error.
+
+    ``original``: the source the new UFO was made from. When the new UFO does not compile, the
+    source is compiled too, so the error says whose fault it is: the source's (it fails as well) or
+    wai-font's.
     """
+    located = Path(ufo.path) if ufo.path is not None else original_path
+    try:
+        return _compiled(ufo, kind, located)
+    except _CompileFailure as failure:
+        error = failure.error
+        if original is None:
+            raise OutputError(f"ufo2ft could not compile {output} ({error}); nothing was written.") from failure.__cause__
+        source = original_path.name if original_path is not None else "the source UFO"
+        try:
+            _compiled(original, kind, original_path)
+        except _CompileFailure as source_failure:
+            raise OutputError(
+                f"ufo2ft could not compile the new UFO into {output}: {source} itself does not compile "
+                f"({source_failure.error}); nothing was written, fix {source} so fontmake compiles it or write a .ufo."
+            ) from source_failure.__cause__
+        raise OutputError(
+            f"ufo2ft could not compile the new UFO into {output} ({error}) although {source} compiles: "
+            "this is a wai-font bug, please report it; nothing was written, write a .ufo meanwhile."
+        ) from failure.__cause__
+
+
+class _CompileFailure(Exception):
+    """ufo2ft refused a UFO; ``error`` is its one-line reason with feature locations mapped back."""
+
+    def __init__(self, error: str) -> None:
+        super().__init__(error)
+        self.error = error
+
+
+def _compiled(ufo: ufoLib2.Font, kind: Literal["ttf", "otf"], located: Path | None) -> bytes:
     import ufo2ft
 
+    features = read_features(ufo.features.text or "", ufo.keys(), located)
+    # ufo2ft compiles the inlined text, so it never opens an include file itself; the copy is shallow.
+    inlined = copy.copy(ufo)
+    inlined.features = Features(features.inlined)
     options = {"removeOverlaps": True, "overlapsBackend": "pathops"}
+    if features.root is not None:
+        options["feaIncludeDir"] = str(features.root)
     try:
-        ttfont = ufo2ft.compileTTF(ufo, **options) if kind == "ttf" else ufo2ft.compileOTF(ufo, **options)
+        ttfont = ufo2ft.compileTTF(inlined, **options) if kind == "ttf" else ufo2ft.compileOTF(inlined, **options)
         buffer = io.BytesIO()
         ttfont.save(buffer)
     except Exception as error:  # ufo2ft and feaLib raise many types; all mean this UFO does not compile
-        raise OutputError(
-            f"ufo2ft could not compile the new UFO into {output} ({error}); nothing was written, "
-            "write a .ufo and fix the source so fontmake compiles it."
-        ) from error
+        raise _CompileFailure(features.describe(error)) from error
     return buffer.getvalue()
+
+
+def include_root(ufo_path: Path) -> Path:
+    """The folder ``include()`` paths of a UFO resolve against: the one holding the UFO (as ufo2ft does), real."""
+    return Path(os.path.realpath(Path(ufo_path).absolute().parent))
+
+
+@dataclass(frozen=True)
+class UfoFeatures:
+    """A UFO's features.fea with its includes resolved and checked: what every parse and compile uses."""
+
+    text: str
+    """features.fea as stored in the UFO, include statements and all."""
+    inlined: str
+    """The same with each ``include()`` replaced by the text of the file it names, between marker comments."""
+    tree: fea_ast.FeatureFile
+    """``inlined`` parsed by feaLib."""
+    root: Path | None
+    """The real folder includes resolve against (None: a UFO only in memory, which may include nothing)."""
+    lines: tuple[tuple[int, str, int], ...]
+    """``(first line in inlined, file label, its line there)`` per inlined run, to map errors back."""
+
+    def describe(self, error: BaseException) -> str:
+        """One line for an error feaLib or ufo2ft raised on ``inlined``; included files' text is never quoted."""
+        return _describe(error, self.lines)
+
+
+def _describe(error: BaseException, lines: Sequence[tuple[int, str, int]]) -> str:
+    location = getattr(error, "location", None)
+    if not (isinstance(error, FeatureLibError) and location is not None and location.line and lines):
+        return _one_line(error)
+    top = lines[0][1]
+    label, line = top, location.line
+    for start, run_label, run_line in lines:
+        if start > location.line:
+            break
+        label, line = run_label, run_line + location.line - start
+    if label != top:
+        return f"{label} line {line}, included from {top}, is not valid there"
+    return f"{label} line {line}: {_one_line(error.args[0] if error.args else error)}"
+
+
+def read_features(text: str, glyph_names: Iterable[str], ufo_path: Path | None, root: Path | None = None) -> UfoFeatures:
+    """Resolve, check and inline the includes of a UFO's features.fea, then parse it.
+
+    Args:
+        text: the features.fea text.
+        glyph_names: the UFO's glyphs (feaLib uses them to tell glyph ranges from hyphenated names).
+        ufo_path: the UFO; names the files in errors, and its folder is the include root by default.
+            None for a UFO only in memory: then any include is refused (it has nothing to resolve against).
+        root: the folder includes resolve against and must stay inside (a designspace's folder);
+            default :func:`include_root` of ``ufo_path``.
+
+    Raises:
+        InputFontError: an include names a file outside ``root`` (absolute, ``..``, a symbolic link out),
+            a missing or non-regular file or one not UTF-8, includes nest deeper than five, or the
+            result does not parse. The message never quotes an included file's text.
+    """
+    if root is not None:
+        root = Path(os.path.realpath(root))
+    elif ufo_path is not None:
+        root = include_root(ufo_path)
+    inliner = _Inliner(ufo_path, root)
+    inliner.inline(text, inliner.label, 0)
+    inlined = "".join(inliner.parts)
+    try:
+        tree = Parser(io.StringIO(inlined), glyphNames=list(glyph_names), followIncludes=False).parse()
+    except FeatureLibError as error:
+        raise InputFontError(
+            f"{inliner.label} does not parse ({_describe(error, inliner.lines)}); fix it so ufo2ft can compile it."
+        ) from error
+    return UfoFeatures(text=text, inlined=inlined, tree=tree, root=inliner.root, lines=tuple(inliner.lines))
+
+
+class _Inliner:
+    """Builds the inlined feature text, one checked include at a time, and the line map back to files."""
+
+    def __init__(self, ufo_path: Path | None, root: Path | None) -> None:
+        self.root = root
+        self.label = f"{ufo_path.name}/features.fea" if ufo_path is not None else "features.fea"
+        self.parts: list[str] = []
+        self.lines: list[tuple[int, str, int]] = []
+        self._line = 1
+
+    def _append(self, text: str, label: str, line: int) -> None:
+        self.lines.append((self._line, label, line))
+        self.parts.append(text)
+        self._line += text.count("\n")
+
+    def _refuse(self, token: str, why: str) -> InputFontError:
+        return InputFontError(
+            f"{self.label} includes {token[:120]!r}, {why}; wai-font reads included feature files only from "
+            f"inside {self.root}, by paths relative to it."
+        )
+
+    def _read(self, token: str, depth: int) -> str:
+        if self.root is None:
+            raise InputFontError(f"{self.label} includes {token[:120]!r}, but the UFO is only in memory: "
+                                 "save it in a folder so its includes resolve.")
+        if depth >= MAX_INCLUDE_DEPTH:
+            raise self._refuse(token, f"nested more than {MAX_INCLUDE_DEPTH} includes deep (an include cycle?)")
+        path = Path(token) if os.path.isabs(token) else self.root / token
+        real = Path(os.path.realpath(path))
+        # Checked before the file is opened: nothing outside the root is ever read.
+        if real != self.root and self.root not in real.parents:
+            raise self._refuse(token, "which resolves outside the folder holding the UFO")
+        if not real.is_file():
+            raise self._refuse(token, "which does not exist" if not real.exists() else "which is not a regular file")
+        try:
+            return real.read_bytes().decode("utf-8-sig")
+        except OSError as error:
+            raise self._refuse(token, f"which cannot be read ({error.strerror})") from error
+        except UnicodeDecodeError as error:
+            raise self._refuse(token, "which is not UTF-8 text") from error
+
+    def inline(self, text: str, label: str, depth: int) -> None:
+        lexer = Lexer(text, label)
+        done = 0
+        try:
+            for token_type, token, location in lexer:
+                if token_type is not Lexer.NAME or token != "include":
+                    continue
+                start = lexer.pos_ - len(token)
+                file_type, file_token, _ = next(lexer)
+                if file_type is not Lexer.FILENAME:
+                    raise FeatureLibError("Expected file name", location)
+                shown = " ".join(file_token.split())
+                self._append(text[done:start] + "\n", label, location.line - text.count("\n", done, start))
+                self._append(f"# wai-font: inlined from {shown}\n", label, location.line)
+                self.inline(self._read(file_token, depth), file_token, depth + 1)
+                self._append(f"# wai-font: end of {shown}\n", label, location.line)
+                done = lexer.pos_
+        except FeatureLibError as error:
+            if error.location is None or error.location.file != label or label == self.label:
+                raise InputFontError(f"{self.label} does not parse ({_one_line(error)}); fix it so ufo2ft can compile it.") from error
+            raise InputFontError(
+                f"{label}, included from {self.label}, does not parse at line {error.location.line}; fix it so "
+                "ufo2ft can compile it."
+            ) from error
+        # An included file's last line ends here, so the marker after it starts a line of its own.
+        self._append(text[done:] + ("\n" if depth else ""), label, text.count("\n", 0, done) + 1)
+
+
+def _check_generated_features(ufo: ufoLib2.Font, path: Path, root: Path) -> None:
+    """The new features.fea parses: the source's did, so a failure here is wai-font's own."""
+    try:
+        read_features(ufo.features.text or "", ufo.keys(), path, root)
+    except InputFontError as error:
+        raise OutputError(
+            f"The feature code wai-font added to {path.name} does not parse ({error}); this is a wai-font bug, "
+            "please report it; nothing was written."
+        ) from error
+
+
+def _one_line(error: object) -> str:
+    """An error's text on one line, cut to a length a terminal line can show."""
+    text = " ".join(str(error).split())
+    return text if len(text) <= 300 else text[:297] + "..."
+
+
+def wai_records(ufo: ufoLib2.Font, path: Path) -> list[dict[str, str]]:
+    """The ``org.waifont.alternates`` records of a UFO, checked: a list of dicts of four strings.
+
+    Raises:
+        InputFontError: the record is not such a list (edited by hand, or written by something else).
+    """
+    records = ufo.lib.get(LIB_KEY, [])
+    problem = None if isinstance(records, list) else f"is a {type(records).__name__}, not a list"
+    for index, record in enumerate(records if problem is None else []):
+        if not isinstance(record, Mapping) or not all(isinstance(record.get(key), str) for key in _LIB_RECORD_KEYS):
+            problem = f"entry {index} is not a dict of the strings {', '.join(_LIB_RECORD_KEYS)}"
+            break
+    if problem is not None:
+        raise InputFontError(
+            f"{path.name}/lib.plist: the wai-font record {LIB_KEY!r} is damaged ({problem}); "
+            "remove that key to treat the UFO as one without wai-font alternates."
+        )
+    return [{key: record[key] for key in _LIB_RECORD_KEYS} for record in records]
 
 
 def inspect_ufo(font: FontSource) -> FontInfo:
     """Describe a UFO source: its features, free stylistic sets and the alternates wai-font added."""
     ufo = font.ufo
-    features = _parse_features(ufo.features.text or "", ufo, Path(font.path))
-    tags = set(_feature_tags(features))
+    features = read_features(ufo.features.text or "", ufo.keys(), Path(font.path))
+    tags = set(_feature_tags(features.tree))
     if ufo.kerning:
         tags.add("kern")
     if _has_mark_anchors(ufo):
         tags.add("mark")
-    records = [r for r in ufo.lib.get(LIB_KEY, []) if r["name"] in ufo]
+    records = [r for r in wai_records(ufo, Path(font.path)) if r["name"] in ufo]
     salt = _salt_lists(records)
     found = tuple(
         WaiAlternate(
@@ -245,14 +513,6 @@ def _check_alternates(
     return names
 
 
-def _parse_features(text: str, ufo: ufoLib2.Font, path: Path) -> fea_ast.FeatureFile:
-    """Parse features.fea without following includes (they are resolved at compile time, not here)."""
-    try:
-        return Parser(io.StringIO(text), glyphNames=list(ufo.keys()), followIncludes=False).parse()
-    except FeatureLibError as err:
-        raise InputFontError(f"{path.name}/features.fea does not parse ({err}); fix it so ufo2ft can compile it.") from err
-
-
 def _feature_tags(features: fea_ast.FeatureFile) -> list[str]:
     return [s.name for s in features.statements if isinstance(s, fea_ast.FeatureBlock)]
 
@@ -267,14 +527,27 @@ def _add_glyph(ufo: ufoLib2.Font, base: str, name: str, contours: Sequence[np.nd
     usable = [np.asarray(c, dtype=np.float64) for c in contours if len(c) >= 3]
     # Outers counter-clockwise, holes clockwise (y up): the UFO/PostScript convention, from nesting depth.
     for contour in orient_contours(usable, outer_clockwise=False):
-        points = _ufo_points(contour)
+        points = _ufo_points(contour, name)
         if points:
             glyph.contours.append(Contour(points=points))
 
 
-def _ufo_points(points_font: np.ndarray) -> list[Point]:
-    """UFO points of a closed cubic contour, rounded to integers; zero-length segments dropped."""
-    rounded = np.rint(points_font).astype(int)
+def _ufo_points(points_font: np.ndarray, glyph: str) -> list[Point]:
+    """UFO points of a closed cubic contour, rounded to integers; zero-length segments dropped.
+
+    Raises:
+        GlyphError: a coordinate is NaN, infinite or beyond +-32767 font units, where rounding to an
+            integer would wrap around (1e300 becomes -9223372036854775808) instead of failing.
+    """
+    if not np.all(np.isfinite(points_font)):
+        raise GlyphError(f"The alternate {glyph!r} has a coordinate that is not a finite number (NaN or infinity); "
+                         "fix its outline, nothing was written.")
+    rounded = np.rint(points_font)
+    peak = float(np.abs(rounded).max(initial=0.0))
+    if peak > MAX_COORDINATE:
+        raise GlyphError(f"The alternate {glyph!r} has a coordinate of {peak:g} font units, beyond the "
+                         f"+-{MAX_COORDINATE} a font can hold; draw it within the glyph's em, nothing was written.")
+    rounded = rounded.astype(np.int64)
     on = rounded[0::3]
     k = len(on)
     points: list[Point] = []
@@ -314,10 +587,10 @@ def _inherit_lib(ufo: ufoLib2.Font, base: str, name: str, suffix: str) -> None:
         order.insert(order.index(base) + 1 if base in order else len(order), name)
         ufo.lib["public.glyphOrder"] = order
     production = ufo.lib.get("public.postscriptNames")
-    if production is not None and base in production:
+    if isinstance(production, dict) and isinstance(production.get(base), str):
         production[name] = f"{production[base]}.{suffix}"
     categories = ufo.lib.get("public.openTypeCategories")
-    if categories is not None and base in categories:
+    if isinstance(categories, dict) and base in categories:
         categories[name] = categories[base]
 
 
@@ -376,7 +649,12 @@ def _has_mark_anchors(ufo: ufoLib2.Font) -> bool:
 
 
 def _rename_family(info: ufoLib2.objects.Info, old_family: str, new_family: str) -> None:
-    """Give the copy a family name of its own so it installs beside the original."""
+    """Give the copy a family name of its own so it installs beside the original.
+
+    The info fields that carry the family are renamed, and so are the ``openTypeNameRecords``, which
+    ufo2ft writes over the names it derives from those fields: each in its own language
+    (:func:`wai_font.fontio.naming.rename_name_records`), so a localised family gains the concept too.
+    """
 
     def renamed(value: str | None) -> str | None:
         if value is None:
@@ -386,12 +664,15 @@ def _rename_family(info: ufoLib2.objects.Info, old_family: str, new_family: str)
     old_ps = info.postscriptFontName
     style = info.styleName or "Regular"
     ps_style = old_ps.split("-", 1)[1] if old_ps and "-" in old_ps else postscript_part(style)
-    new_ps = f"{postscript_part(new_family)}-{ps_style}"[:63]
+    new_ps = postscript_name(postscript_family(new_family, old_family), ps_style, old_ps or "")
     info.familyName = renamed(info.familyName) or new_family
     info.styleMapFamilyName = renamed(info.styleMapFamilyName)
     info.openTypeNamePreferredFamilyName = renamed(info.openTypeNamePreferredFamilyName)
     info.openTypeNameWWSFamilyName = renamed(info.openTypeNameWWSFamilyName)
-    info.macintoshFONDName = renamed(info.macintoshFONDName)
+    if info.macintoshFONDName is not None:
+        # FOND names live in a Mac Roman resource: ASCII keeps them valid.
+        fond, ascii_new = info.macintoshFONDName, ascii_family(old_family, new_family)
+        info.macintoshFONDName = fond.replace(old_family, ascii_new, 1) if old_family in fond else ascii_new
     info.postscriptFontName = new_ps
     info.postscriptFullName = f"{new_family} {style}"
     if info.openTypeNameCompatibleFullName is not None:
@@ -400,3 +681,11 @@ def _rename_family(info: ufoLib2.objects.Info, old_family: str, new_family: str)
         info.openTypeNameUniqueID = (
             info.openTypeNameUniqueID.replace(old_ps, new_ps) if old_ps and old_ps in info.openTypeNameUniqueID else None
         )
+    if info.openTypeNameRecords:
+        records = [makeName(r.string, r.nameID, r.platformID, r.encodingID, r.languageID) for r in info.openTypeNameRecords]
+        rename_name_records(records, old_family, new_family, old_ps or f"{postscript_part(old_family)}-{ps_style}", new_ps)
+        info.openTypeNameRecords = [
+            NameRecord(nameID=r.nameID, platformID=r.platformID, encodingID=r.platEncID, languageID=r.langID,
+                       string=r.toUnicode())
+            for r in records
+        ]
