@@ -25,6 +25,7 @@ from wai_font.errors import ConfigError
 @click.option("-o", "--output", type=click.Path(path_type=Path), default=None, help="Output font (default: FamilyConcept-Style.ext beside FONT).")
 @click.option("--family", "family_name", default=None, help="Family name of the output (default: family + concept).")
 @click.option("--force", is_flag=True, help="Replace an existing output.")
+@click.option("--face", type=click.IntRange(min=0), default=None, help="Which font of a .ttc/.otc collection (0-based); the output is that one font.")
 def add(
     font: Path,
     glyphs: tuple[str, ...],
@@ -33,6 +34,7 @@ def add(
     output: Path | None,
     family_name: str | None,
     force: bool,
+    face: int | None,
 ) -> None:
     """Add the outline(s) to FONT as alternates reached by a new ssNN and salt."""
     from wai_font.fontio import default_output_path, open_font, read_glyph, resolve_glyph, write_alternates
@@ -43,7 +45,7 @@ def add(
         raise ConfigError(
             f"Got {len(glyphs)} --glyph and {len(outlines)} --outline options; give one --outline per --glyph, in order."
         )
-    source = open_font(font)
+    source = open_font(font, face)
     alternates = {}
     for spec, outline in zip(glyphs, outlines):
         base = resolve_glyph(source, spec)

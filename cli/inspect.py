@@ -12,11 +12,12 @@ import click
 @click.command()
 @click.argument("font", type=click.Path(path_type=Path))
 @click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
-def inspect(font: Path, as_json: bool) -> None:
+@click.option("--face", type=click.IntRange(min=0), default=None, help="Which font of a .ttc/.otc collection (0-based).")
+def inspect(font: Path, as_json: bool, face: int | None) -> None:
     """Show FONT's format, family, glyph count, features, free stylistic sets and wai-font alternates."""
     from wai_font.fontio import inspect_font, open_font
 
-    info = inspect_font(open_font(font))
+    info = inspect_font(open_font(font, face))
     if as_json:
         click.echo(json.dumps(dataclasses.asdict(info), indent=2))
         return

@@ -20,7 +20,7 @@ def _write(source: Path, output: Path) -> str:
 
 
 def test_mismatches_without_inheritance_are_detected(quicksand, tmp_path, monkeypatch):
-    monkeypatch.setattr("wai_font.fontio.binary_writer.inherit_positioning", lambda ttfont, pairs: None)
+    monkeypatch.setattr("wai_font.fontio.binary_writer.inherit_positioning", lambda ttfont, pairs: [])
     output = _write(quicksand, tmp_path / "NoKern.ttf")
     assert len(kerning_mismatches(quicksand, output, "B", {"ss01": True})) >= 10
 

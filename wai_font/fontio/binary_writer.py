@@ -1,8 +1,18 @@
 """Writing alternates into a new binary font (TTF or OTF, or WOFF/WOFF2 of it), the input's outlines kept.
 
 A binary font stays binary: round-tripping it through a UFO loses hinting, kerning written as feature
-code and more. :func:`write_alternates` works on a fresh copy of the input file's bytes and, for each
-base glyph, appends an alternate glyph at the end of the glyph order:
+code and more. :func:`write_alternates` works on a fresh copy of the input file's bytes (one face of a
+``.ttc``/``.otc`` collection; a ``.woff``/``.woff2`` unwrapped) and, for each base glyph, appends an
+alternate glyph at the end of the glyph order.
+
+**Nothing of an existing glyph changes.** fontTools recomputes every glyph's stored bounding box on
+save by default, but a TrueType rasterizer places a glyph by its ``hmtx`` left side bearing measured
+from the *stored* ``xMin``; where a font's stored box was stale (DejaVu Sans: 10 glyphs, Font Awesome:
+65), the recomputed box moved the glyph on screen. So the font is saved with ``recalcBBoxes=False``,
+every existing glyph's ``glyf`` record is put back as the input's own bytes before saving (drawing a
+glyph expands it, and fontTools would re-encode it), and only the new glyph's box is computed here,
+together with the aggregates it can widen: ``head`` and CFF ``FontBBox``, ``hhea``/``vhea`` extents and
+side bearings, ``maxp`` point and contour maxima. Everything else of the font is left as stored.
 
 1. **Direction from geometry.** The new contours may come in any direction (the optimiser's y-down
    canvas reverses them). Each contour's nesting depth is counted by containment; even depth is an
@@ -11,27 +21,39 @@ base glyph, appends an alternate glyph at the end of the glyph order:
 2. **Overlaps removed** with skia-pathops (the engine behind ``fontTools.ttLib.removeOverlaps``,
    called directly because that function strips the hints of every CFF glyph once one changes).
 3. **Outlines.** glyf cannot hold cubics: ``Cu2QuPen`` at 0.001 em (fontmake's tolerance) gives
-   quadratics. CFF charstrings store ``advance - nominalWidthX`` (nothing when the advance is the
-   ``defaultWidthX``); CFF2 charstrings store no width and take the base's ``FDArray`` private dict.
-   Coordinates are rounded to integers by the pens.
-4. **Metrics.** hmtx gets the base's advance and the new xMin; vmtx, hdmx, LTSH and VORG are filled
-   where present. A variable TTF gets the base's phantom-point deltas in gvar and the base's HVAR
-   mapping, so the advance follows the base along every axis while the outline stays static.
+   quadratics; the stored box is the control box of the points, TrueType's convention. CFF charstrings
+   store ``advance - nominalWidthX`` (nothing when the advance is the ``defaultWidthX``) of the private
+   dict they use: a CID-keyed CFF (the CJK OTFs) or a CFF2 font gives the alternate the base glyph's
+   ``FDSelect`` entry and that font dict's private dict, and a CID-keyed alternate takes the next free
+   CID (its glyph name is ``cidNNNNN``: a CID font's charset holds numbers, not names).
+4. **Metrics.** hmtx gets the base's advance and the new ``xMin``. ``vmtx`` gets the base's advance
+   height and the top bearing that puts the alternate's top where the base's vertical origin is
+   (``VORG`` gets the base's origin). ``hdmx`` gets the alternate's linear device advance at each size
+   (it has no instructions, so rasterizers round its scaled advance), ``LTSH`` 1 (linear from the first
+   pixel size), ``VDMX`` each size's extremes widened to the alternate's scaled extent. A variable TTF
+   gets the base's phantom-point deltas in gvar and the base's HVAR mapping, so the advance follows the
+   base along every axis while the outline stays static.
 5. GSUB (:mod:`wai_font.fontio.features`), GPOS/GDEF/kern (:mod:`wai_font.fontio.kerning`),
    the family name (:mod:`wai_font.fontio.naming`); ``post`` format 3 becomes 2 so shapers see the
    glyph names; DSIG, invalid after any edit, is dropped.
+6. **Graphite** tables (``Silf``, ``Glat``, ``Gloc``, ``Feat``, ``Sill``; SIL's Scheherazade) are kept
+   byte for byte: Graphite renderers shape the existing text exactly as before, and a glyph past the
+   end of ``Gloc`` simply has no Graphite attributes. They never substitute the alternate, which only
+   the OpenType tables reach, and the report says so in a warning.
 
 Nothing is written until every check has passed and the whole font has compiled; the file then
-appears atomically (:mod:`wai_font.fontio.output`). The output's extension must match the outlines
-(:func:`wai_font.fontio.output.check_output_kind`); ``.woff`` and ``.woff2`` wrap the same font for the
-web (fontTools' ``flavor``). fontTools stamps ``head.modified`` from
-``SOURCE_DATE_EPOCH`` when it is set, so identical inputs give identical bytes.
+appears atomically (:mod:`wai_font.fontio.output`). ``dry_run=True`` runs all of it, the compile
+included, and writes nothing: the pre-flight a build runs before hours of optimisation. The output's
+extension must match the outlines (:func:`wai_font.fontio.output.check_output_kind`); ``.woff`` and
+``.woff2`` wrap the same font for the web (fontTools' ``flavor``). fontTools stamps ``head.modified``
+from ``SOURCE_DATE_EPOCH`` when it is set, so identical inputs give identical bytes.
 """
 
 from __future__ import annotations
 
 import io
 import logging
+import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
@@ -42,6 +64,8 @@ from fontTools.pens.cu2quPen import Cu2QuPen
 from fontTools.pens.t2CharStringPen import T2CharStringPen
 from fontTools.pens.ttGlyphPen import TTGlyphPen
 from fontTools.ttLib import TTFont
+from fontTools.ttLib.tables.DefaultTable import DefaultTable
+from fontTools.ttLib.tables._g_l_y_f import Glyph
 from fontTools.ttLib.tables import otTables as ot
 from fontTools.ttLib.tables.TupleVariation import TupleVariation
 
@@ -50,7 +74,7 @@ from wai_font.fontio.features import add_alternate_features
 from wai_font.fontio.kerning import inherit_positioning
 from wai_font.fontio.naming import alternate_glyph_name, concept_suffix, family_with_concept, rename_binary
 from wai_font.fontio.output import atomic_write_bytes, check_output_kind, check_output_path
-from wai_font.fontio.reader import FontSource
+from wai_font.fontio.reader import FontSource, decompile_tables
 from wai_font.fontio.segments import cubic_segments, is_line, orient_contours
 from wai_font.fontio.types import WriteReport
 
@@ -95,21 +119,37 @@ def _without_overlaps(path: pathops.Path, glyph_name: str, warnings: list[str]) 
         return path
 
 
+INT16_RANGE = (-32768, 32767)
+"""Coordinates, bounding boxes and side bearings of a binary font are 16-bit signed font units."""
+GRAPHITE_TABLES = ("Silf", "Glat", "Gloc", "Feat", "Sill")
+"""SIL Graphite's tables: kept as stored (see the module docstring)."""
+MAX_CID = 65535
+"""A CFF charset stores CIDs as 16-bit numbers."""
+
+
 def _validated(base: str, contours: Sequence[np.ndarray]) -> list[np.ndarray]:
     arrays = [np.asarray(contour, dtype=np.float64) for contour in contours]
     if not arrays:
         raise GlyphError(f"The new outline for {base!r} has no contours; give at least one closed contour.")
+    low, high = INT16_RANGE
     for array in arrays:
         if array.ndim != 2 or array.shape[1] != 2 or array.shape[0] < 3 or array.shape[0] % 3:
             raise GlyphError(
                 f"The new outline for {base!r} has a contour of shape {array.shape}; each must be (3k, 2) cubic points."
             )
-        if not np.isfinite(array).all():
-            raise GlyphError(f"The new outline for {base!r} has non-finite coordinates; check the optimiser output.")
+        with np.errstate(invalid="ignore"):
+            bad = ~np.isfinite(array) | (np.round(array) < low) | (np.round(array) > high)
+        if bad.any():
+            value = array[np.unravel_index(int(np.argmax(bad)), array.shape)]
+            raise GlyphError(
+                f"The new outline for {base!r} has a coordinate a font cannot store ({value!r}); a binary font holds "
+                f"finite coordinates from {low} to {high} font units, so fix or redraw the outline."
+            )
     return arrays
 
 
-def _add_glyf_glyph(ttfont: TTFont, name: str, path: pathops.Path) -> int:
+def _add_glyf_glyph(ttfont: TTFont, name: str, path: pathops.Path) -> tuple[int, int, int, int]:
+    """Add the quadratic glyph; returns its stored box, the control box of its points."""
     tt_pen = TTGlyphPen(None)
     pen = Cu2QuPen(tt_pen, CU2QU_MAX_ERR_EM * ttfont["head"].unitsPerEm, reverse_direction=False, all_quadratic=True)
     path.draw(pen)
@@ -117,21 +157,34 @@ def _add_glyf_glyph(ttfont: TTFont, name: str, path: pathops.Path) -> int:
     glyf = ttfont["glyf"]
     glyf[name] = glyph
     glyph.recalcBounds(glyf)
-    return int(glyph.xMin)
+    maxp = ttfont["maxp"]
+    if maxp.tableVersion == 0x00010000 and glyph.numberOfContours > 0:
+        points, contours = glyph.getMaxpValues()
+        maxp.maxPoints = max(maxp.maxPoints, points)
+        maxp.maxContours = max(maxp.maxContours, contours)
+    return int(glyph.xMin), int(glyph.yMin), int(glyph.xMax), int(glyph.yMax)
 
 
-def _add_cff_glyph(ttfont: TTFont, base: str, name: str, path: pathops.Path) -> int:
+def _free_cids(charset: Sequence[str], count: int) -> list[int]:
+    used = {int(name[3:]) for name in charset if name.startswith("cid") and name[3:].isdigit()}
+    fresh = [cid for cid in range(max(used, default=0) + 1, MAX_CID + 1)][:count]
+    if len(fresh) < count:
+        fresh += [cid for cid in range(1, MAX_CID + 1) if cid not in used][: count - len(fresh)]
+    return fresh
+
+
+def _add_cff_glyph(ttfont: TTFont, base: str, name: str, path: pathops.Path) -> tuple[int, int, int, int]:
+    """Add the charstring in the base's font dict; returns its bounds (CFF's convention: the curves')."""
     is_cff2 = "CFF2" in ttfont
     cff = ttfont["CFF2" if is_cff2 else "CFF "].cff
     top = cff.topDictIndex[0]
     char_strings = top.CharStrings
+    fd_select = getattr(top, "FDSelect", None)
+    fd_index = fd_select[ttfont.getGlyphID(base)] if fd_select is not None else 0
+    private = top.FDArray[fd_index].Private if hasattr(top, "FDArray") else top.Private
     if is_cff2:
-        fd_select = getattr(top, "FDSelect", None)
-        fd_index = fd_select[ttfont.getGlyphID(base)] if fd_select is not None else 0
-        private = top.FDArray[fd_index].Private
         width = None
     else:
-        private = top.Private
         advance = ttfont["hmtx"][base][0]
         width = None if advance == private.defaultWidthX else advance - private.nominalWidthX
     pen = T2CharStringPen(width, None, CFF2=is_cff2)
@@ -143,37 +196,92 @@ def _add_cff_glyph(ttfont: TTFont, base: str, name: str, path: pathops.Path) -> 
     else:
         char_strings.charStrings[name] = char_string
     top.charset.append(name)
-    if is_cff2 and getattr(top, "FDSelect", None) is not None:
-        top.FDSelect.append(fd_index)
+    if fd_select is not None:
+        fd_select.append(fd_index)
+    if hasattr(top, "ROS"):
+        top.CIDCount = max(getattr(top, "CIDCount", 0), int(name[3:]) + 1)
     bounds_pen = BoundsPen(None)
     char_string.draw(bounds_pen)
-    return int(round(bounds_pen.bounds[0])) if bounds_pen.bounds else 0
+    if bounds_pen.bounds is None:
+        return 0, 0, 0, 0
+    x_min, y_min, x_max, y_max = bounds_pen.bounds
+    box = (math.floor(x_min), math.floor(y_min), math.ceil(x_max), math.ceil(y_max))
+    if not is_cff2 and hasattr(top, "FontBBox"):
+        old = top.FontBBox
+        top.FontBBox = [min(old[0], box[0]), min(old[1], box[1]), max(old[2], box[2]), max(old[3], box[3])]
+    return box
 
 
-def _glyph_bounds(ttfont: TTFont, name: str) -> tuple[float, float, float, float] | None:
+def _base_top(font: FontSource, base: str) -> float:
+    """The top of the base glyph as rasterizers take it: its stored glyf box, or its CFF curves' extent."""
+    ttfont = font.ttfont
+    if "glyf" in ttfont:
+        return float(getattr(ttfont["glyf"][base], "yMax", 0))
     pen = BoundsPen(ttfont.getGlyphSet())
-    ttfont.getGlyphSet()[name].draw(pen)
-    return pen.bounds
+    ttfont.getGlyphSet()[base].draw(pen)
+    return pen.bounds[3] if pen.bounds else 0.0
 
 
-def _fill_other_metrics(ttfont: TTFont, base: str, name: str) -> None:
-    """vmtx, VORG, hdmx and LTSH entries, which fontTools refuses to compile without."""
-    bounds = _glyph_bounds(ttfont, name)
+def _widen_aggregates(ttfont: TTFont, advance: int, box: tuple[int, int, int, int]) -> None:
+    """Let head and hhea cover the new glyph; the values the existing glyphs set stay."""
+    x_min, y_min, x_max, y_max = box
+    head = ttfont["head"]
+    head.xMin, head.yMin = min(head.xMin, x_min), min(head.yMin, y_min)
+    head.xMax, head.yMax = max(head.xMax, x_max), max(head.yMax, y_max)
+    hhea = ttfont["hhea"]
+    hhea.advanceWidthMax = max(hhea.advanceWidthMax, advance)
+    hhea.minLeftSideBearing = min(hhea.minLeftSideBearing, x_min)
+    hhea.minRightSideBearing = min(hhea.minRightSideBearing, advance - x_max)
+    hhea.xMaxExtent = max(hhea.xMaxExtent, x_max)
+
+
+def _device_advance(advance: int, ppem: int, units_per_em: int) -> int:
+    # An uninstructed glyph's advance scales linearly and rounds to whole pixels.
+    return min(255, math.floor(advance * ppem / units_per_em + 0.5))
+
+
+def _fill_other_metrics(ttfont: TTFont, font: FontSource, base: str, name: str, box: tuple[int, int, int, int]) -> None:
+    """vmtx, VORG, hdmx, LTSH and VDMX entries, which fontTools refuses to compile without (or which
+    would clip the alternate)."""
+    units_per_em = ttfont["head"].unitsPerEm
+    x_min, y_min, x_max, y_max = box
     if "vmtx" in ttfont:
         height, top_bearing = ttfont["vmtx"][base]
-        base_bounds = _glyph_bounds(ttfont, base)
-        origin = top_bearing + (base_bounds[3] if base_bounds else 0)
-        ttfont["vmtx"][name] = (height, int(round(origin - (bounds[3] if bounds else 0))))
+        if "VORG" in ttfont:
+            vorg = ttfont["VORG"]
+            origin = vorg.VOriginRecords.get(base, vorg.defaultVertOriginY)
+        else:
+            origin = top_bearing + _base_top(font, base)
+        new_bearing = int(round(origin - y_max))
+        ttfont["vmtx"][name] = (height, new_bearing)
+        if "vhea" in ttfont:
+            vhea = ttfont["vhea"]
+            vhea.advanceHeightMax = max(vhea.advanceHeightMax, height)
+            vhea.minTopSideBearing = min(vhea.minTopSideBearing, new_bearing)
+            vhea.minBottomSideBearing = min(vhea.minBottomSideBearing, height - new_bearing - (y_max - y_min))
+            vhea.yMaxExtent = max(vhea.yMaxExtent, new_bearing + (y_max - y_min))
     if "VORG" in ttfont:
         records = ttfont["VORG"].VOriginRecords
         if base in records:
             records[name] = records[base]
     if "hdmx" in ttfont:
-        for widths in ttfont["hdmx"].hdmx.values():
-            widths[name] = widths[base]
+        hdmx = ttfont["hdmx"]
+        advance = ttfont["hmtx"][base][0]
+        # fontTools reads each size as a read-only mapping over the old glyph order.
+        hdmx.hdmx = {
+            ppem: {**{glyph: widths[glyph] for glyph in widths}, name: _device_advance(advance, ppem, units_per_em)}
+            for ppem, widths in hdmx.hdmx.items()
+        }
     if "LTSH" in ttfont:
-        # An unhinted glyph scales linearly at every size.
+        # An unhinted glyph scales linearly from the first pixel size.
         ttfont["LTSH"].yPels[name] = 1
+    if "VDMX" in ttfont:
+        for group in ttfont["VDMX"].groups:
+            for ppem, (top, bottom) in list(group.items()):
+                group[ppem] = (
+                    max(top, math.ceil(y_max * ppem / units_per_em)),
+                    min(bottom, math.floor(y_min * ppem / units_per_em)),
+                )
 
 
 def _explicit_map(ttfont: TTFont, var_map: ot.VarIdxMap | None, existing: list[str]) -> ot.VarIdxMap:
@@ -215,26 +323,57 @@ def _follow_base_metrics(ttfont: TTFont, pairs: Mapping[str, str], existing: lis
             mapping.mapping[alt] = mapping.mapping[base]
 
 
-def _load_copy(font: FontSource) -> TTFont:
+def _load_copy(font: FontSource) -> tuple[TTFont, dict[str, bytes]]:
+    """A fresh, fully decompiled copy of the input face, and each existing glyf record's own bytes."""
     try:
-        ttfont = TTFont(io.BytesIO(font.path.read_bytes()))
+        data = font.path.read_bytes()
     except OSError as error:
         raise InputFontError(f"Cannot read {font.path} again: {error.strerror}; check that it still exists.") from error
-    # Tables read lazily after the glyph order grows would be parsed against the wrong glyph count.
-    ttfont.ensureDecompiled()
-    return ttfont
+    number = -1 if font.face is None else font.face
+    ttfont = TTFont(io.BytesIO(data), fontNumber=number, recalcBBoxes=False)
+    for tag in GRAPHITE_TABLES:
+        if tag in ttfont:
+            # fontTools' Graphite compilers need an entry for every glyph; stored bytes need none.
+            raw = DefaultTable(tag)
+            raw.data = ttfont.reader[tag]
+            ttfont[tag] = raw
+    glyf_bytes: dict[str, bytes] = {}
+    if "glyf" in ttfont:
+        # Before any other table is read: gvar's decompiler expands every glyph it counts points of.
+        glyf_bytes = {name: glyph.data for name, glyph in ttfont["glyf"].glyphs.items() if hasattr(glyph, "data")}
+    decompile_tables(ttfont)
+    return ttfont, glyf_bytes
 
 
-def _check_metrics(ttfont: TTFont, name: str, warnings: list[str]) -> None:
-    bounds = _glyph_bounds(ttfont, name)
-    if bounds is None or "OS/2" not in ttfont:
+def _restore_glyf_records(ttfont: TTFont, glyf_bytes: Mapping[str, bytes]) -> None:
+    glyphs = ttfont["glyf"].glyphs
+    for name, data in glyf_bytes.items():
+        glyphs[name] = Glyph(data)
+
+
+def _check_metrics(ttfont: TTFont, name: str, box: tuple[int, int, int, int], warnings: list[str]) -> None:
+    if "OS/2" not in ttfont:
         return
     os2 = ttfont["OS/2"]
-    if bounds[3] > os2.usWinAscent or bounds[1] < -os2.usWinDescent:
+    if box[3] > os2.usWinAscent or box[1] < -os2.usWinDescent:
         warnings.append(
             f"{name} reaches outside the font's Windows ascent/descent ({os2.usWinAscent}/{os2.usWinDescent}); "
             "Windows clips it there."
         )
+
+
+def _alternate_names(font: FontSource, ttfont: TTFont, bases: Sequence[str], concept: str, known: set[str]) -> dict[str, str]:
+    if "CFF " in ttfont and hasattr(ttfont["CFF "].cff.topDictIndex[0], "ROS"):
+        cids = _free_cids(ttfont.getGlyphOrder(), len(bases))
+        return {base: f"cid{cid:05d}" for base, cid in zip(bases, cids)}
+    suffix = concept_suffix(concept)
+    names = {base: alternate_glyph_name(base, suffix) for base in bases}
+    for name in names.values():
+        if name in known:
+            raise GlyphError(
+                f"{font.path.name} already has a glyph {name!r}; use another concept or start from the original font."
+            )
+    return names
 
 
 def write_alternates(
@@ -245,29 +384,37 @@ def write_alternates(
     *,
     family_name: str | None = None,
     force: bool = False,
+    dry_run: bool = False,
 ) -> WriteReport:
     """Write a new font holding one alternate per base glyph, reached by a free ssNN and salt.
 
     ``alternates`` maps base glyph names to closed cubic contours in font units (y up, any
-    direction), each of shape (3k, 2). TTF and OTF inputs give a binary font with the same outline
-    format, as ``.ttf``/``.otf`` or as ``.woff``/``.woff2``; a UFO input is handed to
+    direction), each of shape (3k, 2). TTF and OTF inputs (also one face of a collection, or a
+    WOFF/WOFF2) give a binary font with the same outline format, as ``.ttf``/``.otf`` or as
+    ``.woff``/``.woff2``; a UFO input is handed to
     :func:`wai_font.fontio.ufo_writer.write_ufo_alternates` (``.ufo``, or ``.ttf``/``.otf`` compiled).
+    With ``dry_run`` every check and the whole compile run, and nothing is written: the returned
+    report says what a real write would give.
 
     Raises:
         OutputError: the output's extension does not fit the input (:func:`check_output_kind`), it is
             the input, or it exists without ``force``; checked before anything is read or written.
+        GlyphError: a base glyph is missing, an alternate's name is taken, or an outline is not closed
+            cubic contours of coordinates a font can store.
     """
     output = Path(output)
     kind = check_output_kind(font, output)
     if font.format == "ufo":
         from wai_font.fontio.ufo_writer import write_ufo_alternates
 
-        return write_ufo_alternates(font, concept, alternates, output, family_name=family_name, force=force)
+        return write_ufo_alternates(
+            font, concept, alternates, output, family_name=family_name, force=force, dry_run=dry_run
+        )
     check_output_path(font.path, output, force)
     if not alternates:
         raise GlyphError("No alternates were given; name at least one glyph.")
     contours = {base: _validated(base, outline) for base, outline in alternates.items()}
-    ttfont = _load_copy(font)
+    ttfont, glyf_bytes = _load_copy(font)
     existing = list(ttfont.getGlyphOrder())
     known = set(existing)
     for base in contours:
@@ -278,13 +425,7 @@ def write_alternates(
             f"{font.path.name} has {len(existing)} glyphs and OpenType allows {MAX_GLYPHS}; "
             "no alternate fits, use a subset of the font."
         )
-    suffix = concept_suffix(concept)
-    names = {base: alternate_glyph_name(base, suffix) for base in contours}
-    for name in names.values():
-        if name in known:
-            raise GlyphError(
-                f"{font.path.name} already has a glyph {name!r}; use another concept or start from the original font."
-            )
+    names = _alternate_names(font, ttfont, list(contours), concept, known)
 
     warnings: list[str] = []
     # CFF keeps names in its charset (and OTS rejects post 2 beside it); glyf and CFF2 need post 2.
@@ -298,39 +439,53 @@ def write_alternates(
     for base, name in names.items():
         path = _without_overlaps(_skia_path(orient_contours(contours[base], outer_clockwise)), name, warnings)
         if "glyf" in ttfont:
-            x_min = _add_glyf_glyph(ttfont, name, path)
+            box = _add_glyf_glyph(ttfont, name, path)
         else:
-            x_min = _add_cff_glyph(ttfont, base, name, path)
-        ttfont["hmtx"][name] = (ttfont["hmtx"][base][0], x_min)
-        _fill_other_metrics(ttfont, base, name)
-        _check_metrics(ttfont, name, warnings)
+            box = _add_cff_glyph(ttfont, base, name, path)
+        advance = ttfont["hmtx"][base][0]
+        ttfont["hmtx"][name] = (advance, box[0])
+        _widen_aggregates(ttfont, advance, box)
+        _fill_other_metrics(ttfont, font, base, name, box)
+        _check_metrics(ttfont, name, box, warnings)
     if font.is_variable:
         _follow_base_metrics(ttfont, names, existing)
         warnings.append(
             f"{font.path.name} is a variable font: the alternates' outlines stay the same at every axis position; "
             "only their advances follow the base glyphs."
         )
+    graphite = [tag for tag in GRAPHITE_TABLES if tag in ttfont]
+    if graphite:
+        warnings.append(
+            f"{font.path.name} also shapes with Graphite ({', '.join(graphite)}): Graphite renderers keep the "
+            "font's own Graphite rules and never show the alternates; OpenType shapers do."
+        )
 
     merge = add_alternate_features(ttfont, names, concept)
+    warnings.extend(getattr(merge, "warnings", ()))
     if merge.feature_tag is None:
         warnings.append(
             f"All twenty stylistic sets (ss01-ss20) are taken in {font.path.name}; the alternates are reachable "
             "through salt only."
         )
-    inherit_positioning(ttfont, names)
+    warnings.extend(inherit_positioning(ttfont, names))
     rename_binary(ttfont, family_name or family_with_concept(font.family, concept))
     if "DSIG" in ttfont:
         del ttfont["DSIG"]
+    if "glyf" in ttfont:
+        _restore_glyf_records(ttfont, glyf_bytes)
 
-    if kind in ("woff", "woff2"):
-        ttfont.flavor = kind
+    # A WOFF/WOFF2 input is read unwrapped; the output's extension alone says whether to wrap it.
+    ttfont.flavor = kind if kind in ("woff", "woff2") else None
     buffer = io.BytesIO()
     try:
         ttfont.save(buffer)
     except Exception as error:  # a compile failure is a bug; say where, write nothing
         raise OutputError(f"Could not compile the new font for {output}: {error}; nothing was written.") from error
-    atomic_write_bytes(output, buffer.getvalue())
-    log.info("wrote %s with %s", output, ", ".join(names.values()))
+    if dry_run:
+        log.info("dry run: %s would be written with %s", output, ", ".join(names.values()))
+    else:
+        atomic_write_bytes(output, buffer.getvalue())
+        log.info("wrote %s with %s", output, ", ".join(names.values()))
     return WriteReport(
         output=str(output),
         feature_tag=merge.feature_tag,
@@ -338,4 +493,3 @@ def write_alternates(
         salt_index=dict(merge.salt_index),
         warnings=tuple(warnings),
     )
-

@@ -8,7 +8,14 @@ appears in positioning data, the alternate is added beside it with the same valu
   whose second glyph is the base are duplicated for the alternate.
 * PairPos format 2: the alternate joins the base's class on both sides.
 * CursivePos, MarkBasePos, MarkLigPos, MarkMarkPos: the base's anchors are copied.
-* GDEF: glyph class, mark attachment class and mark glyph sets; legacy ``kern`` format 0 pairs.
+* GDEF: glyph class, mark attachment class and mark glyph sets.
+* Legacy ``kern`` format 0 pairs, only where the font has no GPOS ``kern`` feature. That table is for
+  software that kerns character glyphs only (Windows GDI, PowerPoint), and fontbakery's
+  ``kern_table`` check fails a font whose ``kern`` pairs name a glyph that no ``cmap`` maps, which an
+  alternate never is. Where GPOS has ``kern``, every OpenType shaper (HarfBuzz, DirectWrite, CoreText)
+  kerns from GPOS and ignores the legacy table, so it is left as it was and the check still passes.
+  Where it has not (Gentium), HarfBuzz kerns from the legacy table, so the alternate's pairs are added
+  there, and the returned warning says that fontbakery's check will flag them.
 
 Extension lookups (GPOS type 9) are opened. Alternates are appended at the end of the glyph order, so
 appending them at the end of a coverage keeps it sorted by glyph ID and the parallel record arrays
@@ -135,7 +142,9 @@ def _inherit_gdef(gdef: ot.GDEF, pairs: Mapping[str, str]) -> None:
         ]
 
 
-def _inherit_legacy_kern(kern, pairs: Mapping[str, str]) -> None:
+def _inherit_legacy_kern(kern, pairs: Mapping[str, str]) -> list[str]:
+    """Copy the bases' format 0 pairs to the alternates; returns the alternates that got pairs."""
+    added: set[str] = set()
     for subtable in kern.kernTables:
         table = getattr(subtable, "kernTable", None)
         if table is None:
@@ -148,17 +157,34 @@ def _inherit_legacy_kern(kern, pairs: Mapping[str, str]) -> None:
                 table[(left, new_right)] = value
             if new_left is not None and new_right is not None:
                 table[(new_left, new_right)] = value
+            added.update(glyph for glyph in (new_left, new_right) if glyph is not None)
+    return [alt for alt in pairs.values() if alt in added]
 
 
-def inherit_positioning(ttfont: TTFont, pairs: Mapping[str, str]) -> None:
+def has_gpos_kerning(ttfont: TTFont) -> bool:
+    """Whether GPOS has a ``kern`` feature, so that shapers ignore a legacy ``kern`` table."""
+    if "GPOS" not in ttfont or ttfont["GPOS"].table.FeatureList is None:
+        return False
+    return any(record.FeatureTag == "kern" for record in ttfont["GPOS"].table.FeatureList.FeatureRecord)
+
+
+def inherit_positioning(ttfont: TTFont, pairs: Mapping[str, str]) -> list[str]:
     """Give each alternate (``pairs``: base -> alternate) its base's GPOS, GDEF and ``kern`` data.
 
     The alternates must already be in the glyph order, after every other glyph, in the order of
-    ``pairs``.
+    ``pairs``. Returns warnings for the user (a legacy ``kern`` table that now names alternates).
     """
+    warnings: list[str] = []
     if "GDEF" in ttfont:
         _inherit_gdef(ttfont["GDEF"].table, pairs)
     if "GPOS" in ttfont:
         _inherit_gpos(ttfont["GPOS"].table, pairs)
-    if "kern" in ttfont:
-        _inherit_legacy_kern(ttfont["kern"], pairs)
+    if "kern" in ttfont and not has_gpos_kerning(ttfont):
+        added = _inherit_legacy_kern(ttfont["kern"], pairs)
+        if added:
+            warnings.append(
+                f"The font kerns only through its legacy 'kern' table, so {', '.join(added)} now appear there "
+                "(HarfBuzz kerns them like their bases); fontbakery's kern_table check flags kern pairs of glyphs "
+                "that no cmap maps."
+            )
+    return warnings
