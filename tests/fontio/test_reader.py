@@ -96,10 +96,10 @@ def test_bad_inputs(tmp_path, quicksand):
     truncated.write_bytes(quicksand.read_bytes()[:60000])
     with pytest.raises(InputFontError, match="truncated"):
         open_font(truncated)
-    woff = tmp_path / "font.woff2"
-    woff.write_bytes(quicksand.read_bytes())
-    with pytest.raises(InputFontError, match=r"\.ttf, \.otf, \.ufo"):
-        open_font(woff)
+    unknown = tmp_path / "font.woff3"
+    unknown.write_bytes(quicksand.read_bytes())
+    with pytest.raises(InputFontError, match=r"\.ttf, \.otf, .*\.ufo"):
+        open_font(unknown)
 
 
 def test_resolve_glyph_forms(quicksand, inter_vf):

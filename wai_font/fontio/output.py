@@ -70,6 +70,11 @@ def check_output_kind(font: FontSource, output: Path) -> OutputKind:
     extension = output.suffix.lower()
     extensions = _either(list(kinds))
     kind = kinds.get(extension)
+    if kind is None and extension in (".ttc", ".otc"):
+        raise OutputError(
+            f"Output {output}: wai-font writes one font, not a collection (a face of a .ttc/.otc input is written "
+            f"on its own); name the output {extensions}."
+        )
     if kind is None and font.format != "ufo" and extension in (".ttf", ".otf", ".ufo"):
         outlines = "TrueType (glyf)" if font.format == "ttf" else font.flavor
         raise OutputError(

@@ -39,8 +39,9 @@ if TYPE_CHECKING:
 
 log = logging.getLogger(__name__)
 
-BINARY_EXTENSIONS = (".ttf", ".otf")
-SUPPORTED_EXTENSIONS = (".ttf", ".otf", ".ufo")
+BINARY_EXTENSIONS = (".ttf", ".otf", ".woff", ".woff2")
+COLLECTION_EXTENSIONS = (".ttc", ".otc")
+SUPPORTED_EXTENSIONS = (".ttf", ".otf", ".ttc", ".otc", ".woff", ".woff2", ".ufo")
 
 
 @dataclass(frozen=True)
@@ -69,6 +70,9 @@ class FontSource:
     """The loaded binary font, or None for a UFO."""
     ufo: ufoLib2.Font | None
     """The loaded ``ufoLib2.Font``, or None for a binary font."""
+    face: int | None = None
+    """The face's index in a ``.ttc``/``.otc`` collection, or None for a single font. Writers load this
+    face again and write it as a single font."""
 
     @property
     def glyph_names(self) -> list[str]:
@@ -92,7 +96,9 @@ class FontSource:
 
 
 def _not_a_font(path: Path, reason: str) -> InputFontError:
-    return InputFontError(f"{path} is not a usable font ({reason}); give a valid .ttf, .otf or .ufo font.")
+    return InputFontError(
+        f"{path} is not a usable font ({reason}); give a valid .ttf, .otf, .ttc, .otc, .woff, .woff2 or .ufo font."
+    )
 
 
 def _binary_metrics(ttfont: TTFont) -> FontMetrics:
@@ -130,15 +136,64 @@ def _name(ttfont: TTFont, preferred: int, fallback: int) -> str:
     return str(table.getDebugName(preferred) or table.getDebugName(fallback) or "")
 
 
-def _open_binary(path: Path) -> FontSource:
+def decompile_tables(ttfont: TTFont) -> None:
+    """Decompile every table now, except that glyf records stay packed until a glyph is drawn.
+
+    Tables parsed lazily after a writer grows the glyph order would be read against the wrong glyph
+    count. Expanding every glyf record, on the other hand, costs 10 s on a 45,000-glyph CJK font, and
+    a record is only ever needed when its glyph is drawn; the writers keep the others' bytes as stored.
+    """
+    for tag in ttfont.keys():
+        table = ttfont[tag]
+        if tag != "glyf" and hasattr(table, "ensureDecompiled"):
+            table.ensureDecompiled(recurse=True)
+    ttfont.lazy = False
+
+
+def _read_bytes(path: Path) -> bytes:
     try:
-        data = path.read_bytes()
+        return path.read_bytes()
     except OSError as error:
         raise InputFontError(f"Cannot read {path}: {error.strerror}; check the path and its permissions.") from error
+
+
+def collection_faces(path: Path, data: bytes) -> list[str]:
+    """The full name (name ID 4) of each face of a ``.ttc``/``.otc`` collection, in index order."""
+    from fontTools.ttLib import TTCollection
+
     try:
-        ttfont = TTFont(io.BytesIO(data), lazy=False)
+        collection = TTCollection(io.BytesIO(data), lazy=True)
+        return [_name(face, 4, 1) or f"face {index}" for index, face in enumerate(collection.fonts)]
+    except Exception as error:  # fontTools raises many kinds for damaged data
+        raise _not_a_font(path, "truncated or not a font collection") from error
+
+
+def _chosen_face(path: Path, data: bytes, face: int | None) -> int:
+    faces = collection_faces(path, data)
+    listing = "; ".join(f"{index}: {name}" for index, name in enumerate(faces))
+    if face is None:
+        if len(faces) == 1:
+            return 0
+        raise InputFontError(
+            f"{path} is a collection of {len(faces)} fonts ({listing}); choose one with --face N."
+        )
+    if not 0 <= face < len(faces):
+        raise InputFontError(f"{path} has no face {face}; its faces are {listing}. Choose one with --face N.")
+    return face
+
+
+def _open_binary(path: Path, face: int | None) -> FontSource:
+    data = _read_bytes(path)
+    if data[:4] == b"ttcf":
+        face = _chosen_face(path, data, face)
+    elif face not in (None, 0):
+        raise InputFontError(f"{path} is a single font, not a collection, so it has no face {face}; leave out --face.")
+    else:
+        face = None
+    try:
+        ttfont = TTFont(io.BytesIO(data), fontNumber=-1 if face is None else face)
         # Decompiling every table here turns a truncated or corrupt file into one clear error now.
-        ttfont.ensureDecompiled()
+        decompile_tables(ttfont)
     except Exception as error:  # fontTools raises many kinds for damaged data
         raise _not_a_font(path, "truncated or not an OpenType font") from error
     missing = [tag for tag in ("head", "hhea", "hmtx", "maxp", "cmap", "name", "post") if tag not in ttfont]
@@ -148,11 +203,6 @@ def _open_binary(path: Path) -> FontSource:
         flavor, font_format = "glyf", "ttf"
     elif "CFF " in ttfont:
         flavor, font_format = "CFF", "otf"
-        if hasattr(ttfont["CFF "].cff.topDictIndex[0], "ROS"):
-            raise InputFontError(
-                f"{path} is a CID-keyed CFF font, whose glyphs have no names to add alternates to; "
-                "use a name-keyed OTF or a TTF."
-            )
     elif "CFF2" in ttfont:
         flavor, font_format = "CFF2", "otf"
     else:
@@ -175,6 +225,7 @@ def _open_binary(path: Path) -> FontSource:
         metrics=metrics,
         ttfont=ttfont,
         ufo=None,
+        face=face,
     )
 
 
@@ -222,18 +273,25 @@ def _open_ufo(path: Path) -> FontSource:
     )
 
 
-def open_font(path: str | Path) -> FontSource:
-    """Open a .ttf, .otf or .ufo font and check that its outlines and tables can be read."""
+def open_font(path: str | Path, face: int | None = None) -> FontSource:
+    """Open a font and check that its outlines and tables can be read.
+
+    Reads .ttf, .otf (CFF, CFF2, CID-keyed CFF), their web wrappers .woff and .woff2, collections
+    .ttc/.otc and UFO folders. ``face`` picks the font of a collection (0-based); a collection of
+    several faces needs it, and the error without it lists the faces.
+    """
     path = Path(path)
     if not path.exists():
         raise InputFontError(f"{path} does not exist; give the path to a .ttf, .otf or .ufo font.")
     extension = path.suffix.lower()
     if extension == ".ufo":
+        if face is not None:
+            raise InputFontError(f"{path} is a UFO, not a collection; leave out --face.")
         return _open_ufo(path)
-    if extension in BINARY_EXTENSIONS:
+    if extension in BINARY_EXTENSIONS + COLLECTION_EXTENSIONS:
         if path.is_dir():
             raise _not_a_font(path, "it is a folder")
-        return _open_binary(path)
+        return _open_binary(path, face)
     raise InputFontError(
         f"{path} has an unknown extension {extension or '(none)'!r}; wai-font reads {', '.join(SUPPORTED_EXTENSIONS)} fonts."
     )
