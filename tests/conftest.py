@@ -8,6 +8,8 @@ from pathlib import Path
 import pytest
 
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
+# As the command line does (cli/__init__.py): OpenMP threads that spin stall a loaded 2-core machine.
+os.environ.setdefault("OMP_WAIT_POLICY", "PASSIVE")
 os.environ.setdefault("SOURCE_DATE_EPOCH", "1700000000")
 
 SAMPLES = Path(__file__).resolve().parents[1] / "sample_fonts"

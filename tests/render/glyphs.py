@@ -70,3 +70,22 @@ def freetype_glyph(font_path: Path, char: str, ppem: int, origin: tuple[int, int
     top, left = origin[1] - face.glyph.bitmap_top, origin[0] + face.glyph.bitmap_left
     image[top : top + bitmap.rows, left : left + bitmap.width] = rows
     return closed, image
+
+
+def optimiser_glyph(font_path: Path, glyph_name: str, offset_px: tuple[float, float] = (0.0, 0.0)):
+    """A glyph framed and subdivided exactly as the optimiser starts from it, float64 tensors in canvas px.
+
+    ``fit_frame`` puts the cap height 360 px tall, centred on the 600 px canvas; subdivision gives the
+    paper's point count. ``offset_px`` moves the whole glyph (see tests/render/gradient_reference.py).
+    """
+    import torch
+
+    from wai_font.geometry import Outline, fit_frame, subdivide, target_point_count
+
+    font = open_font(font_path)
+    glyph = read_glyph(font, glyph_name)
+    frame = fit_frame(glyph.contours, font.metrics)
+    outline = Outline.from_contours([frame.font_to_canvas(c) for c in glyph.contours], dtype=torch.float64)
+    char = chr(glyph.unicode) if glyph.unicode is not None else None
+    shift = torch.tensor(offset_px, dtype=torch.float64)
+    return [c.detach() + shift for c in subdivide(outline, target_point_count(char, outline)).contours()]

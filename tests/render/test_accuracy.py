@@ -39,7 +39,7 @@ def test_real_glyph_matches_exact_areas(glyphs, font, name) -> None:
     exact = region_coverage(region, 600, 600)
     mean, edge = errors(ours, exact)
     assert mean < 1e-3
-    assert edge < 0.02
+    assert edge < 0.002  # issue 13: edge-pixel coverage error at most 0.2 %
     assert np.abs(ours - exact).max() < 0.02
     assert ours.sum() == pytest.approx(region.area, rel=1e-3)
 

@@ -8,12 +8,19 @@ import torch
 
 from tests.render.reference import flatten_contour
 from tests.render.shapes import disc, polygon
-from wai_font.render.flatten import FLATNESS_TOLERANCE_PX, chord_counts, contour_segments, flatten_segments
+from wai_font.render.flatten import (
+    FLATNESS_TOLERANCE_PX,
+    WEIGHT_TOLERANCE,
+    chord_counts,
+    contour_segments,
+    flatten_segments,
+    min_chords_for_weights,
+)
 
 
 def flattened(contour: np.ndarray, tolerance: float = FLATNESS_TOLERANCE_PX):
     segments = contour_segments(torch.tensor(contour))
-    counts = chord_counts(segments, tolerance, 1024)
+    counts = chord_counts(segments, tolerance, min_chords_for_weights(WEIGHT_TOLERANCE), 1024)
     following = torch.arange(len(segments)).roll(-1)
     return counts, *flatten_segments(segments, counts, following)
 
@@ -28,11 +35,35 @@ def test_segments_of_a_contour_close_the_loop() -> None:
 
 def test_chord_counts_follow_the_bend_and_stay_bounded() -> None:
     line = contour_segments(torch.tensor(polygon([(0.0, 0.0), (500.0, 0.0), (0.0, 1.0)])))
-    assert chord_counts(line, 0.01, 1024).tolist() == [1, 1, 1]
-    small, large = (chord_counts(contour_segments(torch.tensor(disc((0.0, 0.0), r))), 0.01, 1024) for r in (10, 160))
+    assert chord_counts(line, 0.01, 1, 1024).tolist() == [1, 1, 1]
+    assert chord_counts(line, 0.01, 6, 1024).tolist() == [6, 6, 6]
+    small, large = (chord_counts(contour_segments(torch.tensor(disc((0.0, 0.0), r))), 0.01, 1, 1024) for r in (10, 160))
     assert (large > 3 * small).all()
     broken = torch.full((1, 4, 2), float("nan"))
-    assert chord_counts(broken, 0.01, 64).tolist() == [64]
+    assert chord_counts(broken, 0.01, 6, 64).tolist() == [64]
+    assert chord_counts(line, 0.01, 6, 4).tolist() == [4, 4, 4]
+
+
+@pytest.mark.parametrize("tolerance", [0.2, 0.05, 0.01])
+def test_min_chords_bound_the_interpolated_bernstein_weights(tolerance) -> None:
+    n = min_chords_for_weights(tolerance)
+    fine = torch.linspace(0, 1, 4001, dtype=torch.float64)
+
+    def weights(t: torch.Tensor) -> torch.Tensor:
+        s = 1 - t
+        return torch.stack([s**3, 3 * t * s * s, 3 * t * t * s, t**3], dim=-1)
+
+    def worst_error(chords: int) -> float:
+        knots = torch.arange(chords + 1, dtype=torch.float64) / chords
+        values = weights(knots)
+        cell = (fine * chords).floor().clamp(max=chords - 1).long()
+        u = (fine * chords - cell)[:, None]
+        interpolated = (1 - u) * values[cell] + u * values[cell + 1]
+        return float((interpolated - weights(fine)).abs().max())
+
+    assert worst_error(n) <= 1.5 / n**2 <= tolerance < 1.5 / (n - 1) ** 2
+    with pytest.raises(ValueError, match="positive"):
+        min_chords_for_weights(0)
 
 
 def test_chords_form_a_closed_polyline_near_the_curve() -> None:

@@ -14,8 +14,21 @@ differences ``D0 = P0 - 2 C1 + C2`` and ``D1 = C1 - 2 C2 + P3``. So with ``M = m
 chords keep the polyline within ``tolerance`` pixels of the curve (and within 2/3 of it once the
 vertices are moved to cancel the area bias, see :func:`flatten_segments`). The count follows the bend,
 not a fixed number: a long, gently curved stem needs a handful of chords, a tight bowl many, and a fixed
-16 chords per cubic is measurably wrong on long segments (DESIGN §3). A straight segment needs one chord
-however long it is; splitting chords at pixel cells is the next stage's job (:mod:`.coverage`).
+16 chords per cubic is measurably wrong on long segments. Splitting chords at pixel cells is the next
+stage's job (:mod:`.coverage`).
+
+How many chords for the gradient. The shape alone would let a straight segment be one chord however
+long it is, but the *gradient* needs more. Moving control point ``k`` by ``delta`` moves the curve by
+``b_k(t) delta`` (its Bernstein weight), and the rasterizer's gradient is the loss's sensitivity
+integrated against that displacement along the boundary. The polyline moves its vertices by
+``b_k(t_j) delta`` and interpolates linearly in between, so it carries the piecewise-linear
+interpolant of ``b_k``, whose error is at most ``h^2 / 8 * max|b_k''| = 1.5 h^2`` (``max|b_k''| = 12``
+for the two handles). One chord puts a handle's whole influence at the segment's two ends: on a
+straight stem the handle's gradient along the normal came out about half the true value, and sliding
+an end point along a line gave a false gradient at corners (relative gradient error 0.2 to 0.5 on real
+glyphs). So every segment gets at least :func:`min_chords_for_weights` chords, the fewest whose error
+bound is within ``WEIGHT_TOLERANCE`` (6 chords: gradient error 0.2 to 0.4 %, measured against finite
+differences of exact coverage; docs/rasterizer.md).
 
 Contour layout: a closed contour of ``k`` segments is a ``(3k, 2)`` tensor
 ``[p0, c1, c2, p1, c1, c2, p2, ..., c1, c2]`` whose last segment ends at ``p0``.
@@ -23,11 +36,16 @@ Contour layout: a closed contour of ``k`` segments is a ``(3k, 2)`` tensor
 
 from __future__ import annotations
 
+import math
+
 import torch
 from torch import Tensor
 
 FLATNESS_TOLERANCE_PX = 0.01
 """Largest distance, in pixels, between a chord and the cubic it replaces."""
+
+WEIGHT_TOLERANCE = 0.05
+"""Largest error of the chords' linear interpolation of a control point's Bernstein weight (see above)."""
 
 MAX_CHORDS_PER_SEGMENT = 1024
 """Cap on the chords of one segment, so that a runaway control point cannot exhaust memory."""
@@ -43,21 +61,30 @@ def contour_segments(contour: Tensor) -> Tensor:
     return torch.stack([on_curve, contour[1::3], contour[2::3], on_curve.roll(-1, dims=0)], dim=1)
 
 
-def chord_counts(segments: Tensor, tolerance: float, max_chords: int) -> Tensor:
-    """Number of uniform-parameter chords that flatten each segment within ``tolerance`` pixels.
+def min_chords_for_weights(weight_tolerance: float) -> int:
+    """Fewest uniform chords per cubic for which the bound ``1.5 h^2`` (``h = 1 / n``) on the error of
+    linearly interpolating every Bernstein weight is at most ``weight_tolerance``: ``ceil(sqrt(1.5 / tol))``."""
+    if not weight_tolerance > 0:
+        raise ValueError(f"weight_tolerance must be positive, got {weight_tolerance}")
+    return math.ceil(math.sqrt(1.5 / weight_tolerance))
+
+
+def chord_counts(segments: Tensor, tolerance: float, min_chords: int, max_chords: int) -> Tensor:
+    """Number of uniform-parameter chords per segment: within ``tolerance`` pixels of the curve, and at
+    least ``min_chords`` so that gradients see how each control point's influence spreads along it.
 
     Computed without gradient: the count is a discrete choice, not part of the differentiable map.
     Non-finite control points get ``max_chords`` (their image is garbage either way, but bounded).
 
     Shape:
-        segments ``(S, 4, 2)`` -> ``(S,)`` int64, each in ``[1, max_chords]``.
+        segments ``(S, 4, 2)`` -> ``(S,)`` int64, each in ``[min(min_chords, max_chords), max_chords]``.
     """
     with torch.no_grad():
         p0, c1, c2, p3 = segments.unbind(dim=1)
         bend = torch.maximum((p0 - 2 * c1 + c2).norm(dim=-1), (c1 - 2 * c2 + p3).norm(dim=-1))
         counts = torch.ceil(torch.sqrt(0.75 * bend / tolerance))
         counts = torch.nan_to_num(counts, nan=max_chords, posinf=max_chords)
-        return counts.clamp(1, max_chords).to(torch.long)
+        return counts.clamp(max(1, min(min_chords, max_chords)), max_chords).to(torch.long)
 
 
 def flatten_segments(segments: Tensor, counts: Tensor, following: Tensor) -> tuple[Tensor, Tensor, Tensor]:

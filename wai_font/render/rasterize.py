@@ -28,9 +28,11 @@ from wai_font.render.coverage import FillRule, accumulate_differences, fill_rows
 from wai_font.render.flatten import (
     FLATNESS_TOLERANCE_PX,
     MAX_CHORDS_PER_SEGMENT,
+    WEIGHT_TOLERANCE,
     chord_counts,
     contour_segments,
     flatten_segments,
+    min_chords_for_weights,
 )
 
 if TYPE_CHECKING:
@@ -87,7 +89,8 @@ def rasterize_batch(
     offsets = [sum(sizes[:b]) for b in range(len(sizes))]
     following = torch.cat([torch.arange(size).roll(-1) + offset for size, offset in zip(sizes, offsets)])
     image_of_segment, following = image_of_segment.to(segments.device), following.to(segments.device)
-    counts = chord_counts(segments, FLATNESS_TOLERANCE_PX, MAX_CHORDS_PER_SEGMENT)
+    min_chords = min_chords_for_weights(WEIGHT_TOLERANCE)
+    counts = chord_counts(segments, FLATNESS_TOLERANCE_PX, min_chords, MAX_CHORDS_PER_SEGMENT)
     chord_starts, chord_ends, segment_of_chord = flatten_segments(segments, counts, following)
     piece_starts, piece_ends, chord_of_piece = split_at_cells(chord_starts, chord_ends, height, width)
     piece_image = image_of_segment[segment_of_chord][chord_of_piece]
