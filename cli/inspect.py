@@ -35,5 +35,6 @@ def inspect(font: Path, as_json: bool, face: int | None) -> None:
     ]
     for alt in info.alternates:
         salt = f"salt {alt.salt_index}" if alt.salt_index else "no salt"
-        lines.append(f"  {alt.base} -> {alt.name}  concept {alt.concept!r}  {alt.feature_tag or 'salt only'}  {salt}")
+        reach = alt.feature_tag or ("salt only" if alt.salt_index else "not reached by any feature")
+        lines.append(f"  {alt.base} -> {alt.name}  concept {alt.concept!r}  {reach}  {salt}")
     click.echo("\n".join(lines))

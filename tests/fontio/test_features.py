@@ -103,3 +103,39 @@ def test_concept_text_is_stored_verbatim(quicksand, concept):
     add_alternate_features(ttfont, {"B": "B.bear"}, concept)
     (ss01,) = features_with_tag(ttfont["GSUB"].table, "ss01")
     assert ttfont["name"].getDebugName(ss01.Feature.FeatureParams.UINameID) == concept
+
+
+def _gids(ttfont, text, features):
+    import io
+
+    import uharfbuzz as hb
+
+    buffer = io.BytesIO()
+    ttfont.save(buffer)
+    font = hb.Font(hb.Face(buffer.getvalue()))
+    shaped = hb.Buffer()
+    shaped.add_str(text)
+    shaped.guess_segment_properties()
+    hb.shape(font, shaped, features)
+    return [ttfont.getGlyphOrder()[info.codepoint] for info in shaped.glyph_infos]
+
+
+def test_single_substitution_salt_in_an_extension_becomes_alternate_lists(quicksand):
+    from fontTools.feaLib.builder import addOpenTypeFeaturesFromString
+
+    ttfont = TTFont(quicksand)
+    addOpenTypeFeaturesFromString(ttfont, "feature salt { lookup S useExtension { sub B by b; sub a by c; } S; } salt;")
+    ttfont.setGlyphOrder(ttfont.getGlyphOrder() + ["B.bear"])
+    ttfont["glyf"].glyphs["B.bear"] = ttfont["glyf"]["B"]
+    ttfont["hmtx"]["B.bear"] = ttfont["hmtx"]["B"]
+    assert _gids(ttfont, "Ba", {"salt": 1}) == ["b", "c"]
+    merge = add_alternate_features(ttfont, {"B": "B.bear"}, "bear")
+    assert merge.salt_index == {"B": 2} and merge.warnings == ()
+    gsub = ttfont["GSUB"].table
+    (salt,) = features_with_tag(gsub, "salt")
+    lookup = gsub.LookupList.Lookup[min(salt.Feature.LookupListIndex)]
+    assert lookup.LookupType == 7 and lookup.SubTable[0].ExtensionLookupType == 3
+    assert alternate_list(gsub, salt, "B") == ["b", "B.bear"] and alternate_list(gsub, salt, "a") == ["c"]
+    assert _gids(ttfont, "Ba", {"salt": 1}) == ["b", "c"]
+    assert _gids(ttfont, "Ba", {"salt": 2}) == ["B.bear", "a"]
+    assert _gids(ttfont, "Ba", {"ss01": True}) == ["B.bear", "a"]

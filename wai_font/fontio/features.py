@@ -11,20 +11,41 @@ stylistic set's name. Instead new lookups are appended with ``fontTools.otlLib``
   the font's ``salt`` already covers the base (the designer's, or wai-font's from an earlier run), the
   new alternate is appended to that list instead: two salt lookups for one glyph would make the
   second unreachable, since the first already replaced the base. So a second run gives ``salt=2``.
-  ``aalt`` is extended the same way, so glyph palettes show the alternate.
+  A designer's salt made of single substitutions (Roboto's ``g``) is turned into the same lookup as
+  alternate substitutions, each list holding the designer's glyph first: ``salt=1`` still gives the
+  designer's glyph for every glyph it covers, and ours comes at index 2. ``aalt`` is extended the same
+  way, so glyph palettes show the alternate.
 * Every new feature is added to **every** LangSys of every script: a feature only under ``DFLT`` passes
   OTS yet does nothing for Latin text. A font without GSUB (or without scripts) gets ``DFLT`` and
   ``latn``. ``sortFeatureList`` restores tag order and remaps every feature index afterwards.
+* **marker.** A name record (ID >= 256) ``wai-font alternates for "bear": B.bear g.bear`` says which
+  glyphs this run added, so :mod:`wai_font.fontio.inspect` tells them from a designer's ``.alt`` glyphs.
+
+What the merge reports is what HarfBuzz does, not what the tables seem to say (:class:`GsubShaper`):
+the salt index is the first value of ``salt`` for which shaping the base's character (in every
+language the font's GSUB lists for its script) gives the alternate. The same shaping, with default
+features only, finds bases the font always replaces before any ssNN runs (an Arabic letter whose
+``init``/``medi``/``fina`` forms stand in for it in joined text, a glyph ``ccmp`` decomposes): their
+alternate is never shown, and a warning names the forms to give as glyphs instead. A font whose
+text is not laid out with GSUB gets a warning too: an AAT font (``morx``: CoreText and HarfBuzz apply
+it and ignore GSUB in horizontal text), and a ``MATH`` font, whose math layout picks glyphs from MATH.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
-from dataclasses import dataclass
+import copy
+import io
+import json
+import re
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
 
+import uharfbuzz as hb
+from fontTools.agl import toUnicode
 from fontTools.otlLib import builder as otl
 from fontTools.ttLib import TTFont, newTable
 from fontTools.ttLib.tables import otTables as ot
+from fontTools.ttLib.tables._c_m_a_p import CmapSubtable
 from fontTools.varLib.featureVars import sortFeatureList
 
 STYLISTIC_SETS = tuple(f"ss{index:02d}" for index in range(1, 21))
@@ -32,6 +53,14 @@ STYLISTIC_SETS = tuple(f"ss{index:02d}" for index in range(1, 21))
 _ALTERNATE_SUBST = 3
 _SINGLE_SUBST = 1
 _EXTENSION_SUBST = 7
+_MARK_CLASS = 3
+_TATWEEL = 0x0640
+_PUA_B = 0x100000
+"""Supplementary Private Use Area-B: where the shaping copy maps unencoded bases, to shape them alone."""
+_JOINING_SCRIPTS = frozenset({"Arab", "Syrc", "Mong", "Nkoo", "Phag", "Mand", "Mani", "Adlm", "Rohg", "Sogd", "Chrs", "Ougr"})
+"""Scripts whose letters take positional forms when they join (HarfBuzz's script tags)."""
+MARKER_PREFIX = "wai-font alternates for "
+_MARKER_RE = re.compile(r'^wai-font alternates for ("(?:[^"\\]|\\.)*"): (\S+(?: \S+)*)$')
 
 
 @dataclass(frozen=True)
@@ -41,7 +70,10 @@ class FeatureMerge:
     feature_tag: str | None
     """The stylistic set used, or None when all twenty were taken."""
     salt_index: dict[str, int]
-    """Base glyph -> 1-based index of its new alternate under ``salt``."""
+    """Base glyph -> 1-based value of ``salt`` that HarfBuzz shapes to its new alternate; a base that
+    no value reaches is left out (and named in ``warnings``)."""
+    warnings: tuple[str, ...] = field(default=())
+    """One line each: bases the font always replaces, alternates a shaper does not reach, AAT/MATH fonts."""
 
 
 def font_feature_tags(ttfont: TTFont) -> set[str]:
@@ -73,13 +105,27 @@ def features_with_tag(gsub: ot.GSUB, tag: str) -> list[ot.FeatureRecord]:
     return [record for record in gsub.FeatureList.FeatureRecord if record.FeatureTag == tag]
 
 
-def alternate_list(gsub: ot.GSUB, record: ot.FeatureRecord, base: str) -> list[str] | None:
-    """The alternates list that ``record`` applies to ``base``: the first type-3 subtable covering it."""
-    for index in record.Feature.LookupListIndex:
+def _covering_subtable(gsub: ot.GSUB, record: ot.FeatureRecord, base: str) -> tuple[int, int, object] | None:
+    """``(lookup index, type, subtable)`` of the single or alternate substitution ``record`` applies to ``base``.
+
+    Lookups run in LookupList order whatever order a feature lists them in, and within a lookup the
+    first subtable covering a glyph is the one that acts on it.
+    """
+    for index in sorted(record.Feature.LookupListIndex):
         for lookup_type, subtable in lookup_subtables(gsub.LookupList.Lookup[index]):
-            if lookup_type == _ALTERNATE_SUBST and base in subtable.alternates:
-                return subtable.alternates[base]
+            if (lookup_type == _SINGLE_SUBST and base in subtable.mapping) or (
+                lookup_type == _ALTERNATE_SUBST and base in subtable.alternates
+            ):
+                return index, lookup_type, subtable
     return None
+
+
+def alternate_list(gsub: ot.GSUB, record: ot.FeatureRecord, base: str) -> list[str] | None:
+    """The alternates list that ``record`` applies to ``base``; None when a single substitution acts first."""
+    found = _covering_subtable(gsub, record, base)
+    if found is None or found[1] != _ALTERNATE_SUBST:
+        return None
+    return found[2].alternates[base]
 
 
 def single_substitutions(gsub: ot.GSUB, record: ot.FeatureRecord) -> dict[str, str]:
@@ -167,22 +213,50 @@ def _add_stylistic_set(ttfont: TTFont, gsub: ot.GSUB, tag: str, alternates: Mapp
         langsys.FeatureIndex.append(feature_index)
 
 
-def _extend_alternates(gsub: ot.GSUB, tag: str, base: str, alt: str, extended: set[int], new_lookup: int) -> int | None:
-    """Give every ``tag`` record a way to reach ``alt``; the salt index the first record yields."""
-    first_index = None
+def _to_alternate_lookup(lookup: ot.Lookup) -> None:
+    """Turn a single-substitution lookup into the same substitutions as one-glyph alternate lists.
+
+    ``sub g by g.alt`` and ``sub g from [g.alt]`` are the same for feature value 1, so the lookup does
+    for the font exactly what it did, and a list can now take a second alternate.
+    """
+    converted = []
+    for subtable in lookup.SubTable:
+        single = subtable.ExtSubTable if lookup.LookupType == _EXTENSION_SUBST else subtable
+        alternate = ot.AlternateSubst()
+        alternate.Format = 1
+        alternate.alternates = {glyph: [replacement] for glyph, replacement in single.mapping.items()}
+        if lookup.LookupType == _EXTENSION_SUBST:
+            subtable.ExtensionLookupType = _ALTERNATE_SUBST
+            subtable.ExtSubTable = alternate
+            converted.append(subtable)
+        else:
+            converted.append(alternate)
+    lookup.SubTable = converted
+    if lookup.LookupType != _EXTENSION_SUBST:
+        lookup.LookupType = _ALTERNATE_SUBST
+
+
+def _extend_alternates(gsub: ot.GSUB, tag: str, base: str, alt: str, extended: set[int], new_lookup: int) -> int:
+    """Give every ``tag`` record a way to reach ``alt``: its list for ``base``, else ``new_lookup``.
+
+    Returns the 1-based position ``alt`` takes in the first list it joined (1 when it joined none).
+    """
+    position = None
     for record in features_with_tag(gsub, tag):
+        found = _covering_subtable(gsub, record, base)
+        if found is not None and found[1] == _SINGLE_SUBST:
+            # A lookup appended after it would never see the base, which this one already replaced.
+            _to_alternate_lookup(gsub.LookupList.Lookup[found[0]])
         alternates = alternate_list(gsub, record, base)
         if alternates is None:
             record.Feature.LookupListIndex.append(new_lookup)
-            index = 1
-        else:
+            continue
+        if id(alternates) not in extended:
             # One list object can be shared by several records (salt and aalt often share a lookup).
-            if id(alternates) not in extended:
-                alternates.append(alt)
-                extended.add(id(alternates))
-            index = alternates.index(alt) + 1
-        first_index = index if first_index is None else first_index
-    return first_index
+            alternates.append(alt)
+            extended.add(id(alternates))
+        position = position or alternates.index(alt) + 1
+    return position or 1
 
 
 def _langsys_without(gsub: ot.GSUB, tag: str) -> list[ot.LangSys]:
@@ -194,39 +268,288 @@ def _langsys_without(gsub: ot.GSUB, tag: str) -> list[ot.LangSys]:
     ]
 
 
-def _add_salt(gsub: ot.GSUB, alternates: Mapping[str, str]) -> dict[str, int]:
+def _add_salt(gsub: ot.GSUB, alternates: Mapping[str, str]) -> None:
     lacking = _langsys_without(gsub, "salt")
-    salt_index: dict[str, int] = {}
     extended: set[int] = set()
     fresh_lookups: list[int] = []
     for base, alt in alternates.items():
-        new_index = len(gsub.LookupList.Lookup)
-        index = _extend_alternates(gsub, "salt", base, alt, extended, new_index)
-        _extend_alternates(gsub, "aalt", base, alt, extended, new_index)
-        records = gsub.FeatureList.FeatureRecord
+        salt_lookup = len(gsub.LookupList.Lookup)
+        position = _extend_alternates(gsub, "salt", base, alt, extended, salt_lookup)
         # When existing salt lists took the alternate everywhere, the fresh lookup would be dead weight.
-        if lacking or any(new_index in record.Feature.LookupListIndex for record in records):
+        if lacking or any(salt_lookup in record.Feature.LookupListIndex for record in gsub.FeatureList.FeatureRecord):
+            # Where the designer's list is absent, the base stands in for its entries, so one salt value
+            # gives our alternate in every language; a base replaced by itself shows no change.
+            padded = [base] * (position - 1) + [alt]
+            _append_lookup(gsub, otl.buildLookup([otl.buildAlternateSubstSubtable({base: padded})]))
+            fresh_lookups.append(salt_lookup)
+        aalt_lookup = len(gsub.LookupList.Lookup)
+        _extend_alternates(gsub, "aalt", base, alt, extended, aalt_lookup)
+        if any(aalt_lookup in record.Feature.LookupListIndex for record in gsub.FeatureList.FeatureRecord):
             _append_lookup(gsub, otl.buildLookup([otl.buildAlternateSubstSubtable({base: [alt]})]))
-            fresh_lookups.append(new_index)
-        salt_index[base] = 1 if index is None else index
     if lacking:
         feature_index = _append_feature(gsub, "salt", fresh_lookups)
         for langsys in lacking:
             langsys.FeatureIndex.append(feature_index)
-    return salt_index
+
+
+def _shaping_blob(ttfont: TTFont, extra: Mapping[int, str]) -> bytes:
+    """A font of just what substitution reads (cmap, GDEF, GSUB, morx), with ``extra`` code points mapped too."""
+    scratch = TTFont(recalcBBoxes=False, recalcTimestamp=False)
+    scratch.setGlyphOrder(list(ttfont.getGlyphOrder()))
+    # Copies: saving stamps checksums and counts into head and maxp.
+    scratch["head"] = copy.deepcopy(ttfont["head"])
+    scratch["maxp"] = copy.deepcopy(ttfont["maxp"])
+    mapping = dict(ttfont.getBestCmap() or {})
+    mapping.update(extra)
+    cmap = newTable("cmap")
+    cmap.tableVersion = 0
+    cmap.tables = []
+    for format_, encoding, codes in ((4, 1, {c: g for c, g in mapping.items() if c <= 0xFFFF}), (12, 10, mapping)):
+        subtable = CmapSubtable.newSubtable(format_)
+        subtable.platformID, subtable.platEncID, subtable.language = 3, encoding, 0
+        subtable.cmap = codes
+        cmap.tables.append(subtable)
+    scratch["cmap"] = cmap
+    # HarfBuzz lays out horizontal text with morx whenever a font has one, GSUB or not.
+    for tag in ("GDEF", "GSUB", "morx"):
+        if tag in ttfont:
+            scratch[tag] = ttfont[tag]
+    buffer = io.BytesIO()
+    scratch.save(buffer)
+    return buffer.getvalue()
+
+
+@dataclass(frozen=True)
+class BaseFate:
+    """What default shaping does to a base glyph's character."""
+
+    shown: bool
+    """The base glyph is in the output for some context and language."""
+    shown_joined: bool
+    """For a letter of a joining script: the base is in the output of some joined run too."""
+    forms: tuple[str, ...]
+    """Glyphs that stand where the base's character was, other than the base itself (marks last)."""
+
+
+class GsubShaper:
+    """HarfBuzz on a font's cmap, GDEF and GSUB, shaping a base glyph the way text would bring it.
+
+    An encoded base is shaped from its character, alone and, in a joining script, in runs of itself
+    and between tatweels; an unencoded one (``a.sc``, ``uni0628.init``) from a private code point
+    mapped to it, in the default script. Every language the font's GSUB lists for the text's script is
+    tried, and a feature reaches an alternate when any of them gives it.
+    """
+
+    def __init__(self, ttfont: TTFont, bases: Sequence[str]) -> None:
+        self._order = ttfont.getGlyphOrder()
+        self._index = {name: gid for gid, name in enumerate(self._order)}
+        cmap = ttfont.getBestCmap() or {}
+        self._has_tatweel = _TATWEEL in cmap
+        self._code: dict[str, int] = {}
+        extra: dict[int, str] = {}
+        for base in bases:
+            codes = [code for code, name in cmap.items() if name == base]
+            if codes:
+                self._code[base] = min(codes)
+            else:
+                extra[_PUA_B + len(extra)] = base
+                self._code[base] = _PUA_B + len(extra) - 1
+        self._encoded = {base for base in bases if self._code[base] not in extra}
+        gdef = ttfont["GDEF"].table if "GDEF" in ttfont else None
+        classes = gdef.GlyphClassDef.classDefs if gdef is not None and gdef.GlyphClassDef else {}
+        self._marks = {name for name, glyph_class in classes.items() if glyph_class == _MARK_CLASS}
+        self._languages: dict[str, list[str | None]] = {}
+        gsub = ttfont["GSUB"].table if "GSUB" in ttfont else None
+        for record in gsub.ScriptList.ScriptRecord if gsub is not None and gsub.ScriptList else ():
+            languages = self._languages.setdefault(hb.ot_tag_to_script(str(record.ScriptTag)) or "DFLT", [None])
+            languages += [str(lang.LangSysTag) for lang in record.Script.LangSysRecord if lang.LangSysTag not in languages]
+        self._font = hb.Font(hb.Face(_shaping_blob(ttfont, extra)))
+
+    def _buffer(self, codes: Sequence[int], language: str | None) -> hb.Buffer:
+        buffer = hb.Buffer()
+        buffer.add_codepoints(list(codes))
+        buffer.guess_segment_properties()
+        # Without a language HarfBuzz takes the process locale's; "und" is the default LangSys everywhere.
+        buffer.language = "und"
+        if language is not None:
+            buffer.set_language_from_ot_tag(language)
+        return buffer
+
+    def _contexts(self, base: str) -> tuple[list[list[int]], list[list[int]], str | None]:
+        code = self._code[base]
+        script = self._buffer([code], None).script
+        joined: list[list[int]] = []
+        if base in self._encoded and script in _JOINING_SCRIPTS:
+            joined = [[code, code], [code, code, code]]
+            if self._has_tatweel:
+                joined += [[_TATWEEL, code], [code, _TATWEEL], [_TATWEEL, code, _TATWEEL]]
+        return [[code]], joined, script
+
+    def _runs(
+        self, base: str, contexts: list[list[int]], script: str | None, features: Mapping[str, int | bool], every_language=True
+    ):
+        """``(codes, glyph names with their clusters)`` for each context in each language (or the default one)."""
+        languages = self._languages.get(script or "") or self._languages.get("DFLT") or [None]
+        languages = languages if every_language else [None]
+        for codes in contexts:
+            for language in languages:
+                buffer = self._buffer(codes, language)
+                hb.shape(self._font, buffer, dict(features))
+                yield codes, [(self._order[info.codepoint], info.cluster) for info in buffer.glyph_infos]
+
+    def fate(self, base: str) -> BaseFate | None:
+        """What default shaping does to ``base``; None for an unencoded base, which text never brings alone."""
+        if base not in self._encoded:
+            return None
+        alone, joined, script = self._contexts(base)
+        forms: list[str] = []
+
+        def shown_in(contexts: list[list[int]]) -> bool:
+            shown = False
+            for codes, glyphs in self._runs(base, contexts, script, {}):
+                for name, cluster in glyphs:
+                    if name == base:
+                        shown = True
+                    elif codes[cluster] != _TATWEEL and name not in forms:
+                        forms.append(name)
+            return shown
+
+        shown_alone = shown_in(alone)
+        shown_joined = shown_in(joined) if joined else shown_alone
+        ordered = [name for name in forms if name not in self._marks] + [name for name in forms if name in self._marks]
+        return BaseFate(shown=shown_alone or shown_joined, shown_joined=shown_joined, forms=tuple(ordered))
+
+    def reaches(self, base: str, alt: str, features: Mapping[str, int | bool], every_language: bool = True) -> bool:
+        """Whether shaping ``base`` with ``features`` gives ``alt`` in some context and language."""
+        alone, joined, script = self._contexts(base)
+        runs = self._runs(base, alone + joined, script, features, every_language)
+        return any(any(name == alt for name, _ in glyphs) for _, glyphs in runs)
+
+    def salt_index(self, gsub: ot.GSUB, base: str, alt: str) -> int | None:
+        """The first value of ``salt`` HarfBuzz shapes ``base`` to ``alt`` with, or None.
+
+        The value that works in the script's default language wins: a designer's salt may be absent
+        from some languages, or list other alternates there.
+        """
+        longest = 1
+        for record in features_with_tag(gsub, "salt"):
+            for index in record.Feature.LookupListIndex:
+                for lookup_type, subtable in lookup_subtables(gsub.LookupList.Lookup[index]):
+                    if lookup_type == _ALTERNATE_SUBST and base in subtable.alternates:
+                        longest = max(longest, len(subtable.alternates[base]))
+        for every_language in (False, True):
+            for value in range(1, longest + 1):
+                if self.reaches(base, alt, {"salt": value}, every_language):
+                    return value
+        return None
+
+
+def marker_text(concept: str, names: Sequence[str]) -> str:
+    """The name record that says which glyphs one wai-font run added (ASCII, whatever the concept)."""
+    return f"{MARKER_PREFIX}{json.dumps(concept)}: {' '.join(names)}"
+
+
+def read_markers(ttfont: TTFont) -> list[tuple[str, tuple[str, ...]]]:
+    """``(concept, alternate glyph names)`` of every wai-font marker record in the font, in name-ID order."""
+    found: dict[int, tuple[str, tuple[str, ...]]] = {}
+    if "name" not in ttfont:
+        return []
+    for record in ttfont["name"].names:
+        if record.nameID < 256 or record.nameID in found:
+            continue
+        match = _MARKER_RE.match(record.toUnicode(errors="replace"))
+        if match:
+            found[record.nameID] = (json.loads(match.group(1)), tuple(match.group(2).split()))
+    return [found[name_id] for name_id in sorted(found)]
+
+
+def _font_name(ttfont: TTFont) -> str:
+    return str(ttfont["name"].getDebugName(4) or ttfont["name"].getDebugName(1) or "The font")
+
+
+def _layout_warnings(ttfont: TTFont) -> list[str]:
+    name = _font_name(ttfont)
+    warnings = []
+    if "morx" in ttfont:
+        warnings.append(
+            f"{name} is laid out with AAT (morx): CoreText and HarfBuzz apply its morx and ignore GSUB in horizontal "
+            "text, so no shaper reaches the new ssNN or salt; use an OpenType (GSUB) build of the font."
+        )
+    if "MATH" in ttfont:
+        warnings.append(
+            f"{name} is a math font (MATH table): math layout (MathML, LaTeX, equation editors) picks glyphs from MATH "
+            "and never applies ssNN or salt, so the alternates show only in ordinary text."
+        )
+    return warnings
+
+
+def _fate_warning(ttfont: TTFont, base: str, fate: BaseFate) -> str | None:
+    forms = list(fate.forms)
+    listing = ", ".join(forms) or "nothing"
+    space = (ttfont.getBestCmap() or {}).get(0x20)
+    if not fate.shown and forms in ([], [space]):
+        # HarfBuzz draws default-ignorable characters (soft hyphen, ZWJ) as an invisible space.
+        return f"{base} is never shown in {_font_name(ttfont)}: its character is invisible in text, so its alternate is never seen."
+    if not fate.shown:
+        return (
+            f"{base} is never shown in {_font_name(ttfont)}: its character is shaped to {listing} before any "
+            f"stylistic set, so its alternate is never seen; give those forms as the glyphs instead "
+            f"(--glyphs {','.join(forms)})."
+        )
+    if not fate.shown_joined:
+        return (
+            f"{base} is shown in {_font_name(ttfont)} only where its letter stands alone: joined text uses "
+            f"{listing}, which its alternate does not replace; give those forms as glyphs too "
+            f"(--glyphs {','.join([base, *forms])})."
+        )
+    return None
+
+
+def _reach_warnings(
+    ttfont: TTFont, alternates: Mapping[str, str], tag: str | None, fates: Mapping[str, BaseFate | None], shaper: GsubShaper
+) -> tuple[dict[str, int], list[str]]:
+    gsub = ttfont["GSUB"].table
+    salt_index: dict[str, int] = {}
+    warnings: list[str] = []
+    for base, alt in alternates.items():
+        index = shaper.salt_index(gsub, base, alt)
+        if index is not None:
+            salt_index[base] = index
+        fate = fates[base]
+        if fate is not None and not fate.shown:
+            continue  # its own warning says why nothing reaches it
+        missing = [] if index is not None else ["salt"]
+        if tag is not None and not shaper.reaches(base, alt, {tag: True}):
+            missing.append(tag)
+        if missing:
+            warnings.append(
+                f"HarfBuzz does not reach {alt} through {' or '.join(missing)} in {_font_name(ttfont)}: "
+                "an earlier lookup of the font acts on it first."
+            )
+    return salt_index, warnings
 
 
 def add_alternate_features(ttfont: TTFont, alternates: Mapping[str, str], concept: str) -> FeatureMerge:
     """Reach ``alternates`` (base -> alternate glyph) through a free ssNN named ``concept`` and salt.
 
     All alternates of one call share the stylistic set. With all twenty sets taken, only salt
-    (and aalt) reach them and ``feature_tag`` is None.
+    (and aalt) reach them and ``feature_tag`` is None. The glyphs must already be in the font's
+    glyph order. What HarfBuzz does with the merged GSUB decides ``salt_index`` and ``warnings``.
     """
     free = free_stylistic_sets(ttfont)
     gsub = ensure_gsub(ttfont)
     tag = free[0] if free else None
     if tag is not None:
         _add_stylistic_set(ttfont, gsub, tag, alternates, concept)
-    salt_index = _add_salt(gsub, alternates)
+    _add_salt(gsub, alternates)
     sortFeatureList(gsub)
-    return FeatureMerge(feature_tag=tag, salt_index=salt_index)
+    ttfont["name"].addMultilingualName(
+        {"en": marker_text(concept, list(alternates.values()))}, ttFont=ttfont, minNameID=256, mac=False
+    )
+    shaper = GsubShaper(ttfont, list(alternates))
+    fates = {base: shaper.fate(base) for base in alternates}
+    warnings = _layout_warnings(ttfont)
+    warnings += [line for base, fate in fates.items() if fate is not None and (line := _fate_warning(ttfont, base, fate))]
+    salt_index, reach = _reach_warnings(ttfont, alternates, tag, fates, shaper)
+    # In an AAT font nothing reaches GSUB, which its own warning already says.
+    return FeatureMerge(feature_tag=tag, salt_index=salt_index, warnings=tuple(warnings + ([] if "morx" in ttfont else reach)))

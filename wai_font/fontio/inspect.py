@@ -1,28 +1,29 @@
 """What ``wai-font inspect`` reports about a font, including alternates earlier runs added.
 
-wai-font marks nothing in a font beyond what OpenType already says, so its alternates are recognised
-from the structure it writes:
+wai-font alternates are recognised by the marker each run writes (see :mod:`wai_font.fontio.features`):
+a name record (ID >= 256) ``wai-font alternates for "bear": B.bear g.bear``. Only glyphs a marker
+names, that are still in the font, count. Structure alone cannot tell them apart from a designer's:
+DejaVu Serif's salt lists ``g -> g.alt``, and Scheherazade's lists ``uni06DD.alt`` and
+``uni06DD.altB``, unencoded glyphs reached by no other feature, exactly as a salt-only run of ours.
 
-* An ``ssNN`` feature whose ``FeatureParams`` UI name is a concept, with a single substitution
-  ``base -> base.<concept_suffix(concept)>``: that glyph is a wai-font alternate for the concept. A
-  designer's set named "Closed S" mapping ``S -> S.closed`` is not one (``S.Closed_S`` would be).
-* When all twenty sets were taken, only ``salt`` reaches an alternate. Then an alternate is
-  recognised as a glyph ``base.suffix`` that is unencoded, listed in a salt alternate lookup of
-  ``base`` and reached by no other feature; its concept is read back from the suffix.
+A font written before markers existed (or compiled from a UFO, which keeps its own record) is read
+by the stricter of the old rules: an ``ssNN`` whose ``FeatureParams`` UI name is a concept, with a
+single substitution ``base -> base.<concept_suffix(concept)>`` to an unencoded glyph. A designer's set
+named "Closed S" mapping ``S -> S.closed`` is not one (``S.Closed_S`` would be).
 
-The salt index reported is the position in the first salt alternate list covering the base,
-which is what ``"salt" N`` selects in CSS and design apps.
+The stylistic set and salt index reported are what HarfBuzz does with the font
+(:class:`wai_font.fontio.features.GsubShaper`): the ``ssNN`` that shapes the base to the alternate, and
+the first ``salt`` value that does (``"salt" N`` in CSS and design apps), or None.
 """
 
 from __future__ import annotations
 
 from wai_font.fontio.features import (
     STYLISTIC_SETS,
-    alternate_list,
-    features_with_tag,
+    GsubShaper,
     font_feature_tags,
     free_stylistic_sets,
-    lookup_subtables,
+    read_markers,
     single_substitutions,
 )
 from wai_font.fontio.naming import concept_suffix
@@ -30,16 +31,36 @@ from wai_font.fontio.reader import FontSource
 from wai_font.fontio.types import FontInfo, WaiAlternate
 
 
-def _salt_index(gsub, base: str, alt: str) -> int | None:
-    for record in features_with_tag(gsub, "salt"):
-        alternates = alternate_list(gsub, record, base)
-        if alternates is not None and alt in alternates:
-            return alternates.index(alt) + 1
-    return None
+def _stylistic_sets_of(ttfont, gsub) -> dict[str, list[tuple[str, str]]]:
+    """Alternate glyph -> ``(ssNN tag, UI name)`` of each stylistic set substituting it."""
+    found: dict[str, list[tuple[str, str]]] = {}
+    for record in gsub.FeatureList.FeatureRecord:
+        if record.FeatureTag not in STYLISTIC_SETS:
+            continue
+        name_id = getattr(record.Feature.FeatureParams, "UINameID", 0)
+        entry = (str(record.FeatureTag), str(ttfont["name"].getDebugName(name_id) or "") if name_id else "")
+        for alt in single_substitutions(gsub, record).values():
+            if entry not in found.setdefault(alt, []):
+                found[alt].append(entry)
+    return found
 
 
-def _stylistic_set_alternates(ttfont, gsub) -> list[WaiAlternate]:
-    found: dict[str, WaiAlternate] = {}
+def _marked(ttfont) -> list[tuple[str, str, str]]:
+    """``(base, alternate, concept)`` for each glyph a wai-font marker names and the font still has."""
+    glyphs = set(ttfont.getGlyphOrder())
+    found: list[tuple[str, str, str]] = []
+    for concept, names in read_markers(ttfont):
+        for alt in names:
+            base = alt.rpartition(".")[0]
+            if alt in glyphs and base in glyphs and all(alt != entry[1] for entry in found):
+                found.append((base, alt, concept))
+    return found
+
+
+def _unmarked(ttfont, gsub) -> list[tuple[str, str, str]]:
+    """``(base, alternate, concept)`` by the ssNN rule, for fonts written before markers."""
+    encoded = set((ttfont.getBestCmap() or {}).values())
+    found: list[tuple[str, str, str]] = []
     for record in gsub.FeatureList.FeatureRecord:
         params = record.Feature.FeatureParams
         if record.FeatureTag not in STYLISTIC_SETS or params is None or not getattr(params, "UINameID", 0):
@@ -49,49 +70,29 @@ def _stylistic_set_alternates(ttfont, gsub) -> list[WaiAlternate]:
             continue
         suffix = concept_suffix(concept)
         for base, alt in single_substitutions(gsub, record).items():
-            if alt == f"{base}.{suffix}" and alt not in found:
-                found[alt] = WaiAlternate(base, alt, concept, record.FeatureTag, _salt_index(gsub, base, alt))
-    return list(found.values())
-
-
-def _salt_only_alternates(ttfont, gsub, known: set[str]) -> list[WaiAlternate]:
-    encoded = set((ttfont.getBestCmap() or {}).values())
-    reached_elsewhere: set[str] = set()
-    for record in gsub.FeatureList.FeatureRecord:
-        if record.FeatureTag not in ("salt", "aalt"):
-            reached_elsewhere.update(single_substitutions(gsub, record).values())
-    found: list[WaiAlternate] = []
-    for record in features_with_tag(gsub, "salt"):
-        for index in record.Feature.LookupListIndex:
-            for lookup_type, subtable in lookup_subtables(gsub.LookupList.Lookup[index]):
-                if lookup_type != 3:
-                    continue
-                for base, alternates in subtable.alternates.items():
-                    for alt in alternates:
-                        head, _, suffix = alt.partition(".")
-                        if (
-                            head == base
-                            and suffix
-                            and "." not in suffix
-                            and alt not in known
-                            and alt not in encoded
-                            and alt not in reached_elsewhere
-                        ):
-                            known.add(alt)
-                            concept = suffix.replace("_", " ")
-                            found.append(WaiAlternate(base, alt, concept, None, alternates.index(alt) + 1))
+            if alt == f"{base}.{suffix}" and alt not in encoded and all(alt != entry[1] for entry in found):
+                found.append((base, alt, concept))
     return found
 
 
 def wai_alternates(font: FontSource) -> tuple[WaiAlternate, ...]:
-    """Alternates added by earlier wai-font runs, in the order their features list them."""
+    """Alternates added by earlier wai-font runs, in the order the runs added them."""
     ttfont = font.ttfont
     if ttfont is None or "GSUB" not in ttfont or ttfont["GSUB"].table.FeatureList is None:
         return ()
     gsub = ttfont["GSUB"].table
-    by_set = _stylistic_set_alternates(ttfont, gsub)
-    salt_only = _salt_only_alternates(ttfont, gsub, {alternate.name for alternate in by_set})
-    return tuple(by_set + salt_only)
+    found = _marked(ttfont) if read_markers(ttfont) else _unmarked(ttfont, gsub)
+    if not found:
+        return ()
+    shaper = GsubShaper(ttfont, sorted({base for base, _, _ in found}))
+    sets = _stylistic_sets_of(ttfont, gsub)
+    alternates = []
+    for base, alt, concept in found:
+        # The set named after this concept first; then any other set that substitutes the alternate.
+        candidates = sorted(sets.get(alt, []), key=lambda entry: entry[1] != concept)
+        tag = next((tag for tag, _ in candidates if shaper.reaches(base, alt, {tag: True})), None)
+        alternates.append(WaiAlternate(base, alt, concept, tag, shaper.salt_index(gsub, base, alt)))
+    return tuple(alternates)
 
 
 def inspect_font(font: FontSource) -> FontInfo:
