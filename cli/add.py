@@ -37,7 +37,7 @@ def add(
     face: int | None,
 ) -> None:
     """Add the outline(s) to FONT as alternates reached by a new ssNN and salt."""
-    from wai_font.fontio import default_output_path, open_font, read_glyph, resolve_glyph, write_alternates
+    from wai_font.fontio import default_output_path, inspect_font, open_font, read_glyph, resolve_glyph, write_alternates
     from wai_font.fontio.svg import read_glyph_svg
     from wai_font.geometry import clean_outline
 
@@ -59,6 +59,13 @@ def add(
     for message in report.warnings:
         click.echo(f"warning: {message}", err=True)
     click.echo(f"wrote {report.output}")
-    reach = f"{report.feature_tag} {concept!r}" if report.feature_tag else "salt only"
+    # What HarfBuzz does with the written file, not what the writer meant: a shaper may never reach it.
+    reached = {alt.name: alt for alt in inspect_font(open_font(report.output)).alternates}
     for base, name in report.alternates.items():
-        click.echo(f"  {base} -> {name}  ({reach}, salt {report.salt_index[base]})")
+        found = reached.get(name)
+        salt = f"salt {found.salt_index}" if found and found.salt_index else "no salt"
+        if found and found.feature_tag:
+            reach = f"{found.feature_tag} {concept!r}"
+        else:
+            reach = "salt only" if found and found.salt_index else "not reached by any feature"
+        click.echo(f"  {base} -> {name}  ({reach}, {salt})")
