@@ -1,7 +1,17 @@
-"""``wai-font build``: optimise glyphs into a concept and write the font, previews and report."""
+"""``wai-font build``: optimise glyphs into a concept and write the font, previews and report.
+
+The command checks everything it can before torch is imported (:func:`wai_font.build.check_build`:
+font, glyphs, outputs, model source, checkpoint, a dry run of the writer), so a mistake is one line in
+about a second; only then do torch and the model load. Without ``--quiet`` the library's progress lines
+(loading or downloading the model, checkpoints) are shown, as is the hub's download progress.
+"""
 
 from __future__ import annotations
 
+import contextlib
+import logging
+from collections.abc import Iterator
+from dataclasses import replace
 from pathlib import Path
 
 import click
@@ -41,7 +51,11 @@ def _deterministic_torch() -> None:
               help="Characters or glyph names, comma separated: B or B,E,A.")
 @click.option("-o", "--output", type=click.Path(path_type=Path), help="Output font [FamilyConcept-Style.ext].")
 @click.option("--family", "family_name", help="Family name of the output font [family + concept].")
+@click.option("--face", type=click.IntRange(min=0), default=None,
+              help="Which font of a .ttc/.otc collection (0-based); the output is that one font.")
 @click.option("--model", help="Hub id or local diffusers folder [stable-diffusion-v1-5/stable-diffusion-v1-5].")
+@click.option("--allow-pickle", is_flag=True,
+              help="Read .bin (pickle) weights of a model folder without safetensors; pickles can run code.")
 @click.option("--steps", type=click.IntRange(min=1), default=500, show_default=True, help="Optimisation steps.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of every random choice.")
 @click.option("--device", type=click.Choice(["auto", "cpu", "cuda"]), default="auto", show_default=True)
@@ -63,30 +77,30 @@ def _deterministic_torch() -> None:
 @click.option("--force", is_flag=True, help="Replace existing output files.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress output (batch use).")
 def build(font: Path, concept: str, glyphs: tuple[str, ...], output: Path | None, family_name: str | None,
-          model: str | None, steps: int, seed: int, device: str, precision: str, preview_dir: Path | None,
-          prompt: str | None, negative_prompt: str, guidance_scale: float, lr: float, acap_weight: float,
-          tone_weight: float, augment_fill: float, views: int, checkpoint_every: int, resume: bool, force: bool,
-          quiet: bool) -> None:
+          face: int | None, model: str | None, allow_pickle: bool, steps: int, seed: int, device: str,
+          precision: str, preview_dir: Path | None, prompt: str | None, negative_prompt: str, guidance_scale: float,
+          lr: float, acap_weight: float, tone_weight: float, augment_fill: float, views: int, checkpoint_every: int,
+          resume: bool, force: bool, quiet: bool) -> None:
     """Optimise GLYPHS of FONT so they depict CONCEPT and write a new font with them as alternates."""
-    from wai_font.augment import AugmentConfig
-    from wai_font.build import BuildConfig, build as run_build
-    from wai_font.guidance import DEFAULT_MODEL, DEFAULT_PROMPT, SDSConfig
-    from wai_font.optimize import OptimizeConfig
+    from wai_font.build import BuildConfig, check_build
+    from wai_font.model_source import DEFAULT_MODEL
 
-    optimize_config = OptimizeConfig(steps=steps, lr=lr, acap_weight=acap_weight, tone_peak=tone_weight, views=views,
-                                     augment=AugmentConfig(fill=augment_fill))
-    config = BuildConfig(font=font, concept=concept, glyphs=glyphs, output=output, family_name=family_name,
-                         preview_dir=preview_dir, model=model or DEFAULT_MODEL, prompt=prompt or DEFAULT_PROMPT,
-                         negative_prompt=negative_prompt, seed=seed, device=device, precision=precision,
-                         sds=SDSConfig(guidance_scale=guidance_scale), optimize=optimize_config,
-                         force=force, checkpoint_every=checkpoint_every, resume=resume)
-    _deterministic_torch()
-    printer = None if quiet else StepPrinter(steps)
+    if not quiet:
+        _show_progress_lines()
+    checked = BuildConfig(font=font, concept=concept, glyphs=glyphs, output=output, family_name=family_name,
+                          preview_dir=preview_dir, face=face, model=model or DEFAULT_MODEL, allow_pickle=allow_pickle,
+                          prompt=prompt, negative_prompt=negative_prompt, seed=seed, device=device,
+                          precision=precision, force=force, checkpoint_every=checkpoint_every, resume=resume)
+    plan = check_build(checked)  # no torch yet: a mistake is one line in a second
     try:
-        result = run_build(config, on_step=printer)
-    finally:
-        if printer is not None:
-            printer.close()
+        with _hub_progress_bars_off(quiet):
+            result = _run(checked, plan, steps=steps, lr=lr, acap_weight=acap_weight, tone_weight=tone_weight,
+                          views=views, augment_fill=augment_fill, guidance_scale=guidance_scale, quiet=quiet)
+    except KeyboardInterrupt:
+        if plan.paths.checkpoint.exists() and checkpoint_every:
+            raise KeyboardInterrupt(f"no font was written; rerun with --resume to continue from the checkpoint "
+                                    f"{plan.paths.checkpoint}") from None
+        raise KeyboardInterrupt("no font was written") from None
     for warning in result.warnings:
         click.echo(f"warning: {warning}", err=True)
     if result.skipped_steps:
@@ -95,3 +109,47 @@ def build(font: Path, concept: str, glyphs: tuple[str, ...], output: Path | None
         click.echo(f"wrote {result.font}")
         for path in (*result.svgs, result.proof, result.report):
             click.echo(f"      {path}")
+
+
+def _run(checked, plan, *, steps: int, lr: float, acap_weight: float, tone_weight: float, views: int,
+         augment_fill: float, guidance_scale: float, quiet: bool):
+    """Import torch, build the loop's configs and run the checked build."""
+    from wai_font.augment import AugmentConfig
+    from wai_font.build import build as run_build
+    from wai_font.guidance import SDSConfig
+    from wai_font.optimize import OptimizeConfig
+
+    optimize_config = OptimizeConfig(steps=steps, lr=lr, acap_weight=acap_weight, tone_peak=tone_weight, views=views,
+                                     augment=AugmentConfig(fill=augment_fill))
+    config = replace(checked, sds=SDSConfig(guidance_scale=guidance_scale), optimize=optimize_config)
+    _deterministic_torch()
+    printer = None if quiet else StepPrinter(steps)
+    try:
+        return run_build(config, on_step=printer, plan=plan)
+    finally:
+        if printer is not None:
+            printer.close()
+
+
+def _show_progress_lines() -> None:
+    """wai-font's INFO lines (loading the model, checkpoints) are this command's progress, shown unless -q."""
+    ours = logging.getLogger("wai_font")
+    if ours.getEffectiveLevel() > logging.INFO:
+        ours.setLevel(logging.INFO)
+
+
+@contextlib.contextmanager
+def _hub_progress_bars_off(off: bool) -> Iterator[None]:
+    """With --quiet, no hub download bars either (they are on by default: a first run downloads 4 GB)."""
+    if not off:
+        yield
+        return
+    from huggingface_hub.utils import are_progress_bars_disabled, disable_progress_bars, enable_progress_bars
+
+    was_disabled = are_progress_bars_disabled()
+    disable_progress_bars()
+    try:
+        yield
+    finally:
+        if not was_disabled:
+            enable_progress_bars()

@@ -165,14 +165,14 @@ def test_resume_without_checkpoint_says_how_to_make_one(quicksand, tiny_model_di
 
 
 def test_checkpointed_build_resumes_to_the_same_font(quicksand, tiny_model_dir, tmp_path, monkeypatch):
-    import wai_font.build as build_module
+    import wai_font.optimize as optimize_module
 
     straight = tmp_path / "straight" / "QB-Regular.ttf"
     straight.parent.mkdir()
     assert run_build(quicksand, straight, tiny_model_dir).exit_code == 0
 
     out = tmp_path / "QB-Regular.ttf"
-    real_optimize = build_module.optimize
+    real_optimize = optimize_module.optimize
 
     def interrupted(*args, **kwargs):
         def stop(report):
@@ -180,13 +180,13 @@ def test_checkpointed_build_resumes_to_the_same_font(quicksand, tiny_model_dir, 
                 raise KeyboardInterrupt
         return real_optimize(*args, **{**kwargs, "on_step": stop})
 
-    monkeypatch.setattr(build_module, "optimize", interrupted)
+    monkeypatch.setattr(optimize_module, "optimize", interrupted)
     result = CliRunner().invoke(cli, ["build", str(quicksand), "--concept", "bear", "--glyphs", "B", "--steps", "3",
                                       "--model", str(tiny_model_dir), "-o", str(out), "--quiet",
                                       "--checkpoint-every", "1"])
     assert result.exit_code != 0 and not out.exists()
-    assert (tmp_path / "QB-Regular.ttf.wai-checkpoint.pt").exists()
-    monkeypatch.setattr(build_module, "optimize", real_optimize)
+    assert (tmp_path / "QB-Regular.ttf.wai-checkpoint.safetensors").exists()
+    monkeypatch.setattr(optimize_module, "optimize", real_optimize)
     assert run_build(quicksand, out, tiny_model_dir, "--resume", "--checkpoint-every", "1").exit_code == 0
     assert sha(out) == sha(straight)
-    assert not (tmp_path / "QB-Regular.ttf.wai-checkpoint.pt").exists()
+    assert not (tmp_path / "QB-Regular.ttf.wai-checkpoint.safetensors").exists()

@@ -1,56 +1,63 @@
 """``wai-font build``: the whole job in one screen.
 
-    open font -> pick glyphs -> to canvas + subdivide -> load guidance -> optimise -> back to font units
-    -> write font -> SVG per alternate, PNG proof, JSON report
+    check (no torch) -> glyphs to canvas + subdivide -> load guidance -> optimise -> back to font units
+    -> SVG per alternate -> write font -> PNG proof, JSON report
 
 This is the only module that reads a config bag (:class:`BuildConfig`); every function below it takes
-plain arguments. Nothing is written until the optimisation has finished, and every file is written
-atomically, so an interrupted or failed build leaves no partial font behind. Outputs are checked before
-the (long) optimisation starts, so a clash is reported in a second, not after an hour.
+plain arguments. :func:`check_build` runs first, in about a second and without importing torch: it
+opens the font, resolves the glyphs, checks every output path, checks the model source
+(:mod:`wai_font.model_source`) and the checkpoint to resume (:mod:`wai_font.checkpoint`), and writes the
+font once as a dry run with each base glyph's own outline as its alternate, so everything that can fail
+at write time (the output compiles, the names fit, the feature is reachable) fails now and not after an
+hour of optimisation. torch, the geometry and the model load only after that.
+
+Nothing but the checkpoint is written until the optimisation has finished, and every file is written
+atomically. The SVG of each optimised alternate is written before the font: a build whose font still
+fails to write keeps them, and its error says where they are (``wai-font add`` puts them into a font).
 """
 
 from __future__ import annotations
 
 import hashlib
-import io
 import json
 import logging
 import platform
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
-import torch
 
 from wai_font import __version__
-from wai_font.errors import ConfigError, OutputError
-from wai_font.fontio import (CubicGlyph, FontMetrics, FontSource, WriteReport, check_output_kind, open_font, read_glyph,
-                             resolve_glyph, write_alternates)
+from wai_font.checkpoint import CHECKPOINT_SUFFIX, Checkpoint, checkpoint_bytes, content_fingerprint, read_checkpoint
+from wai_font.errors import ConfigError, WaiFontError
+from wai_font.fontio import (CubicGlyph, FontMetrics, FontSource, WriteReport, atomic_write_bytes, check_output_kind,
+                             check_output_path, open_font, read_glyph, resolve_glyph, write_alternates)
 from wai_font.fontio.naming import alternate_glyph_name, concept_suffix, default_output_path
-from wai_font.fontio.output import atomic_write_bytes, check_output_path
 from wai_font.fontio.proof import proof_image, save_png
 from wai_font.fontio.svg import glyph_svg
-from wai_font.geometry import (CanvasFrame, Outline, clean_outline, fit_frame, subdivide,
-                               target_point_count)
-from wai_font.guidance import (DEFAULT_MODEL, DEFAULT_PROMPT, Precision, ScoreDistillation, SDSConfig,
-                               format_prompt, load_components, resolve_precision)
-from wai_font.optimize import LoopState, OptimizeConfig, OptimizeResult, StepReport, optimize
+from wai_font.model_source import DEFAULT_MODEL, ModelSource, check_model_source
+
+if TYPE_CHECKING:
+    import torch
+
+    from wai_font.geometry import CanvasFrame, Outline
+    from wai_font.guidance import Precision, ScoreDistillation, SDSConfig
+    from wai_font.optimize import LoopState, OptimizeConfig, OptimizeResult, StepReport
 
 log = logging.getLogger(__name__)
 
 Device = Literal["auto", "cpu", "cuda"]
-
 
 @dataclass(frozen=True)
 class BuildConfig:
     """Everything ``wai-font build`` was asked to do."""
 
     font: Path
-    """Input font: .ttf, .otf or .ufo."""
+    """Input font: .ttf, .otf, .woff(2), a face of a .ttc/.otc, or .ufo."""
     concept: str
     """What the glyphs should depict (``bear``); names the stylistic set and the glyph suffix."""
     glyphs: tuple[str, ...]
@@ -61,10 +68,14 @@ class BuildConfig:
     """Family name of the output; default family + concept (``Quicksand Bear``)."""
     preview_dir: Path | None = None
     """Where the SVG, PNG and JSON go; default the output font's directory."""
+    face: int | None = None
+    """Which font of a collection (.ttc/.otc), 0-based; None for a single font."""
     model: str = DEFAULT_MODEL
     """Hub id or local diffusers folder of a Stable Diffusion v1.x model."""
-    prompt: str = DEFAULT_PROMPT
-    """Prompt template with ``{concept}``."""
+    allow_pickle: bool = False
+    """Read ``.bin`` (pickle) weights of a model folder that has no safetensors."""
+    prompt: str | None = None
+    """Prompt template with ``{concept}``; None: the paper's (:data:`wai_font.guidance.DEFAULT_PROMPT`)."""
     negative_prompt: str = ""
     """Unconditional prompt of classifier-free guidance."""
     seed: int = 0
@@ -73,10 +84,10 @@ class BuildConfig:
     """``auto`` picks CUDA when available."""
     precision: Precision = "auto"
     """Model precision; ``auto`` is fp16 on CUDA, fp32 on CPU."""
-    sds: SDSConfig = field(default_factory=SDSConfig)
-    """Score-distillation settings."""
-    optimize: OptimizeConfig = field(default_factory=OptimizeConfig)
-    """Loop settings (steps, learning rate, loss weights, augmentation)."""
+    sds: SDSConfig | None = None
+    """Score-distillation settings; None: the paper's (``SDSConfig()``)."""
+    optimize: OptimizeConfig | None = None
+    """Loop settings (steps, learning rate, loss weights, augmentation); None: the paper's."""
     force: bool = False
     """Replace existing outputs."""
     checkpoint_every: int = 0
@@ -97,59 +108,10 @@ class BuildResult:
     skipped_steps: int
 
 
-def build(config: BuildConfig, on_step: Callable[[StepReport], None] | None = None) -> BuildResult:
-    """Run the whole job; see the module docstring."""
-    timings: dict[str, float] = {}
-    # 1. Open the font, resolve the glyphs and check every output (fail before the long part).
-    with _timed(timings, "prepare_s"):
-        font = open_font(config.font)
-        names = tuple(dict.fromkeys(resolve_glyph(font, spec) for spec in config.glyphs))
-        paths = _output_paths(font, config, names)
-        device = _device(config.device)
-        # 2. Glyphs -> canvas outlines, subdivided to the paper's point counts.
-        glyphs = [read_glyph(font, name) for name in names]
-        frames = [fit_frame(g.contours, font.metrics, canvas_size=config.optimize.canvas_size) for g in glyphs]
-        outlines = [initial_outline(g, frame, device) for g, frame in zip(glyphs, frames)]
-    # 3. Guidance: prompt embeddings once, then only the UNet and the VAE encoder stay loaded.
-    with _timed(timings, "load_model_s"):
-        guidance = _guidance(config, device) if config.optimize.sds_weight != 0 else None
-    # 4. Optimise all glyphs together (one batched guidance call per step).
-    with _timed(timings, "optimize_s"):
-        generator = torch.Generator(device=device).manual_seed(config.seed)
-        fingerprint = _fingerprint(config, font.path, names)
-        resume = _load_checkpoint(paths.checkpoint, fingerprint) if config.resume else None
-        result = optimize(outlines, guidance, config.optimize, generator, resume=resume, on_step=on_step,
-                          checkpoint_every=config.checkpoint_every,
-                          on_checkpoint=lambda state: _save_checkpoint(paths.checkpoint, fingerprint, state),
-                          y_limits=[_y_limits(o, f, font.metrics) for o, f in zip(outlines, frames)])
-    with _timed(timings, "write_s"):
-        # 5. Back to font units (the exact inverse of the canvas frame), cleaned up the way designers
-        #    expect (no collapsed segments, whole straight lines, points at extrema), into a new font.
-        contours_font = {name: clean_outline([frame.canvas_to_font(c) for c in outline.to_numpy()])
-                         for name, frame, outline in zip(names, frames, result.outlines)}
-        for folder in {paths.font.parent, paths.svgs[0].parent}:
-            folder.mkdir(parents=True, exist_ok=True)
-        written = write_alternates(font, config.concept, contours_font, paths.font,
-                                   family_name=config.family_name, force=config.force)
-        # 6. Previews of what was written: editable SVGs, a HarfBuzz + FreeType proof.
-        for glyph, svg_path in zip(glyphs, paths.svgs):
-            svg = glyph_svg(contours_font[glyph.name], ascender=font.metrics.ascender,
-                            descender=font.metrics.descender, advance=glyph.advance,
-                            name=written.alternates[glyph.name])
-            atomic_write_bytes(svg_path, svg.encode())
-        features = {written.feature_tag: True} if written.feature_tag else {"salt": 1}
-        proof = proof_image(Path(written.output), _proof_text(config.concept, glyphs), features, label=config.concept)
-        save_png(proof, paths.proof)
-    # 7. The report, last: it holds every timing.
-    report = _report(config, font.path, names, written, result, timings, device)
-    atomic_write_bytes(paths.report, (json.dumps(report, indent=2, default=str) + "\n").encode())
-    paths.checkpoint.unlink(missing_ok=True)
-    return BuildResult(font=Path(written.output), svgs=paths.svgs, proof=paths.proof, report=paths.report,
-                       warnings=written.warnings, skipped_steps=result.skipped_steps)
-
-
 @dataclass(frozen=True)
-class _OutputPaths:
+class OutputPaths:
+    """Where a build writes: the font, one SVG per alternate, the proof, the report, the checkpoint."""
+
     font: Path
     svgs: tuple[Path, ...]
     proof: Path
@@ -157,28 +119,170 @@ class _OutputPaths:
     checkpoint: Path
 
 
-def _output_paths(font: FontSource, config: BuildConfig, names: tuple[str, ...]) -> _OutputPaths:
+@dataclass(frozen=True)
+class BuildPlan:
+    """What :func:`check_build` found: the build can run, and will be able to write its outputs."""
+
+    font: FontSource
+    names: tuple[str, ...]
+    """Base glyph names, in the order given."""
+    glyphs: tuple[CubicGlyph, ...]
+    paths: OutputPaths
+    alternates: dict[str, str]
+    """Base glyph name -> alternate name, as the dry run of the writer gave them."""
+    model: ModelSource | None
+    """The checked model source; None when the build needs no model (``sds_weight`` 0)."""
+    input_fingerprint: str
+    checkpoint: Checkpoint | None
+    """The checkpoint to resume from (``resume``), checked for integrity and for this input."""
+
+
+def check_build(config: BuildConfig) -> BuildPlan:
+    """Every check that can fail, in a second and without torch: font, glyphs, outputs, model, checkpoint.
+
+    The writer runs once as a dry run with each base glyph's own outline in place of its alternate, so
+    whatever would make the final write fail (the output cannot be compiled, a name does not fit, the
+    feature cannot be reached, the output path or kind) fails here. Missing output folders are created;
+    those created are removed again when a check fails.
+    """
+    font = open_font(config.font, config.face)
+    names = tuple(dict.fromkeys(resolve_glyph(font, spec) for spec in config.glyphs))
+    paths = _output_paths(font, config, names)
+    glyphs = tuple(read_glyph(font, name) for name in names)
+    needs_model = config.optimize is None or config.optimize.sds_weight != 0
+    model = check_model_source(config.model, allow_pickle=config.allow_pickle) if needs_model else None
+    fingerprint = content_fingerprint(font.path, config.face, names, config.concept)
+    checkpoint = (read_checkpoint(paths.checkpoint, input_fingerprint=fingerprint, glyphs=len(names))
+                  if config.resume else None)
+    with _folders(paths.font.parent, paths.proof.parent):
+        trial = write_alternates(font, config.concept, {g.name: g.contours for g in glyphs}, paths.font,
+                                 family_name=config.family_name, force=config.force, dry_run=True)
+    return BuildPlan(font=font, names=names, glyphs=glyphs, paths=paths, alternates=dict(trial.alternates),
+                     model=model, input_fingerprint=fingerprint, checkpoint=checkpoint)
+
+
+def build(config: BuildConfig, on_step: Callable[[StepReport], None] | None = None, *,
+          plan: BuildPlan | None = None) -> BuildResult:
+    """Run the whole job; see the module docstring. ``plan``: :func:`check_build` of this config, if run."""
+    import torch
+
+    from wai_font.optimize import OptimizeConfig, optimize
+
+    timings: dict[str, float] = {}
+    # 1. Every check (skipped when the caller ran them), then the glyphs as canvas outlines.
+    with _timed(timings, "prepare_s"):
+        plan = plan or check_build(config)
+        loop = config.optimize or OptimizeConfig()
+        device = _device(config.device)
+        frames = [_frame(g, plan.font.metrics, loop.canvas_size) for g in plan.glyphs]
+        outlines = [initial_outline(g, frame, device) for g, frame in zip(plan.glyphs, frames)]
+        settings = _settings_fingerprint(config, loop)
+        resume = _resume_state(plan.checkpoint, settings, loop.steps, outlines, device) if plan.checkpoint else None
+    # 2. Guidance: prompt embeddings once, then only the UNet and the VAE encoder stay loaded.
+    with _timed(timings, "load_model_s"):
+        guidance = _guidance(config, device) if loop.sds_weight != 0 else None
+    # 3. Optimise all glyphs together (one batched guidance call per step).
+    with _timed(timings, "optimize_s"):
+        generator = torch.Generator(device=device).manual_seed(config.seed)
+
+        def save_checkpoint(state: LoopState) -> None:
+            _save_checkpoint(plan.paths.checkpoint, plan.input_fingerprint, settings, loop.steps, state)
+
+        result = optimize(outlines, guidance, loop, generator, resume=resume, on_step=on_step,
+                          checkpoint_every=config.checkpoint_every, on_checkpoint=save_checkpoint,
+                          y_limits=[_y_limits(o, f, plan.font.metrics) for o, f in zip(outlines, frames)])
+    with _timed(timings, "write_s"):
+        # 4. Back to font units (the exact inverse of the canvas frame), cleaned up the way designers
+        #    expect (no collapsed segments, whole straight lines, points at extrema).
+        contours_font = _font_outlines(plan, frames, result)
+        # 5. The editable SVGs first: they survive a font that fails to write.
+        for folder in {plan.paths.font.parent, plan.paths.proof.parent}:
+            folder.mkdir(parents=True, exist_ok=True)
+        for glyph, svg_path in zip(plan.glyphs, plan.paths.svgs):
+            svg = glyph_svg(contours_font[glyph.name], ascender=plan.font.metrics.ascender,
+                            descender=plan.font.metrics.descender, advance=glyph.advance,
+                            name=plan.alternates[glyph.name])
+            atomic_write_bytes(svg_path, svg.encode())
+        written = _write_font(config, plan, contours_font)
+        # 6. A HarfBuzz + FreeType proof of what was written.
+        features = {written.feature_tag: True} if written.feature_tag else {"salt": 1}
+        text, unencoded = proof_text(config.concept, plan.glyphs)
+        proof = proof_image(Path(written.output), text, features, label=config.concept,
+                            glyphs=[(name, written.alternates[name]) for name in unencoded])
+        save_png(proof, plan.paths.proof)
+    # 7. The report, last: it holds every timing.
+    report = _report(config, loop, plan, written, result, timings, device)
+    atomic_write_bytes(plan.paths.report, (json.dumps(report, indent=2, default=str) + "\n").encode())
+    plan.paths.checkpoint.unlink(missing_ok=True)
+    return BuildResult(font=Path(written.output), svgs=plan.paths.svgs, proof=plan.paths.proof,
+                       report=plan.paths.report, warnings=written.warnings, skipped_steps=result.skipped_steps)
+
+
+def _write_font(config: BuildConfig, plan: BuildPlan, contours: dict[str, list[np.ndarray]]) -> WriteReport:
+    """The new font; when it still fails, the error says where the optimised outlines are kept."""
+    try:
+        return write_alternates(plan.font, config.concept, contours, plan.paths.font,
+                                family_name=config.family_name, force=config.force)
+    except WaiFontError as error:
+        kept = ", ".join(str(path) for path in plan.paths.svgs)
+        raise type(error)(f"{str(error).rstrip('.')}; the optimised outlines are kept in {kept} "
+                          "(`wai-font add` puts them into a font)") from error
+
+
+def _font_outlines(plan: BuildPlan, frames: Sequence[CanvasFrame], result: OptimizeResult) -> dict[str, list[np.ndarray]]:
+    from wai_font.geometry import clean_outline
+
+    return {name: clean_outline([frame.canvas_to_font(c) for c in outline.to_numpy()])
+            for name, frame, outline in zip(plan.names, frames, result.outlines)}
+
+
+def _output_paths(font: FontSource, config: BuildConfig, names: tuple[str, ...]) -> OutputPaths:
     """Where everything goes, checked now: output kind, clashes with the input, existing files."""
     if not names:
         raise ConfigError("--glyphs is empty: name at least one character or glyph, e.g. --glyphs B")
     out = Path(config.output) if config.output else default_output_path(font, config.concept, config.family_name)
     previews = Path(config.preview_dir) if config.preview_dir else out.parent
     suffix = concept_suffix(config.concept)
-    paths = _OutputPaths(font=out,
-                         svgs=tuple(previews / f"{out.stem}.{alternate_glyph_name(n, suffix)}.svg" for n in names),
-                         proof=previews / f"{out.stem}.proof.png", report=previews / f"{out.stem}.report.json",
-                         checkpoint=out.with_name(out.name + ".wai-checkpoint.pt"))
+    paths = OutputPaths(font=out,
+                        svgs=tuple(previews / f"{out.stem}.{alternate_glyph_name(n, suffix)}.svg" for n in names),
+                        proof=previews / f"{out.stem}.proof.png", report=previews / f"{out.stem}.report.json",
+                        checkpoint=out.with_name(out.name + CHECKPOINT_SUFFIX))
     check_output_kind(font, out)
     for path in (paths.font, *paths.svgs, paths.proof, paths.report):
         check_output_path(font.path, path, config.force, parent_may_be_missing=True)
     return paths
 
 
+@contextmanager
+def _folders(*folders: Path) -> Iterator[None]:
+    """Create the missing ``folders`` for the block; remove those it created (if still empty) when it fails."""
+    created = []
+    for folder in dict.fromkeys(Path(f) for f in folders):
+        missing = [p for p in (folder, *folder.parents) if not p.exists()]
+        folder.mkdir(parents=True, exist_ok=True)
+        created += missing
+    try:
+        yield
+    except BaseException:
+        for folder in created:  # deepest first, as listed
+            if folder.is_dir() and not any(folder.iterdir()):
+                folder.rmdir()
+        raise
+
+
 def initial_outline(glyph: CubicGlyph, frame: CanvasFrame, device: torch.device) -> Outline:
     """The glyph on the canvas, subdivided to the paper's point count: what the optimiser starts from."""
+    from wai_font.geometry import Outline, subdivide, target_point_count
+
     outline = Outline.from_contours([frame.font_to_canvas(c) for c in glyph.contours], device=device)
     char = chr(glyph.unicode) if glyph.unicode is not None else None
     return subdivide(outline, target_point_count(char, outline))
+
+
+def _frame(glyph: CubicGlyph, metrics: FontMetrics, canvas_size: int) -> CanvasFrame:
+    from wai_font.geometry import fit_frame
+
+    return fit_frame(glyph.contours, metrics, canvas_size=canvas_size)
 
 
 def _y_limits(outline: Outline, frame: CanvasFrame, metrics: FontMetrics) -> tuple[float, float]:
@@ -189,11 +293,14 @@ def _y_limits(outline: Outline, frame: CanvasFrame, metrics: FontMetrics) -> tup
 
 
 def _guidance(config: BuildConfig, device: torch.device) -> ScoreDistillation:
+    from wai_font.guidance import DEFAULT_PROMPT, ScoreDistillation, SDSConfig, format_prompt, load_components
+    from wai_font.guidance import resolve_precision
+
     weights_dtype, autocast_dtype = resolve_precision(config.precision, device)
-    components = load_components(config.model, device=device, dtype=weights_dtype)
+    components = load_components(config.model, device=device, dtype=weights_dtype, allow_pickle=config.allow_pickle)
     return ScoreDistillation.from_components(
-        components, prompt=format_prompt(config.prompt, config.concept), negative_prompt=config.negative_prompt,
-        config=config.sds, autocast_dtype=autocast_dtype)
+        components, prompt=format_prompt(config.prompt or DEFAULT_PROMPT, config.concept),
+        negative_prompt=config.negative_prompt, config=config.sds or SDSConfig(), autocast_dtype=autocast_dtype)
 
 
 @contextmanager
@@ -204,6 +311,8 @@ def _timed(timings: dict[str, float], key: str) -> Iterator[None]:
 
 
 def _device(choice: Device) -> torch.device:
+    import torch
+
     match choice:
         case "auto":
             return torch.device("cuda" if torch.cuda.is_available() else "cpu")
@@ -214,55 +323,84 @@ def _device(choice: Device) -> torch.device:
     raise ConfigError(f"--device {choice!r} is not one of auto, cpu, cuda")
 
 
-def _proof_text(concept: str, glyphs: list[CubicGlyph]) -> str:
-    """The concept word when it uses an optimised letter, else the optimised characters themselves."""
-    chars = "".join(chr(g.unicode) for g in glyphs if g.unicode is not None)
-    word = concept if any(c in concept for c in chars) else ""
-    capitalised = concept[:1].upper() + concept[1:]
-    if not word and any(c in capitalised for c in chars):
-        word = capitalised
-    return word or chars or concept
+def proof_text(concept: str, glyphs: Sequence[CubicGlyph]) -> tuple[str, tuple[str, ...]]:
+    """What the proof shows so that every optimised glyph appears: the text, and the glyphs drawn by name.
+
+    Each optimised character takes its place in the concept word where the word has it: exact matches
+    first, then case-insensitive ones, whose letter is set in the glyph's case (``Bear`` for B of
+    "bear"). Characters the word lacks follow it on their own, one space apart (``bear X``); glyphs with
+    no character (``a.sc``) are returned, to be drawn by name.
+    """
+    chars = list(dict.fromkeys(chr(g.unicode) for g in glyphs if g.unicode is not None))
+    unencoded = tuple(g.name for g in glyphs if g.unicode is None)
+    word = list(concept)
+    placed: set[int] = set()
+    for exact in (True, False):
+        for char in list(chars):
+            spot = next((i for i, letter in enumerate(word) if i not in placed and
+                         (letter == char if exact else letter.casefold() == char.casefold())), None)
+            if spot is not None:
+                word[spot] = char
+                placed.add(spot)
+                chars.remove(char)
+    shown = (["".join(word)] if placed else []) + chars
+    return " ".join(shown), unencoded
 
 
-def _fingerprint(config: BuildConfig, font_path: Path, names: tuple[str, ...]) -> str:
-    digest = hashlib.sha256(font_path.read_bytes() if font_path.is_file() else str(font_path).encode())
-    digest.update(repr((config.concept, names, config.model, config.prompt, config.negative_prompt,
-                        config.seed, config.sds, config.optimize)).encode())
-    return digest.hexdigest()
+def _settings_fingerprint(config: BuildConfig, loop: OptimizeConfig) -> str:
+    """Everything besides the input that changes the result (resuming under other settings is refused)."""
+    from wai_font.guidance import DEFAULT_PROMPT, SDSConfig
+
+    return hashlib.sha256(repr((config.model, config.prompt or DEFAULT_PROMPT, config.negative_prompt, config.seed,
+                                config.sds or SDSConfig(), loop)).encode()).hexdigest()
 
 
-def _save_checkpoint(path: Path, fingerprint: str, state: LoopState) -> None:
-    buffer = io.BytesIO()
-    torch.save({"fingerprint": fingerprint, "state": asdict(state)}, buffer)
-    atomic_write_bytes(path, buffer.getvalue())
+def _save_checkpoint(path: Path, input_fingerprint: str, settings: str, steps: int, state: LoopState) -> None:
+    data = checkpoint_bytes(
+        input_fingerprint=input_fingerprint, settings=settings, steps=steps, step=state.step, skipped=state.skipped,
+        points=[p.detach().cpu().numpy() for p in state.points],
+        adam=[{key: np.asarray(value.detach().cpu().numpy()) for key, value in state.adam.get(i, {}).items()}
+              for i in range(len(state.points))],
+        generator=state.generator.cpu().numpy())
+    atomic_write_bytes(path, data)
     log.info("checkpoint at step %d written to %s", state.step, path)
 
 
-def _load_checkpoint(path: Path, fingerprint: str) -> LoopState:
-    if not path.is_file():
-        raise OutputError(f"--resume: no checkpoint at {path}; run once with --checkpoint-every N first")
-    saved = torch.load(path, map_location="cpu", weights_only=True)
-    if saved.get("fingerprint") != fingerprint:
-        raise OutputError(f"--resume: checkpoint {path} belongs to another build (font, glyphs, seed or "
-                          "settings differ); delete it or repeat the original command")
-    return LoopState(**saved["state"])
+def _resume_state(checkpoint: Checkpoint, settings: str, steps: int, outlines: Sequence[Outline],
+                  device: torch.device) -> LoopState:
+    """The checkpoint as the loop's state, once it is known to fit this build's settings and outlines."""
+    import torch
+
+    from wai_font.optimize import LoopState
+
+    checkpoint.check_fits(settings, steps, [len(o.points) for o in outlines])
+    adam = {i: {"step": torch.tensor(float(state["step"][0])), "exp_avg": torch.from_numpy(state["exp_avg"]).to(device),
+                "exp_avg_sq": torch.from_numpy(state["exp_avg_sq"]).to(device)}
+            for i, state in enumerate(checkpoint.adam) if state}
+    return LoopState(step=checkpoint.step, points=[torch.from_numpy(p).to(device) for p in checkpoint.points],
+                     adam=adam, generator=torch.from_numpy(checkpoint.generator.copy()), skipped=checkpoint.skipped)
 
 
-def _report(config: BuildConfig, font_path: Path, names: tuple[str, ...], written: WriteReport,
+def _report(config: BuildConfig, loop: OptimizeConfig, plan: BuildPlan, written: WriteReport,
             result: OptimizeResult, timings: dict[str, float], device: torch.device) -> dict:
+    from dataclasses import replace
     from importlib.metadata import version
+
+    import torch
+
+    from wai_font.guidance import SDSConfig
 
     last = result.history[-1] if result.history else None
     return {
         "wai_font": __version__,
-        "inputs": {"font": str(font_path), "concept": config.concept, "glyphs": list(names),
-                   "model": config.model, "seed": config.seed, "device": str(device)},
-        "config": asdict(config),
+        "inputs": {"font": str(plan.font.path), "face": config.face, "concept": config.concept,
+                   "glyphs": list(plan.names), "model": config.model, "seed": config.seed, "device": str(device)},
+        "config": asdict(replace(config, optimize=loop, sds=config.sds or SDSConfig())),
         "output": {"font": written.output, "feature_tag": written.feature_tag, "alternates": written.alternates,
                    "salt_index": written.salt_index, "warnings": list(written.warnings)},
         "glyphs": {name: {"alternate": written.alternates[name],
                           "acap_final": last.acap[i] if last else None,
-                          "tone_final": last.tone[i] if last else None} for i, name in enumerate(names)},
+                          "tone_final": last.tone[i] if last else None} for i, name in enumerate(plan.names)},
         "sds_final": last.sds if last else None,
         "skipped_steps": result.skipped_steps,
         "steps": len(result.history),

@@ -98,7 +98,9 @@ class LoopState:
     points: list[torch.Tensor]
     """Current control points per glyph, canvas pixels, shape (N_g, 2)."""
     adam: dict
-    """``torch.optim.Adam.state_dict()``."""
+    """Adam's per-glyph state, ``torch.optim.Adam.state_dict()["state"]``: glyph index -> ``step``,
+    ``exp_avg``, ``exp_avg_sq`` (no entry before a glyph's first step). The hyperparameters come from
+    the config."""
     generator: torch.Tensor
     """``torch.Generator.get_state()`` after the last completed step."""
     skipped: int
@@ -182,7 +184,7 @@ def optimize(outlines: Sequence[Outline], guidance: Guidance | None, config: Opt
         with torch.no_grad():
             for p, saved in zip(points, resume.points, strict=True):
                 p.copy_(saved)
-        adam.load_state_dict(resume.adam)
+        adam.load_state_dict({**adam.state_dict(), "state": resume.adam})
         generator.set_state(resume.generator)
         first, skipped = resume.step, resume.skipped
 
@@ -240,5 +242,5 @@ def optimize(outlines: Sequence[Outline], guidance: Guidance | None, config: Opt
 
 def _state(step: int, points: Sequence[torch.Tensor], adam: torch.optim.Adam, generator: torch.Generator,
            skipped: int) -> LoopState:
-    return LoopState(step=step, points=[p.detach().clone() for p in points], adam=copy.deepcopy(adam.state_dict()),
+    return LoopState(step=step, points=[p.detach().clone() for p in points], adam=copy.deepcopy(adam.state_dict()["state"]),
                      generator=generator.get_state(), skipped=skipped)

@@ -118,3 +118,100 @@ def test_default_model_is_the_current_hub_id() -> None:
 def test_importing_guidance_does_not_import_diffusers() -> None:
     code = "import wai_font.guidance, sys; assert 'diffusers' not in sys.modules and 'transformers' not in sys.modules"
     subprocess.run([sys.executable, "-c", code], check=True, cwd=REPO)
+
+
+# weights formats: safetensors by default, pickles only when allowed and safe to load
+
+
+def _as_pickles(model: Path) -> Path:
+    """The same weights saved as .bin pickles (torch.save of the state dict), the safetensors removed."""
+    from safetensors.torch import load_file
+
+    from wai_font.model_source import WEIGHTS
+
+    for network, (safe, pickled) in WEIGHTS.items():
+        torch.save(load_file(model / network / safe), model / network / pickled)
+        (model / network / safe).unlink()
+    return model
+
+
+@pytest.fixture(scope="module")
+def pickled_model(tiny_model_dir: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return _as_pickles(Path(shutil.copytree(tiny_model_dir, tmp_path_factory.mktemp("pickled") / "model")))
+
+
+def test_pickled_weights_are_refused_by_default(pickled_model: Path) -> None:
+    with pytest.raises(ModelError, match=r"stores unet/, vae/, text_encoder/ as \.bin pickles, which can run code "
+                                         r"when loaded; convert them to \.safetensors, or pass --allow-pickle"):
+        load(pickled_model)
+
+
+def test_pickled_weights_load_when_allowed_and_equal_the_safetensors(pickled_model: Path, tiny_model_dir: Path) -> None:
+    pickled = load_components(str(pickled_model), device=CPU, dtype=torch.float32, allow_pickle=True)
+    safe = load(tiny_model_dir)
+    for a, b in zip(pickled.unet.parameters(), safe.unet.parameters(), strict=True):
+        assert torch.equal(a, b)
+
+
+@pytest.mark.parametrize("torch_version, env", [("2.5.1", None), ("2.13.0", "1")])
+def test_pickles_need_a_torch_that_loads_weights_only(pickled_model, monkeypatch, torch_version, env) -> None:
+    import wai_font.model_source as model_source
+
+    monkeypatch.setattr(model_source, "version", lambda package: torch_version)
+    if env:
+        monkeypatch.setenv("TORCH_FORCE_NO_WEIGHTS_ONLY_LOAD", env)
+    with pytest.raises(ModelError, match=r"--allow-pickle needs a torch that loads pickles with weights_only"):
+        load_components(str(pickled_model), device=CPU, dtype=torch.float32, allow_pickle=True)
+
+
+def test_safetensors_win_over_pickles_in_the_same_folder(model_copy: Path, tiny_model_dir: Path) -> None:
+    """A stray .bin beside the safetensors is never read: garbage in it changes nothing."""
+    (model_copy / "unet" / "diffusion_pytorch_model.bin").write_bytes(b"not a pickle")
+    assert torch.equal(next(load(model_copy).unet.parameters()), next(load(tiny_model_dir).unet.parameters()))
+
+
+# damaged configs: one ModelError line naming the part
+
+
+def _edit_json(path: Path, **changes) -> None:
+    import json
+
+    config = json.loads(path.read_text())
+    config.update(changes)
+    path.write_text(json.dumps(config))
+
+
+@pytest.mark.parametrize(
+    ("part", "damage"),
+    [
+        ("scheduler/", lambda m: _edit_json(m / "scheduler/scheduler_config.json", beta_schedule="nonsense")),
+        ("scheduler/", lambda m: _edit_json(m / "scheduler/scheduler_config.json", num_train_timesteps="x")),
+        ("scheduler/", lambda m: (m / "scheduler/scheduler_config.json").write_text("[1, 2]")),
+        ("tokenizer/", lambda m: (m / "tokenizer/tokenizer.json").write_text("{nope")),
+        ("unet/", lambda m: (m / "unet/config.json").write_text("")),
+        ("unet/", lambda m: _edit_json(m / "unet/config.json", block_out_channels="abc")),
+        ("unet/", lambda m: _edit_json(m / "unet/config.json", cross_attention_dim=64)),  # weights' shapes differ
+        ("text_encoder/", lambda m: _edit_json(m / "text_encoder/config.json", hidden_size=64)),
+        ("vae/", lambda m: (m / "vae/diffusion_pytorch_model.safetensors").unlink()),
+    ],
+)
+def test_damaged_part_is_one_model_error(model_copy: Path, part: str, damage) -> None:
+    damage(model_copy)
+    with pytest.raises(ModelError) as caught:
+        load(model_copy)
+    message = str(caught.value)
+    assert part in message and str(model_copy) in message and "\n" not in message
+
+
+def test_parts_that_do_not_fit_each_other(model_copy: Path) -> None:
+    from transformers import CLIPTextConfig, CLIPTextModel
+
+    from tests.tiny_sd import byte_level_vocab
+
+    vocab = byte_level_vocab()
+    wide = CLIPTextModel(CLIPTextConfig(hidden_size=48, intermediate_size=37, num_attention_heads=4,
+                                        num_hidden_layers=1, vocab_size=len(vocab), max_position_embeddings=77))
+    wide.save_pretrained(model_copy / "text_encoder")
+    with pytest.raises(ModelError, match=r"parts that do not fit together \(text encoder width 48, UNet "
+                                         r"cross-attention width 32"):
+        load(model_copy)
