@@ -63,3 +63,33 @@ def test_help_is_fast_and_loads_no_model_code() -> None:
     probe = "import sys, wai_font_cli.main; print(sorted({'torch', 'diffusers', 'transformers'} & set(sys.modules)))"
     loaded = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
     assert loaded.stdout.strip() == "[]"
+
+
+def test_add_and_inspect_print_the_salt_index_harfbuzz_gives(tmp_path: Path) -> None:
+    from tests.conftest import system_font
+
+    roboto = system_font("/usr/share/fonts/truetype/roboto/unhinted/RobotoTTF/Roboto-Regular.ttf")
+    svg = write_outline_svg(roboto, "g", tmp_path / "g.svg")
+    output = tmp_path / "RobotoBear-Regular.woff2"
+    result = run("add", roboto, "--glyph", "g", "--concept", "bear", "--outline", svg, "-o", output)
+    assert result.exit_code == 0, result.output
+    # Roboto's own salt turns g into its alternate at salt 1; ours is reached at 2.
+    assert result.stdout.splitlines()[-1] == "  g -> g.bear  (ss08 'bear', salt 2)"
+    inspected = run("inspect", output)
+    assert inspected.exit_code == 0, inspected.output
+    assert "  g -> g.bear  concept 'bear'  ss08  salt 2" in inspected.stdout.splitlines()
+    assert "format:      ttf (glyf)" in inspected.stdout.splitlines()
+
+
+def test_add_says_when_no_feature_reaches_the_alternate(tmp_path: Path) -> None:
+    from tests.conftest import system_font
+
+    arabic = system_font("/usr/share/fonts/truetype/noto/NotoSansArabic-Regular.ttf")
+    svg = write_outline_svg(arabic, "uni0647", tmp_path / "heh.svg")
+    output = tmp_path / "NotoSansArabicBear-Regular.ttf"
+    result = run("add", arabic, "--glyph", "uni0647", "--concept", "bear", "--outline", svg, "-o", output)
+    assert result.exit_code == 0, result.output
+    # Heh is always shaped to its isol/init/medi/fina forms: nothing shows uni0647.bear.
+    assert result.stdout.splitlines()[-1] == "  uni0647 -> uni0647.bear  (not reached by any feature, no salt)"
+    text = run("inspect", output).stdout
+    assert "  uni0647 -> uni0647.bear  concept 'bear'  not reached by any feature  no salt" in text.splitlines()
