@@ -241,3 +241,69 @@ def test_sample_ufo_is_what_its_script_makes(tmp_path: Path, sample_ufo: Path) -
     script = runpy.run_path(str(sample_ufo.parent / "make_sample_ufo.py"))
     made = script["make_sample_ufo"](output=tmp_path / sample_ufo.name)
     assert tree_digest(made) == tree_digest(sample_ufo)
+
+
+@pytest.mark.parametrize("value", [np.nan, np.inf, -np.inf, 1e300, 40000.0, -32768.0])
+def test_coordinate_a_glif_cannot_hold_is_refused_naming_the_glyph(tmp_path: Path, sample_ufo: Path, value: float) -> None:
+    font = open_font(sample_ufo)
+    contours = warped_b(font)
+    contours[0][4] = (value, 300.0)  # one control point: rounding 1e300 to int64 would wrap to -2**63
+    with pytest.raises(GlyphError, match=r"^The alternate 'B\.bear' has a coordinate .*nothing was written\.$"):
+        write_ufo_alternates(font, "bear", {"B": contours}, tmp_path / "out.ufo")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_largest_storable_coordinate_is_written_exactly(tmp_path: Path, sample_ufo: Path) -> None:
+    font = open_font(sample_ufo)
+    contours = warped_b(font)
+    contours[0][4] = (32767.2, -32767.4)
+    write_ufo_alternates(font, "bear", {"B": contours}, tmp_path / "out.ufo")
+    points = {(p.x, p.y) for c in ufoLib2.Font.open(tmp_path / "out.ufo")["B.bear"].contours for p in c.points}
+    assert (32767, -32767) in points
+
+
+@pytest.mark.parametrize("extension", [".ufo", ".ttf", ".otf"])
+def test_dry_run_checks_and_compiles_but_writes_nothing(tmp_path: Path, sample_ufo: Path, extension: str) -> None:
+    font = open_font(sample_ufo)
+    outline = {"B": warped_b(font)}
+    checked = write_ufo_alternates(font, "bear", outline, tmp_path / f"out{extension}", dry_run=True)
+    assert list(tmp_path.iterdir()) == []
+    written = write_ufo_alternates(font, "bear", outline, tmp_path / f"out{extension}")
+    assert checked == written and (tmp_path / f"out{extension}").exists()
+    with pytest.raises(OutputError, match="already exists"):
+        write_ufo_alternates(font, "bear", outline, tmp_path / f"out{extension}", dry_run=True)
+
+
+def test_dry_run_finds_what_only_the_compile_finds(tmp_path: Path, sample_ufo: Path) -> None:
+    ufo = ufoLib2.Font.open(sample_ufo)
+    ufo.features.text += "\nfeature ss09 { sub B by A; sub B by e; } ss09;\n"  # parses, does not build
+    ufo.save(tmp_path / "Broken.ufo")
+    font = open_font(tmp_path / "Broken.ufo")
+    with pytest.raises(OutputError, match=r"Broken\.ufo itself does not compile .*fix Broken\.ufo"):
+        write_ufo_alternates(font, "bear", {"B": warped_b(font)}, tmp_path / "out.ttf", dry_run=True)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["Broken.ufo"]
+
+
+def test_compile_failure_of_our_own_making_does_not_blame_the_source(tmp_path: Path, sample_ufo: Path) -> None:
+    from wai_font.fontio.ufo_writer import compile_ufo, ufo_with_alternates
+
+    font = open_font(sample_ufo)
+    ufo, _ = ufo_with_alternates(font, "bear", {"B": warped_b(font)}, tmp_path / "out.ttf")
+    ufo.features.text += "\nfeature ss19 { sub B by B.bear; sub B by B; } ss19;\n"  # stands in for a writer bug
+    with pytest.raises(OutputError) as caught:
+        compile_ufo(ufo, "ttf", tmp_path / "out.ttf", original=font.ufo, original_path=sample_ufo)
+    message = str(caught.value)
+    assert "although QuicksandSample-Regular.ufo compiles: this is a wai-font bug" in message
+    assert "fix" not in message and "\n" not in message
+
+
+def test_damaged_wai_record_is_named(tmp_path: Path, sample_ufo: Path) -> None:
+    for damaged in ("not a list", [{"base": "B"}], [["B", "B.bear"]]):
+        ufo = ufoLib2.Font.open(sample_ufo)
+        ufo.lib[LIB_KEY] = damaged
+        font = dataclasses.replace(open_font(sample_ufo), ufo=ufo)
+        with pytest.raises(InputFontError, match=rf"lib\.plist: the wai-font record '{LIB_KEY}' is damaged"):
+            write_ufo_alternates(font, "bear", {"B": warped_b(font)}, tmp_path / "out.ufo")
+        with pytest.raises(InputFontError, match="is damaged"):
+            inspect_ufo(font)
+    assert list(tmp_path.iterdir()) == []

@@ -118,36 +118,29 @@ def _addition(old_family: str, new_family: str) -> str | None:
     return None
 
 
-def _ascii_addition(addition: str) -> str:
-    """``addition`` in ASCII: folded (``" Café"`` -> ``" Cafe"``), else ``" Wai"`` and a hash of it."""
-    folded = " ".join(_ascii_fold(addition).split())
-    if any(ch.isalpha() for ch in folded):
-        return f" {folded}"
-    return f" Wai{zlib.crc32(addition.strip().encode('utf-8')):08x}"
+def ascii_name(text: str) -> str:
+    """``text`` for places that hold only ASCII, word by word: ``"Quicksand Café 熊"`` -> ``"Quicksand Cafe Wai33584ac4"``.
 
-
-def ascii_family(old_family: str, new_family: str) -> str:
-    """``new_family`` for places that hold only ASCII: ``"Quicksand 熊"`` -> ``"Quicksand Wai1a2b3c4d"``."""
-    if new_family.isascii():
-        return new_family
-    addition = _addition(old_family, new_family)
-    if addition is not None:
-        return _ascii_fold(old_family) + _ascii_addition(addition)
-    return " ".join(_ascii_fold(new_family).split()) or postscript_family(new_family, old_family)
+    A word is folded through NFKD; one with no ASCII letter or digit left becomes ``Wai`` and a stable
+    hash of it (the same hash :func:`concept_suffix` gives), so the result never silently loses a word.
+    """
+    words = []
+    for word in text.split():
+        folded = _ascii_fold(word)
+        words.append(folded if any(ch.isalnum() for ch in folded) else f"Wai{zlib.crc32(word.encode('utf-8')):08x}")
+    return " ".join(words)
 
 
 def postscript_family(new_family: str, old_family: str = "") -> str:
     """The PostScript family part of ``new_family``: ASCII, no spaces or hyphens, never the old family's.
 
-    ``"Quicksand Bear"`` -> ``"QuicksandBear"``. A family whose new part has no ASCII letters
-    (``"Quicksand 熊"``) would fold back to the original's name and install over it, so it gets
-    ``Wai`` and a stable hash of that part instead: ``"QuicksandWai1a2b3c4d"``.
+    ``"Quicksand Bear"`` -> ``"QuicksandBear"``. Words without ASCII letters are hashed by
+    :func:`ascii_name` (``"Quicksand 熊"`` -> ``"QuicksandWai33584ac4"``), so a non-ASCII concept cannot
+    fold back to the original's name and install over it.
     """
-    part = postscript_part(new_family).replace("-", "")
-    old_part = postscript_part(old_family).replace("-", "")
-    if not part or part == old_part:
-        addition = _addition(old_family, new_family)
-        part = old_part + _ascii_addition(addition if addition is not None else new_family).strip()
+    part = postscript_part(ascii_name(new_family)).replace("-", "")
+    if part == postscript_part(ascii_name(old_family)).replace("-", ""):
+        part += f"Wai{zlib.crc32(new_family.encode('utf-8')):08x}"
     return part[:MAX_POSTSCRIPT_LENGTH]
 
 
@@ -212,12 +205,12 @@ def rename_name_records(
         if record.nameID in _FAMILY_IDS:
             local_old, local_style = localized[(record.platformID, record.platEncID, record.langID)]
             local_new = local_old + addition if addition is not None else new_family
-            local_ascii = local_old + _ascii_addition(addition) if addition is not None else ascii_family(old_family, new_family)
+            local_ascii = f"{local_old} {ascii_name(addition)}" if addition is not None else ascii_name(new_family)
             if local_old and local_old in text:
                 renamed, fallback = text.replace(local_old, local_new, 1), text.replace(local_old, local_ascii, 1)
             elif old_family and old_family in text:
                 renamed = text.replace(old_family, new_family, 1)
-                fallback = text.replace(old_family, ascii_family(old_family, new_family), 1)
+                fallback = text.replace(old_family, ascii_name(new_family), 1)
             elif record.nameID in (1, 16, 21) or not local_style:
                 renamed, fallback = local_new, local_ascii
             else:
@@ -264,4 +257,4 @@ def rename_binary(ttfont: TTFont, new_family: str) -> None:
             value = getattr(top, key, None)
             if isinstance(value, str) and old_family and old_family in value:
                 # CFF strings are ASCII by convention, so a non-ASCII family goes in as its ASCII form.
-                setattr(top, key, _ascii_fold(value.replace(old_family, ascii_family(old_family, new_family), 1)))
+                setattr(top, key, _ascii_fold(value.replace(old_family, ascii_name(new_family), 1)))

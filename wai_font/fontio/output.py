@@ -40,13 +40,26 @@ _OUTPUT_KINDS: dict[str, dict[str, OutputKind]] = {
 
 
 def check_output_path(input_path: Path, output: Path, force: bool, *, parent_may_be_missing: bool = False) -> None:
-    """Refuse an output that is the input, exists (without ``force``), or has no parent folder.
+    """Refuse an output that is, lies inside or holds the input, exists (without ``force``), or has no parent folder.
+
+    Paths are compared as real paths (symbolic links resolved, as far as they exist), so neither a
+    link nor ``..`` can point an output into a UFO input (``-o in.ufo/inner.ufo``) or make a
+    replaced output folder take the input with it.
 
     ``parent_may_be_missing``: the caller creates the folder itself just before writing (``build``).
     """
     output = Path(output)
-    if output.resolve() == Path(input_path).resolve():
+    real_input, real_output = Path(os.path.realpath(input_path)), Path(os.path.realpath(output))
+    if real_output == real_input:
         raise OutputError(f"Output {output} is the input font; write to another path (wai-font never edits its input).")
+    if real_input in real_output.parents:
+        raise OutputError(
+            f"Output {output} is inside the input {input_path}; write it outside the input (wai-font never edits its input)."
+        )
+    if real_output in real_input.parents:
+        raise OutputError(
+            f"Output {output} holds the input {input_path}, which writing it would replace; choose a path outside it."
+        )
     if output.exists() and not force:
         raise OutputError(f"Output {output} already exists; pass --force to replace it or choose another path.")
     if not parent_may_be_missing and not output.parent.resolve().is_dir():

@@ -63,7 +63,7 @@ from ufoLib2.objects.info import NameRecord
 from wai_font.errors import GlyphError, InputFontError, OutputError, WaiFontError
 from wai_font.fontio.naming import (
     alternate_glyph_name,
-    ascii_family,
+    ascii_name,
     concept_suffix,
     default_output_path,
     family_with_concept,
@@ -268,16 +268,48 @@ def _compiled(ufo: ufoLib2.Font, kind: Literal["ttf", "otf"], located: Path | No
     # ufo2ft compiles the inlined text, so it never opens an include file itself; the copy is shallow.
     inlined = copy.copy(ufo)
     inlined.features = Features(features.inlined)
+    preferred = ufo.info.openTypeNamePreferredFamilyName or ufo.info.familyName or ""
+    cff_family = ascii_name(preferred) if kind == "otf" and not _latin1(preferred) else None
+    if cff_family is not None:
+        # ufo2ft stores the preferred family as the CFF FamilyName, a Latin-1 string, and cannot encode
+        # "Quicksand 熊": it compiles an ASCII stand-in, which the name table then trades back.
+        inlined.info = copy.copy(ufo.info)
+        inlined.info.openTypeNamePreferredFamilyName = cff_family
     options = {"removeOverlaps": True, "overlapsBackend": "pathops"}
     if features.root is not None:
         options["feaIncludeDir"] = str(features.root)
     try:
         ttfont = ufo2ft.compileTTF(inlined, **options) if kind == "ttf" else ufo2ft.compileOTF(inlined, **options)
+        if cff_family is not None:
+            _restore_preferred_family(ttfont["name"], cff_family, preferred)
         buffer = io.BytesIO()
         ttfont.save(buffer)
     except Exception as error:  # ufo2ft and feaLib raise many types; all mean this UFO does not compile
         raise _CompileFailure(features.describe(error)) from error
     return buffer.getvalue()
+
+
+def _latin1(text: str) -> bool:
+    try:
+        text.encode("latin-1")
+    except UnicodeEncodeError:
+        return False
+    return True
+
+
+def _restore_preferred_family(name_table, stand_in: str, preferred: str) -> None:
+    """Put ``preferred`` back where ufo2ft wrote its ASCII stand-in (IDs 4 and 16), and drop ID 16/17 as
+    ufo2ft does when they repeat IDs 1 and 2."""
+    for record in name_table.names:
+        if record.nameID in (4, 16) and record.platformID == 3 and stand_in in record.toUnicode():
+            record.string = record.toUnicode().replace(stand_in, preferred, 1)
+    def text(name_id: int) -> str | None:
+        record = name_table.getName(name_id, 3, 1, 0x409)
+        return None if record is None else record.toUnicode()
+
+    if text(16) == text(1) and text(17) == text(2):
+        for name_id in (16, 17):
+            name_table.removeNames(nameID=name_id, platformID=3, platEncID=1, langID=0x409)
 
 
 def include_root(ufo_path: Path) -> Path:
@@ -507,6 +539,8 @@ def _check_alternates(
         if not any(len(c) >= 3 for c in contours):
             raise GlyphError(f"The alternate for {base!r} has no contours; give it an outline.")
         name = alternate_glyph_name(base, suffix)
+        for contour in contours:
+            _storable(np.asarray(contour, dtype=np.float64), name)
         if name in ufo:
             raise GlyphError(f"{path.name} already has a glyph {name!r}; use another concept or start from the original font.")
         names[base] = name
@@ -532,8 +566,8 @@ def _add_glyph(ufo: ufoLib2.Font, base: str, name: str, contours: Sequence[np.nd
             glyph.contours.append(Contour(points=points))
 
 
-def _ufo_points(points_font: np.ndarray, glyph: str) -> list[Point]:
-    """UFO points of a closed cubic contour, rounded to integers; zero-length segments dropped.
+def _storable(points_font: np.ndarray, glyph: str) -> np.ndarray:
+    """``points_font`` rounded to whole font units, after refusing what no font can store.
 
     Raises:
         GlyphError: a coordinate is NaN, infinite or beyond +-32767 font units, where rounding to an
@@ -547,7 +581,12 @@ def _ufo_points(points_font: np.ndarray, glyph: str) -> list[Point]:
     if peak > MAX_COORDINATE:
         raise GlyphError(f"The alternate {glyph!r} has a coordinate of {peak:g} font units, beyond the "
                          f"+-{MAX_COORDINATE} a font can hold; draw it within the glyph's em, nothing was written.")
-    rounded = rounded.astype(np.int64)
+    return rounded
+
+
+def _ufo_points(points_font: np.ndarray, glyph: str) -> list[Point]:
+    """UFO points of a closed cubic contour, rounded to integers (:func:`_storable`); zero-length segments dropped."""
+    rounded = _storable(points_font, glyph).astype(np.int64)
     on = rounded[0::3]
     k = len(on)
     points: list[Point] = []
@@ -671,10 +710,10 @@ def _rename_family(info: ufoLib2.objects.Info, old_family: str, new_family: str)
     info.openTypeNameWWSFamilyName = renamed(info.openTypeNameWWSFamilyName)
     if info.macintoshFONDName is not None:
         # FOND names live in a Mac Roman resource: ASCII keeps them valid.
-        fond, ascii_new = info.macintoshFONDName, ascii_family(old_family, new_family)
+        fond, ascii_new = info.macintoshFONDName, ascii_name(new_family)
         info.macintoshFONDName = fond.replace(old_family, ascii_new, 1) if old_family in fond else ascii_new
     info.postscriptFontName = new_ps
-    info.postscriptFullName = f"{new_family} {style}"
+    info.postscriptFullName = ascii_name(f"{new_family} {style}")  # the CFF FullName: ASCII
     if info.openTypeNameCompatibleFullName is not None:
         info.openTypeNameCompatibleFullName = f"{new_family} {style}"
     if info.openTypeNameUniqueID is not None:
