@@ -71,6 +71,12 @@ def test_include_of_a_fifo_or_folder_is_refused(work: Path) -> None:
     assert "not a regular file" in _one_error(_add(work, "-o", work / "Out.ttf"), 3)
 
 
+def test_missing_include_says_where_it_was_looked_for(work: Path) -> None:
+    _with_features(work / "src" / "Sample.ufo", "\ninclude(features/kern.fea);\n")
+    line = _one_error(_add(work, "-o", work / "Out.ttf"), 3)
+    assert f"includes 'features/kern.fea', which is not in {os.path.realpath(work / 'src')}" in line
+
+
 def test_include_cycle_is_refused(work: Path) -> None:
     (work / "src" / "loop.fea").write_text("include(loop.fea);\n")
     _with_features(work / "src" / "Sample.ufo", "\ninclude(loop.fea);\n")
@@ -81,7 +87,8 @@ def test_syntax_error_in_an_included_file_names_it_without_quoting_it(work: Path
     (work / "src" / "bad.fea").write_text(f"# fine\nfeature ss09 {{ {SECRET} }} ss09;\n")
     _with_features(work / "src" / "Sample.ufo", "\ninclude(bad.fea);\n")
     line = _one_error(_add(work, "-o", work / "Out.ttf"), 3)
-    assert "bad.fea line 2, included from Sample.ufo/features.fea" in line and SECRET not in line
+    assert "Sample.ufo/features.fea does not parse (line 2 of bad.fea, which it includes, is not valid there)" in line
+    assert SECRET not in line
 
 
 @pytest.fixture

@@ -348,7 +348,7 @@ def _describe(error: BaseException, lines: Sequence[tuple[int, str, int]]) -> st
             break
         label, line = run_label, run_line + location.line - start
     if label != top:
-        return f"{label} line {line}, included from {top}, is not valid there"
+        return f"line {line} of {label}, which it includes, is not valid there"
     return f"{label} line {line}: {_one_line(error.args[0] if error.args else error)}"
 
 
@@ -416,8 +416,11 @@ class _Inliner:
         # Checked before the file is opened: nothing outside the root is ever read.
         if real != self.root and self.root not in real.parents:
             raise self._refuse(token, "which resolves outside the folder holding the UFO")
+        if not real.exists():
+            raise InputFontError(f"{self.label} includes {token[:120]!r}, which is not in {self.root}; include paths are "
+                                 "relative to the folder holding the UFO, as in fontmake.")
         if not real.is_file():
-            raise self._refuse(token, "which does not exist" if not real.exists() else "which is not a regular file")
+            raise self._refuse(token, "which is not a regular file")
         try:
             return real.read_bytes().decode("utf-8-sig")
         except OSError as error:
