@@ -26,6 +26,7 @@ from wai_font.errors import ConfigError
 @click.option("--family", "family_name", default=None, help="Family name of the output (default: family + concept).")
 @click.option("--force", is_flag=True, help="Replace an existing output.")
 @click.option("--face", type=click.IntRange(min=0), default=None, help="Which font of a .ttc/.otc collection (0-based); the output is that one font.")
+@click.option("--strict", is_flag=True, help="Refuse an input font that OTS (the sanitizer browsers run) rejects, instead of warning.")
 def add(
     font: Path,
     glyphs: tuple[str, ...],
@@ -35,9 +36,11 @@ def add(
     family_name: str | None,
     force: bool,
     face: int | None,
+    strict: bool,
 ) -> None:
     """Add the outline(s) to FONT as alternates reached by a new ssNN and salt."""
     from wai_font.fontio import default_output_path, inspect_font, open_font, read_glyph, resolve_glyph, write_alternates
+    from wai_font.fontio.sanitize import check_input_with_ots
     from wai_font.fontio.svg import read_glyph_svg
     from wai_font.geometry import clean_outline
 
@@ -46,6 +49,8 @@ def add(
             f"Got {len(glyphs)} --glyph and {len(outlines)} --outline options; give one --outline per --glyph, in order."
         )
     source = open_font(font, face)
+    if (ots_warning := check_input_with_ots(source, strict=strict)) is not None:
+        click.echo(f"warning: {ots_warning}", err=True)
     alternates = {}
     for spec, outline in zip(glyphs, outlines):
         base = resolve_glyph(source, spec)

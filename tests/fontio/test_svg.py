@@ -41,7 +41,7 @@ def test_read_bad_inputs_name_the_file(tmp_path: Path) -> None:
     missing = tmp_path / "missing.svg"
     not_xml = tmp_path / "not.svg"
     not_xml.write_text("this is not <svg")
-    empty = _write(tmp_path, "<text>B</text><defs><path d='M0 0L10 0L10 10Z'/></defs>", "empty.svg")
+    empty = _write(tmp_path, "<g><line x1='0' y1='0' x2='9' y2='9'/></g><defs><path d='M0 0L10 0L10 10Z'/></defs>", "empty.svg")
     bad_transform = _write(tmp_path, "<path transform='wobble(3)' d='M0 0L10 0L10 10Z'/>", "odd.svg")
     for path, words in ((missing, "Cannot read"), (not_xml, "not SVG"), (empty, "no <path>"), (bad_transform, "wobble")):
         with pytest.raises(OutlineFileError) as info:

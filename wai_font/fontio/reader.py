@@ -30,10 +30,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from fontTools.pens.basePen import BasePen
-from fontTools.pens.recordingPen import DecomposingRecordingPen
+from fontTools.pens.recordingPen import DecomposingRecordingPen, RecordingPen
 from fontTools.ttLib import TTFont
 
-from wai_font.errors import GlyphError, InputFontError
+from wai_font.errors import GlyphError, InputFontError, WaiFontError
 from wai_font.fontio.types import CubicGlyph, FontFormat, FontMetrics
 
 if TYPE_CHECKING:
@@ -103,8 +103,70 @@ def _not_a_font(path: Path, reason: str) -> InputFontError:
     )
 
 
+UNITS_PER_EM_RANGE = (16, 16384)
+"""``head.unitsPerEm`` must lie in this range (the OpenType specification's); outside it every size
+derived from the em (tolerances, the canvas frame) is meaningless or a division by zero."""
+
+
+class FontDataError(ValueError):
+    """A table value that makes the font unusable; the message says which and why, without the path."""
+
+
+def _layout_index_problem(ttfont: TTFont, tag: str) -> str | None:
+    """A LangSys feature index or feature lookup index of GSUB/GPOS ``tag`` past its list's end, or None."""
+    table = ttfont[tag].table
+    features = table.FeatureList.FeatureRecord if table.FeatureList else []
+    lookups = table.LookupList.LookupCount if table.LookupList else 0
+    scripts = table.ScriptList.ScriptRecord if table.ScriptList else []
+    for script in scripts:
+        systems = [("default", script.Script.DefaultLangSys)] + [
+            (record.LangSysTag, record.LangSys) for record in script.Script.LangSysRecord]
+        for language, system in systems:
+            if system is None:
+                continue
+            required = [] if system.ReqFeatureIndex == 0xFFFF else [system.ReqFeatureIndex]
+            for index in list(system.FeatureIndex) + required:
+                if not 0 <= index < len(features):
+                    return (f"{tag} script {script.ScriptTag!r} language {language!r} uses feature {index} "
+                            f"of {len(features)}")
+    for record in features:
+        for index in record.Feature.LookupListIndex:
+            if not 0 <= index < lookups:
+                return f"{tag} feature {record.FeatureTag!r} uses lookup {index} of {lookups}"
+    return None
+
+
+def _check_font_data(ttfont: TTFont) -> None:
+    """Cross-references the writers follow: ``name`` records decode, layout indices point inside their lists.
+
+    Raises:
+        FontDataError: a name record whose bytes are not text in its encoding (a lone UTF-16
+            surrogate), or a GSUB/GPOS LangSys or feature index past the end of its list.
+    """
+    for tag in ("GSUB", "GPOS"):
+        problem = _layout_index_problem(ttfont, tag) if tag in ttfont else None
+        if problem is not None:
+            raise FontDataError(problem)
+    for record in ttfont["name"].names:
+        try:
+            record.toUnicode()
+        except (UnicodeDecodeError, LookupError) as error:
+            raise FontDataError(
+                f"name record {record.nameID} (platform {record.platformID}, encoding {record.platEncID}) "
+                f"is not valid {record.getEncoding() or 'text in its encoding'}"
+            ) from error
+
+
 def _binary_metrics(ttfont: TTFont) -> FontMetrics:
+    """Vertical metrics of a binary font, validated where they are read.
+
+    Raises:
+        FontDataError: ``unitsPerEm`` outside :data:`UNITS_PER_EM_RANGE`.
+    """
     units_per_em = int(ttfont["head"].unitsPerEm)
+    low, high = UNITS_PER_EM_RANGE
+    if not low <= units_per_em <= high:
+        raise FontDataError(f"head.unitsPerEm is {units_per_em}, outside {low}..{high}")
     hhea = ttfont["hhea"]
     os2 = ttfont["OS/2"] if "OS/2" in ttfont else None
     glyphset = ttfont.getGlyphSet()
@@ -114,10 +176,16 @@ def _binary_metrics(ttfont: TTFont) -> FontMetrics:
         from fontTools.pens.boundsPen import BoundsPen
 
         name = cmap.get(ord(char))
-        if name is None:
+        if name is None or name not in glyphset:
             return int(round(fallback))
         pen = BoundsPen(glyphset)
-        glyphset[name].draw(pen)
+        # A damaged H or x only costs the guess; reading that glyph later says what is wrong with it.
+        try:
+            if _component_problem(glyphset, name) is not None:
+                return int(round(fallback))
+            glyphset[name].draw(pen)
+        except Exception:  # fontTools raises many kinds for damaged outline data
+            return int(round(fallback))
         return int(round(pen.bounds[3])) if pen.bounds else int(round(fallback))
 
     cap = getattr(os2, "sCapHeight", 0) if os2 is not None and os2.version >= 2 else 0
@@ -214,9 +282,10 @@ def _open_binary(path: Path, face: int | None) -> FontSource:
         glyphset = ttfont.getGlyphSet()
         for name in ttfont.getGlyphOrder()[-1:]:
             glyphset[name].draw(DecomposingRecordingPen(glyphset))
+        _check_font_data(ttfont)
         metrics = _binary_metrics(ttfont)
     except Exception as error:
-        raise _not_a_font(path, "its outlines cannot be read") from error
+        raise _not_a_font(path, str(error) if isinstance(error, FontDataError) else "its outlines cannot be read") from error
     return FontSource(
         path=path,
         format=font_format,
@@ -350,30 +419,82 @@ _CODE_POINT_RE = re.compile(r"^(?:[Uu]\+|uni|u)([0-9A-Fa-f]{4,6})$")
 
 
 def resolve_glyph(font: FontSource, spec: str) -> str:
-    """The glyph name for ``spec``: one character, a glyph name, or ``U+0042`` / ``uni0042``."""
+    """The glyph name for ``spec``: one character, a glyph name, or ``U+0042`` / ``uni0042``.
+
+    ``.notdef`` (glyph 0 of a binary font) is refused: it is the box shapers draw for characters the
+    font lacks, so no stylistic set or ``salt`` can ever reach an alternate of it.
+    """
     names = font.glyph_names
     known = set(names)
     cmap = font.character_map()
     if len(spec) == 1 and ord(spec) in cmap:
-        return cmap[ord(spec)]
-    if spec in known:
-        return spec
-    match = _CODE_POINT_RE.match(spec)
-    if match and int(match.group(1), 16) in cmap:
-        return cmap[int(match.group(1), 16)]
-    raise GlyphError(
-        f"{font.path.name} has no glyph or character {spec!r}; run `wai-font inspect {font.path}` to see the font."
-    )
+        name = cmap[ord(spec)]
+    elif spec in known:
+        name = spec
+    elif (match := _CODE_POINT_RE.match(spec)) and int(match.group(1), 16) in cmap:
+        name = cmap[int(match.group(1), 16)]
+    else:
+        raise GlyphError(
+            f"{font.path.name} has no glyph or character {spec!r}; run `wai-font inspect {font.path}` to see the font."
+        )
+    if name == ".notdef" or (font.ttfont is not None and names and name == names[0]):
+        raise GlyphError(
+            f"{name!r} in {font.path.name} is the missing-character box (glyph 0), which no feature can "
+            "substitute; choose a glyph that a character maps to."
+        )
+    return name
+
+
+MAX_OUTLINE_POINTS = 65_535
+"""The most points (on- and off-curve, as the source stores them) one glyph outline may have: what a
+TrueType glyph can hold (16-bit point indices). Beyond it an outline is refused as soon as the reader
+has counted that many, which also bounds what cleanup and the writers spend on it."""
+
+MAX_COMPONENT_DEPTH = 32
+"""How deeply components may nest (a glyph built from a glyph built from a glyph...). Real fonts stay
+below 5; a deeper chain, or a cycle that never ends, is refused before anything is drawn."""
+
+
+class OutlineTooLargeError(Exception):
+    """Raised by :class:`CubicContourPen` past :data:`MAX_OUTLINE_POINTS`; readers name the file."""
 
 
 class CubicContourPen(BasePen):
-    """Collects closed cubic contours; BasePen hands quadratics over already raised to cubics."""
+    """Collects closed cubic contours; BasePen hands quadratics over already raised to cubics.
+
+    Raises:
+        OutlineTooLargeError: once more than :data:`MAX_OUTLINE_POINTS` points were drawn into it.
+    """
 
     def __init__(self) -> None:
         super().__init__(glyphSet=None)
         self.contours: list[np.ndarray] = []
         self._segments: list[tuple[tuple[float, float], ...]] = []
         self._start: tuple[float, float] | None = None
+        self._points = 0
+
+    def _count(self, points: int) -> None:
+        self._points += points
+        if self._points > MAX_OUTLINE_POINTS:
+            raise OutlineTooLargeError(
+                f"has more than {MAX_OUTLINE_POINTS} outline points (the most a glyph can hold, MAX_OUTLINE_POINTS)"
+            )
+
+    def moveTo(self, pt):
+        self._count(1)
+        super().moveTo(pt)
+
+    def lineTo(self, pt):
+        self._count(1)
+        super().lineTo(pt)
+
+    def curveTo(self, *points):
+        self._count(len(points))
+        super().curveTo(*points)
+
+    def qCurveTo(self, *points):
+        self._count(len(points))
+        super().qCurveTo(*points)
 
     def _moveTo(self, pt):
         self._segments = []
@@ -408,14 +529,54 @@ class CubicContourPen(BasePen):
         self._start = None
 
 
+def _component_problem(glyphs, name: str) -> str | None:
+    """Why glyph ``name``'s components cannot be flattened (a cycle, a missing base, too deep), or None.
+
+    A depth-first walk with an explicit stack, each glyph drawn once into a ``RecordingPen`` to list
+    its components: fontTools' decomposing pens recurse without limit, so a cycle there is a
+    RecursionError and a long chain costs the whole stack. ``glyphs`` is a glyph set (binary) or a
+    ``ufoLib2.Font``: anything mapping a name to an object that draws.
+    """
+
+    def bases(glyph: str) -> list[str]:
+        recording = RecordingPen()
+        glyphs[glyph].draw(recording)
+        return [args[0] for operator, args in recording.value if operator == "addComponent"]
+
+    height: dict[str, int] = {}
+    path = [name]
+    stack = [(name, bases(name), 0)]
+    while stack:
+        glyph, children, done = stack[-1]
+        while done < len(children) and children[done] in height:
+            done += 1
+        if done == len(children):
+            stack.pop()
+            path.pop()
+            height[glyph] = 1 + max((height[base] for base in children), default=0)
+            if height[glyph] > MAX_COMPONENT_DEPTH:
+                return f"its components nest more than {MAX_COMPONENT_DEPTH} deep"
+            continue
+        base = children[done]
+        stack[-1] = (glyph, children, done + 1)
+        if base in path:
+            return f"its components form a cycle ({' -> '.join(path[path.index(base):] + [base])})"
+        if base not in glyphs:
+            return f"{glyph!r} uses the missing component {base!r}"
+        if len(stack) >= MAX_COMPONENT_DEPTH:
+            return f"its components nest more than {MAX_COMPONENT_DEPTH} deep"
+        path.append(base)
+        stack.append((base, bases(base), 0))
+    return None
+
+
 def _draw_glyph(font: FontSource, name: str, pen) -> None:
-    if font.ttfont is not None:
-        glyphset = font.ttfont.getGlyphSet()
-        decomposer = DecomposingRecordingPen(glyphset, reverseFlipped=True)
-        glyphset[name].draw(decomposer)
-    else:
-        decomposer = DecomposingRecordingPen(font.ufo, reverseFlipped=True)
-        font.ufo[name].draw(decomposer)
+    glyphs = font.ttfont.getGlyphSet() if font.ttfont is not None else font.ufo
+    problem = _component_problem(glyphs, name)
+    if problem is not None:
+        raise GlyphError(f"Glyph {name!r} in {font.path.name} cannot be drawn: {problem}; fix the font.")
+    decomposer = DecomposingRecordingPen(glyphs, reverseFlipped=True)
+    glyphs[name].draw(decomposer)
     decomposer.replay(pen)
 
 
@@ -427,7 +588,14 @@ def glyph_advance(font: FontSource, name: str) -> int:
 
 
 def read_glyph(font: FontSource, name: str) -> CubicGlyph:
-    """The outline of glyph ``name`` as closed cubic contours in font units, y up."""
+    """The outline of glyph ``name`` as closed cubic contours in font units, y up.
+
+    Raises:
+        GlyphError: no such glyph, no outline, components in a cycle, too deep or missing, more than
+            :data:`MAX_OUTLINE_POINTS` points.
+        InputFontError: the glyph's outline data or advance is damaged (a CFF charstring that faults,
+            a coordinate or advance that is not a finite number).
+    """
     if name not in set(font.glyph_names):
         raise GlyphError(
             f"{font.path.name} has no glyph {name!r}; run `wai-font inspect {font.path}` to see the font."
@@ -435,14 +603,26 @@ def read_glyph(font: FontSource, name: str) -> CubicGlyph:
     pen = CubicContourPen()
     try:
         _draw_glyph(font, name, pen)
-    except KeyError as error:
-        raise GlyphError(f"Glyph {name!r} in {font.path.name} uses a missing component {error}; fix the font.") from error
+        advance = glyph_advance(font, name)
+    except OutlineTooLargeError as error:
+        raise GlyphError(f"Glyph {name!r} in {font.path.name} {error}; choose a simpler glyph.") from error
+    except WaiFontError:
+        raise
+    except Exception as error:  # fontTools and ufoLib2 raise many kinds for damaged glyph data
+        raise InputFontError(
+            f"Glyph {name!r} in {font.path.name} cannot be read: its data is damaged "
+            f"({type(error).__name__}: {error}); fix or regenerate the font."
+        ) from error
+    if not all(np.isfinite(contour).all() for contour in pen.contours):
+        raise InputFontError(
+            f"Glyph {name!r} in {font.path.name} has a coordinate that is not a finite number; fix the font."
+        )
     if not pen.contours:
         raise GlyphError(f"Glyph {name!r} in {font.path.name} has no outline; choose a glyph with contours.")
     codes = [code for code, glyph in font.character_map().items() if glyph == name]
     return CubicGlyph(
         name=name,
         contours=tuple(pen.contours),
-        advance=glyph_advance(font, name),
+        advance=advance,
         unicode=min(codes) if codes else None,
     )

@@ -12,7 +12,19 @@ Reading draws ``<path>``, ``<rect>``, ``<circle>``, ``<ellipse>``, ``<polygon>``
 (``matrix``, ``translate``, ``scale``, ``rotate``, ``skewX``, ``skewY``). fontTools' own ``SVGPath`` only
 applies an element's own ``matrix(...)``, which is why the walk is done here. Lines, quadratics and arcs
 become cubics; every subpath is closed, as SVG fill closes it. Elements inside ``<defs>``, ``<clipPath>``,
-``<mask>``, ``<symbol>`` and ``<pattern>`` are not drawn, as browsers do not draw them either.
+``<mask>``, ``<symbol>`` and ``<pattern>`` are not drawn, as browsers do not draw them either, and
+neither is an element with ``display="none"``.
+
+What would change the drawing but is not implemented is refused by name rather than silently left
+out, so the glyph written is never a different one from what the editor showed: ``<use>`` clones,
+``<text>``, ``<image>``, nested ``<svg>`` viewports, CSS stylesheets (``<style>``) and the CSS
+properties in a ``style=`` attribute that move or hide geometry (``transform``, ``d``, ``display``,
+``visibility``). Colours and strokes are ignored: every shape is read as a filled outline.
+
+The walk is an explicit stack, so 5,000 nested groups cost nothing special. An outline may have at most
+:data:`wai_font.fontio.reader.MAX_OUTLINE_POINTS` points and coordinates within
+:data:`MAX_COORDINATE` font units of the origin (what a binary font can store); past either the file is
+refused with a line that says which.
 """
 
 from __future__ import annotations
@@ -32,10 +44,25 @@ from fontTools.svgLib.path import parse_path
 from fontTools.svgLib.path.shapes import PathBuilder
 
 from wai_font.errors import OutlineFileError
-from wai_font.fontio.reader import CubicContourPen
+from wai_font.fontio.reader import CubicContourPen, OutlineTooLargeError
 
 SHAPES = {"path", "rect", "circle", "ellipse", "polygon", "polyline"}
 NOT_RENDERED = {"defs", "clipPath", "mask", "symbol", "pattern", "marker", "title", "desc", "metadata"}
+UNSUPPORTED = {
+    "use": "unlink the clone into a copy of its shape",
+    "text": "convert the text to paths",
+    "tspan": "convert the text to paths",
+    "textPath": "convert the text to paths",
+    "image": "trace the picture into paths",
+    "foreignObject": "draw the glyph with paths",
+    "svg": "ungroup the inner drawing into the outer one",
+    "switch": "keep only the paths of the glyph",
+}
+"""Elements that would draw something wai-font does not, with what to do instead: the file is refused."""
+UNSUPPORTED_CSS = ("transform", "d", "display", "visibility")
+"""CSS properties in ``style=`` that move or hide geometry, which wai-font does not apply."""
+MAX_COORDINATE = 32767.0
+"""Largest absolute coordinate (font units) an outline may have: a binary font stores 16-bit integers."""
 
 
 class _ClosingPen(FilterPen):
@@ -75,19 +102,71 @@ def parse_transform(value: str) -> Transform:
     return result
 
 
-def _draw(element: ElementTree.Element, parent: Transform, pen: AbstractPen) -> None:
-    name = _local_name(element.tag) if isinstance(element.tag, str) else ""
-    if name in NOT_RENDERED:
-        return
-    here = parent.transform(parse_transform(element.attrib["transform"])) if "transform" in element.attrib else parent
-    if name in SHAPES:
-        builder = PathBuilder()
-        bare = ElementTree.Element(name, {k: v for k, v in element.attrib.items() if k != "transform"})
-        builder.add_path_from_element(bare)
-        for data in builder.paths:
-            parse_path(data, TransformPen(pen, here))
-    for child in element:
-        _draw(child, here, pen)
+def _style(element: ElementTree.Element) -> dict[str, str]:
+    declarations = (part.split(":", 1) for part in element.attrib.get("style", "").split(";") if ":" in part)
+    return {key.strip().lower(): value.strip() for key, value in declarations}
+
+
+def _unsupported(element: ElementTree.Element, name: str, is_root: bool) -> tuple[str, str] | None:
+    """What in this element wai-font cannot draw faithfully and what to do instead, or None."""
+    if name == "style":
+        return ("a CSS <style> sheet", "save with presentation attributes instead of CSS") if (element.text or "").strip() else None
+    if name in UNSUPPORTED and not (name == "svg" and is_root):
+        return f"a <{name}> element", UNSUPPORTED[name]
+    css = [key for key in _style(element) if key in UNSUPPORTED_CSS]
+    if css:
+        return f"CSS {css[0]!r} in the style of a <{name}>", "save with presentation attributes instead of CSS"
+    return None
+
+
+def _hidden(element: ElementTree.Element) -> bool:
+    return element.attrib.get("display", "").strip() == "none"
+
+
+def _draw(root: ElementTree.Element, pen: AbstractPen) -> None:
+    """Draw every shape under ``root`` with its composed transform, depth first, without recursion.
+
+    Raises:
+        _Unsupported: an element that would draw what wai-font cannot (its reason attached).
+    """
+    stack: list[tuple[ElementTree.Element, Transform]] = [(root, Identity)]
+    while stack:
+        element, parent = stack.pop()
+        name = _local_name(element.tag) if isinstance(element.tag, str) else ""
+        if name in NOT_RENDERED or _hidden(element):
+            continue
+        unsupported = _unsupported(element, name, element is root)
+        if unsupported is not None:
+            raise _Unsupported(*unsupported)
+        here = parent.transform(parse_transform(element.attrib["transform"])) if "transform" in element.attrib else parent
+        if name in SHAPES:
+            builder = PathBuilder()
+            bare = ElementTree.Element(name, {k: v for k, v in element.attrib.items() if k != "transform"})
+            builder.add_path_from_element(bare)
+            for data in builder.paths:
+                parse_path(data, TransformPen(pen, here))
+        # Reversed, so children are drawn in document order (contour order follows the file).
+        stack.extend((child, here) for child in reversed(element))
+
+
+class _Unsupported(Exception):
+    """Something in the SVG that wai-font does not draw; ``args`` are what it is and what to do instead."""
+
+
+def _checked(path: Path, contours: list[np.ndarray]) -> None:
+    """Refuse coordinates no font can store, before they become a glyph."""
+    for contour in contours:
+        if not np.isfinite(contour).all():
+            raise OutlineFileError(
+                f"The outline file {path} has a coordinate that is not a finite number (an overflowing transform "
+                "or number); fix the path data."
+            )
+        far = float(np.abs(contour).max())
+        if far > MAX_COORDINATE:
+            raise OutlineFileError(
+                f"The outline file {path} has a point {far:.6g} font units from the origin, beyond the "
+                f"{MAX_COORDINATE:.0f} a font can store; scale the drawing to the glyph frame."
+            )
 
 
 def read_glyph_svg(path: Path, ascender: float) -> tuple[np.ndarray, ...]:
@@ -101,8 +180,9 @@ def read_glyph_svg(path: Path, ascender: float) -> tuple[np.ndarray, ...]:
         each returned contour: ``(3k, 2)``, k cubic segments ``[p0, c1, c2, p1, ...]`` closed implicitly.
 
     Raises:
-        OutlineFileError: the file cannot be read, is not XML, uses a transform that is not SVG, or has
-            no shape with drawable outline data.
+        OutlineFileError: the file cannot be read, is not XML, uses a transform that is not SVG or an
+            element wai-font does not draw (named), has coordinates no font can store, more than
+            :data:`wai_font.fontio.reader.MAX_OUTLINE_POINTS` points, or no shape with drawable outline data.
     """
     try:
         root = ElementTree.parse(path).getroot()
@@ -112,13 +192,25 @@ def read_glyph_svg(path: Path, ascender: float) -> tuple[np.ndarray, ...]:
         raise OutlineFileError(f"The outline file {path} is not SVG/XML ({err}); save it as plain SVG.") from err
     pen = CubicContourPen()
     try:
-        _draw(root, Identity, _ClosingPen(pen))
+        _draw(root, _ClosingPen(pen))
+    except _Unsupported as err:
+        what, advice = err.args
+        raise OutlineFileError(f"The outline file {path} has {what}, which wai-font does not draw; {advice}.") from err
+    except OutlineTooLargeError as err:
+        raise OutlineFileError(f"The outline file {path} {err}.") from err
+    except (ZeroDivisionError, OverflowError) as err:
+        raise OutlineFileError(
+            f"The outline file {path} has an arc or transform whose numbers are too large or too small to draw "
+            f"({err}); redraw that part of the path."
+        ) from err
     except (ValueError, IndexError) as err:
         raise OutlineFileError(f"The outline file {path} has geometry wai-font cannot read ({err}); save it as plain SVG.") from err
-    if not pen.contours:
-        raise OutlineFileError(f"The outline file {path} has no <path> with an outline; draw the glyph as a filled path.")
     # y down from the ascender -> y up from the baseline.
-    return tuple(np.stack([c[:, 0], ascender - c[:, 1]], axis=1) for c in pen.contours)
+    contours = [np.stack([c[:, 0], ascender - c[:, 1]], axis=1) for c in pen.contours]
+    _checked(path, contours)
+    if not contours:
+        raise OutlineFileError(f"The outline file {path} has no <path> with an outline; draw the glyph as a filled path.")
+    return tuple(contours)
 
 
 def _number(value: float) -> str:
