@@ -2,15 +2,18 @@
 
 Roboto's salt is made of single substitutions (``g`` and ``K``); Noto Sans Arabic's letters take
 positional forms (and its heh never shows as itself); Scheherazade's ``ccmp`` decomposes alef with
-madda; STIX Math is a MATH font; the AAT case is Quicksand with its GSUB replaced by
+madda; STIX Math and DejaVu Math TeX Gyre (whose GSUB has only the ``math`` script) are MATH fonts; the AAT case is Quicksand with its GSUB replaced by
 a real ``morx`` table that HarfBuzz applies.
 """
 
 from __future__ import annotations
 
 import io
+import subprocess
+import sys
 from pathlib import Path
 
+import pytest
 import uharfbuzz as hb
 from fontTools.ttLib import TTFont
 
@@ -23,6 +26,7 @@ ROBOTO = "/usr/share/fonts/truetype/roboto/unhinted/RobotoTTF/Roboto-Regular.ttf
 NOTO_ARABIC = "/usr/share/fonts/truetype/noto/NotoSansArabic-Regular.ttf"
 SCHEHERAZADE = "/usr/share/fonts/truetype/scheherazade/Scheherazade-Regular.ttf"
 NOTO_MATH = "/usr/share/fonts/truetype/noto/NotoSansMath-Regular.ttf"
+DEJAVU_MATH = "/usr/share/fonts/truetype/dejavu/DejaVuMathTeXGyre.ttf"
 STIX_MATH = "/usr/share/fonts/opentype/stix-word/STIXMath-Regular.otf"
 
 MORX_TTX = """<?xml version="1.0" encoding="UTF-8"?>
@@ -52,6 +56,10 @@ def _with_copies(path: Path, bases: list[str]) -> tuple[TTFont, dict[str, str]]:
     ttfont.ensureDecompiled()
     names = {base: f"{base}.bear" for base in bases}
     ttfont.setGlyphOrder(ttfont.getGlyphOrder() + list(names.values()))
+    if "glyf" in ttfont:  # enough to save a TrueType font and shape it
+        for base, name in names.items():
+            ttfont["glyf"].glyphs[name] = ttfont["glyf"][base]
+            ttfont["hmtx"][name] = ttfont["hmtx"][base]
     return ttfont, names
 
 
@@ -116,6 +124,18 @@ def test_math_and_aat_fonts_warn(tmp_path):
     ttfont, names = _with_copies(system_font(STIX_MATH), ["A"])
     (warning,) = add_alternate_features(ttfont, names, "bear").warnings
     assert warning.startswith("STIXMath-Regular is a math font (MATH table)")
+    # DejaVu Math TeX Gyre's GSUB has only the "math" script, which no text selects: a DFLT script makes
+    # the alternate reachable in text, and default shaping stays the same.
+    path = system_font(DEJAVU_MATH)
+    ttfont, names = _with_copies(path, ["A"])
+    merge = add_alternate_features(ttfont, names, "bear")
+    assert [w.split(":")[0] for w in merge.warnings] == ["DejaVuMathTeXGyre-Regular is a math font (MATH table)"]
+    assert merge.salt_index == {"A": 1}
+    out = io.BytesIO()
+    ttfont.save(out)
+    for text in ("Ax+1", "\u2211\U0001d44e"):
+        assert _gids(out.getvalue(), text, {}) == _gids(path.read_bytes(), text, {})
+    assert _gids(out.getvalue(), "A", {"ss01": True}) == [ttfont.getGlyphID("A.bear")]
     # Debian's Noto Sans Math has no MATH table: text shaping is all there is, and it reaches the alternate.
     ttfont, names = _with_copies(system_font(NOTO_MATH), ["A"])
     assert add_alternate_features(ttfont, names, "bear").warnings == ()
@@ -146,3 +166,15 @@ def test_plain_latin_base_has_no_warning(quicksand):
     ttfont, names = _with_copies(quicksand, ["B", "a"])
     merge = add_alternate_features(ttfont, names, "bear")
     assert merge.warnings == () and merge.salt_index == {"B": 1, "a": 1}
+
+
+@pytest.mark.slow
+def test_corpus_script_on_three_fonts():
+    fonts = [system_font(path) for path in (ROBOTO, NOTO_ARABIC, "/usr/share/fonts/opentype/cantarell/Cantarell-Regular.otf")]
+    script = Path(__file__).resolve().parents[2] / "benchmarks" / "corpus.py"
+    done = subprocess.run(
+        [sys.executable, str(script), "--fonts", *map(str, fonts)], capture_output=True, text=True, timeout=600, check=False
+    )
+    lines = done.stdout.splitlines()
+    assert lines == [f"pass  {font}" for font in fonts] + ["3 fonts: 3 pass, 0 refused, 0 FAIL"], done.stdout + done.stderr
+    assert done.returncode == 0

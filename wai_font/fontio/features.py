@@ -17,7 +17,7 @@ stylistic set's name. Instead new lookups are appended with ``fontTools.otlLib``
   way, so glyph palettes show the alternate.
 * Every new feature is added to **every** LangSys of every script: a feature only under ``DFLT`` passes
   OTS yet does nothing for Latin text. A font without GSUB (or without scripts) gets ``DFLT`` and
-  ``latn``. ``sortFeatureList`` restores tag order and remaps every feature index afterwards.
+  ``latn``; one whose only script is ``math`` gets ``DFLT``, the script other text falls back to. ``sortFeatureList`` restores tag order and remaps every feature index afterwards.
 * **marker.** A name record (ID >= 256) ``wai-font alternates for "bear": B.bear g.bear`` says which
   glyphs this run added, so :mod:`wai_font.fontio.inspect` tells them from a designer's ``.alt`` glyphs.
 
@@ -157,7 +157,10 @@ def _script_record(tag: str) -> ot.ScriptRecord:
 
 
 def ensure_gsub(ttfont: TTFont) -> ot.GSUB:
-    """The font's GSUB, created (with ``DFLT`` and ``latn`` scripts) when missing or script-less."""
+    """The font's GSUB, created (with ``DFLT`` and ``latn`` scripts) when missing or script-less.
+
+    A GSUB whose scripts text never selects (none of ``DFLT``, ``dflt``, ``latn``) gets ``DFLT``.
+    """
     if "GSUB" not in ttfont:
         table = newTable("GSUB")
         table.table = ot.GSUB()
@@ -174,8 +177,15 @@ def ensure_gsub(ttfont: TTFont) -> ot.GSUB:
     if gsub.LookupList is None:
         gsub.LookupList = ot.LookupList()
         gsub.LookupList.Lookup = []
-    if not gsub.ScriptList.ScriptRecord:
+    records = gsub.ScriptList.ScriptRecord
+    if not records:
         gsub.ScriptList.ScriptRecord = [_script_record("DFLT"), _script_record("latn")]
+    elif not {record.ScriptTag for record in records} & {"DFLT", "dflt", "latn"}:
+        # Text of a script the font does not list falls back to DFLT, then latn. A GSUB of only "math"
+        # (DejaVu Math TeX Gyre) reaches no text at all without one; with just our features in it,
+        # default shaping stays as it was.
+        records.append(_script_record("DFLT"))
+        records.sort(key=lambda record: record.ScriptTag)
     return gsub
 
 
@@ -326,7 +336,7 @@ class BaseFate:
     shown: bool
     """The base glyph is in the output for some context and language."""
     shown_joined: bool
-    """For a letter of a joining script: the base is in the output of some joined run too."""
+    """For a letter of a joining script, the base is in the output of some joined run too (elsewhere: ``shown``)."""
     forms: tuple[str, ...]
     """Glyphs that stand where the base's character was, other than the base itself (marks last)."""
 
@@ -342,19 +352,15 @@ class GsubShaper:
 
     def __init__(self, ttfont: TTFont, bases: Sequence[str]) -> None:
         self._order = ttfont.getGlyphOrder()
-        self._index = {name: gid for gid, name in enumerate(self._order)}
         cmap = ttfont.getBestCmap() or {}
         self._has_tatweel = _TATWEEL in cmap
-        self._code: dict[str, int] = {}
-        extra: dict[int, str] = {}
-        for base in bases:
-            codes = [code for code, name in cmap.items() if name == base]
-            if codes:
-                self._code[base] = min(codes)
-            else:
-                extra[_PUA_B + len(extra)] = base
-                self._code[base] = _PUA_B + len(extra) - 1
-        self._encoded = {base for base in bases if self._code[base] not in extra}
+        lowest: dict[str, int] = {}
+        for code in sorted(cmap, reverse=True):
+            lowest[cmap[code]] = code
+        self._encoded = {base for base in bases if base in lowest}
+        unencoded = [base for base in bases if base not in lowest]
+        extra = {_PUA_B + index: base for index, base in enumerate(unencoded)}
+        self._code = {base: lowest[base] for base in self._encoded} | {base: code for code, base in extra.items()}
         gdef = ttfont["GDEF"].table if "GDEF" in ttfont else None
         classes = gdef.GlyphClassDef.classDefs if gdef is not None and gdef.GlyphClassDef else {}
         self._marks = {name for name, glyph_class in classes.items() if glyph_class == _MARK_CLASS}
@@ -385,9 +391,7 @@ class GsubShaper:
                 joined += [[_TATWEEL, code], [code, _TATWEEL], [_TATWEEL, code, _TATWEEL]]
         return [[code]], joined, script
 
-    def _runs(
-        self, base: str, contexts: list[list[int]], script: str | None, features: Mapping[str, int | bool], every_language=True
-    ):
+    def _runs(self, contexts: list[list[int]], script: str | None, features: Mapping[str, int | bool], every_language=True):
         """``(codes, glyph names with their clusters)`` for each context in each language (or the default one)."""
         languages = self._languages.get(script or "") or self._languages.get("DFLT") or [None]
         languages = languages if every_language else [None]
@@ -406,7 +410,7 @@ class GsubShaper:
 
         def shown_in(contexts: list[list[int]]) -> bool:
             shown = False
-            for codes, glyphs in self._runs(base, contexts, script, {}):
+            for codes, glyphs in self._runs(contexts, script, {}):
                 for name, cluster in glyphs:
                     if name == base:
                         shown = True
@@ -422,7 +426,7 @@ class GsubShaper:
     def reaches(self, base: str, alt: str, features: Mapping[str, int | bool], every_language: bool = True) -> bool:
         """Whether shaping ``base`` with ``features`` gives ``alt`` in some context and language."""
         alone, joined, script = self._contexts(base)
-        runs = self._runs(base, alone + joined, script, features, every_language)
+        runs = self._runs(alone + joined, script, features, every_language)
         return any(any(name == alt for name, _ in glyphs) for _, glyphs in runs)
 
     def salt_index(self, gsub: ot.GSUB, base: str, alt: str) -> int | None:
