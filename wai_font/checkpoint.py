@@ -149,8 +149,11 @@ def _parse(path: Path, data: bytes) -> tuple[dict[str, str], dict[str, np.ndarra
     try:
         header = json.loads(data[8 : 8 + header_size])
         metadata = header.get("__metadata__") or {}
+        ends = [entry["data_offsets"][1] for key, entry in header.items() if key != "__metadata__"]
+        if max(ends, default=0) > len(data) - 8 - header_size:
+            raise _damaged(path, "it is truncated")
         tensors = load(data)
-    except (SafetensorError, ValueError, AttributeError, TypeError) as error:
+    except (SafetensorError, ValueError, AttributeError, TypeError, KeyError, IndexError) as error:
         raise _damaged(path, f"it is not a readable safetensors file ({type(error).__name__})") from None
     if not isinstance(metadata, dict):
         raise _damaged(path, "its header is not a wai-font checkpoint's")
