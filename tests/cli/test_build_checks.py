@@ -157,11 +157,18 @@ def test_loading_line_and_no_library_chatter(quicksand, tiny_model_dir, tmp_path
 
 
 def test_verbose_works_after_the_command_too(quicksand, tmp_path):
+    import logging
+
     before = invoke("-v", "inspect", str(quicksand))
+    assert logging.getLogger("wai_font").level == logging.INFO
     after = invoke("inspect", str(quicksand), "-v")
+    assert logging.getLogger("wai_font").level == logging.INFO
     assert before.exit_code == after.exit_code == 0 and before.output == after.output
-    result = CliRunner().invoke(cli, build_args(quicksand, tmp_path / "o.ttf", tmp_path / "none", "-q"))
-    assert result.exit_code == 7 and "debug: " in result.output
+    invoke("inspect", str(quicksand))
+    assert logging.getLogger("wai_font").level == logging.NOTSET and logging.getLogger().level == logging.WARNING
+    result = CliRunner().invoke(cli, build_args(quicksand, tmp_path / "o.ttf", tmp_path / "none") + ["-vv"])
+    assert result.exit_code == 7 and logging.getLogger().level == logging.DEBUG
+    invoke("inspect", str(quicksand))
 
 
 def test_offline_hub_retries_stay_off_the_terminal(quicksand, tmp_path, monkeypatch, capfd):
