@@ -168,6 +168,12 @@ def _break_plist(ufo: Path) -> None:
     (ufo / "fontinfo.plist").write_text("<plist><dict><key>familyName</key></dict></plist>")
 
 
+def _break_units_per_em(ufo: Path) -> None:
+    plist = ufo / "fontinfo.plist"
+    text = plist.read_text()
+    plist.write_text(text.replace("<key>unitsPerEm</key>\n    <integer>1000</integer>", "<key>unitsPerEm</key><integer>0</integer>"))
+
+
 def _break_lib_record(ufo: Path) -> None:
     font = ufoLib2.Font.open(ufo)
     font.lib[LIB_KEY] = [{"base": "B", "name": 7}]
@@ -179,6 +185,7 @@ def _break_lib_record(ufo: Path) -> None:
     [
         (_break_glif, ["GLIF contains invalid XML", "glyph 'B'", "B_.glif"]),
         (_break_plist, ["fontinfo.plist", "could not be read"]),
+        (_break_units_per_em, ["Sample.ufo", "unitsPerEm to 0", "16 to 16384"]),
         (_break_lib_record, ["Sample.ufo/lib.plist", LIB_KEY, "entry 0"]),
     ],
 )

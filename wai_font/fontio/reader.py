@@ -364,8 +364,9 @@ def _open_ufo(path: Path) -> FontSource:
     except Exception as error:  # ufoLib: UFOLibError/GlifLibError; expat and plistlib errors beneath them
         raise _ufo_error(path, error) from error
     info = ufo.info
-    if info.unitsPerEm is not None and not 16 <= info.unitsPerEm <= 16384:
-        raise _not_a_font(path, f"its fontinfo.plist sets unitsPerEm to {info.unitsPerEm}; OpenType allows 16 to 16384")
+    low, high = UNITS_PER_EM_RANGE
+    if info.unitsPerEm is not None and not low <= info.unitsPerEm <= high:
+        raise _not_a_font(path, f"its fontinfo.plist sets unitsPerEm to {info.unitsPerEm}; OpenType allows {low} to {high}")
     units_per_em = int(info.unitsPerEm or 1000)
     defaults = {"ascender": 0.8, "descender": -0.2, "capHeight": 0.7, "xHeight": 0.5}
     values = {key: getattr(info, key) if getattr(info, key) is not None else share * units_per_em
