@@ -49,8 +49,6 @@ def add(
             f"Got {len(glyphs)} --glyph and {len(outlines)} --outline options; give one --outline per --glyph, in order."
         )
     source = open_font(font, face)
-    if (ots_warning := check_input_with_ots(source, strict=strict)) is not None:
-        click.echo(f"warning: {ots_warning}", err=True)
     alternates = {}
     for spec, outline in zip(glyphs, outlines):
         base = resolve_glyph(source, spec)
@@ -59,6 +57,9 @@ def add(
         read_glyph(source, base)  # refuses a base with no outline (space) before anything is written
         # An editor's SVG may lack points at extrema or carry zero-length segments, as the optimiser's may.
         alternates[base] = clean_outline(read_glyph_svg(outline, source.metrics.ascender))
+    # Last of the checks, so an input refused for its glyphs gets only that one line.
+    if (ots_warning := check_input_with_ots(source, strict=strict)) is not None:
+        click.echo(f"warning: {ots_warning}", err=True)
     output = output or default_output_path(source, concept, family_name)
     report = write_alternates(source, concept, alternates, output, family_name=family_name, force=force)
     for message in report.warnings:

@@ -188,3 +188,49 @@ def test_ufo_is_read(tmp_path):
     assert (font.format, font.flavor, font.family, font.style) == ("ufo", "UFO", "Tiny", "Bold")
     glyph = read_glyph(font, resolve_glyph(font, "B"))
     assert glyph.advance == 500 and glyph.contours[0].shape == (12, 2)
+
+
+def test_component_bomb_is_refused_before_it_expands(tmp_path):
+    import ufoLib2
+
+    # Each level uses the one below twice: 2**25 copies of the square if drawn, 26 glyphs to check.
+    ufo = ufoLib2.Font()
+    ufo.info.familyName, ufo.info.unitsPerEm = "Bomb", 1000
+    ufo.info.openTypeOS2WinAscent, ufo.info.openTypeOS2WinDescent = 800, 200
+    _square(ufo.newGlyph("square").getPen())
+    below = "square"
+    for level in range(25):
+        pen = ufo.newGlyph(f"level{level}").getPen()
+        pen.addComponent(below, (1, 0, 0, 1, 0, 0))
+        pen.addComponent(below, (1, 0, 0, 1, 10, 0))
+        below = f"level{level}"
+    ufo.save(tmp_path / "Bomb.ufo")
+    font = open_font(tmp_path / "Bomb.ufo")
+    with pytest.raises(GlyphError, match=r"'level24' in Bomb\.ufo.*expand to more than 65535 outline points"):
+        read_glyph(font, "level24")
+    assert len(read_glyph(font, "level3").contours) == 16  # a small tree of the same shape reads
+
+
+def test_notdef_cannot_be_chosen(quicksand):
+    font = open_font(quicksand)
+    with pytest.raises(GlyphError, match=r"'\.notdef'.*missing-character box"):
+        resolve_glyph(font, ".notdef")
+
+
+def test_ufo_outline_over_the_point_limit_is_refused(tmp_path):
+    import ufoLib2
+
+    from wai_font.fontio.reader import MAX_OUTLINE_POINTS
+
+    ufo = ufoLib2.Font()
+    ufo.info.familyName, ufo.info.unitsPerEm = "Many", 1000
+    glyph = ufo.newGlyph("B")
+    glyph.unicodes, glyph.width = [0x42], 500
+    pen = glyph.getPen()
+    pen.moveTo((0, 0))
+    for i in range(MAX_OUTLINE_POINTS + 1):
+        pen.lineTo((i % 500, 1 + i % 7))
+    pen.closePath()
+    ufo.save(tmp_path / "Many.ufo")
+    with pytest.raises(GlyphError, match=r"'B' in Many\.ufo has more than 65535 outline points.*MAX_OUTLINE_POINTS"):
+        read_glyph(open_font(tmp_path / "Many.ufo"), "B")

@@ -129,3 +129,44 @@ def test_round_trip_through_an_editor_transform(tmp_path: Path) -> None:
     file.write_bytes(ElementTree.tostring(root))
     (back,) = read_glyph_svg(file, ascender=700)
     assert np.abs(back - contour).max() < 0.01
+
+
+def test_5000_nested_groups_compose_without_recursion(tmp_path: Path) -> None:
+    body = "<g transform='translate(0.01 0)'>" * 5000 + "<path d='M0 0 L100 0 L100 100 Z'/>" + "</g>" * 5000
+    contours = read_glyph_svg(_write(tmp_path, body), ascender=0)
+    assert len(contours) == 1
+    np.testing.assert_allclose(_on_curve(contours[0])[:, 0], [50.0, 150.0, 150.0], atol=1e-6)
+
+
+def test_presentation_styles_are_read_and_hidden_elements_skipped(tmp_path: Path) -> None:
+    body = ("<path style='fill:#000000;stroke:none' d='M0 0 L100 0 L100 100 Z'/>"
+            "<g display='none'><path d='M500 0 L600 0 L600 100 Z'/></g><style>  </style>")
+    contours = read_glyph_svg(_write(tmp_path, body), ascender=0)
+    assert len(contours) == 1 and _on_curve(contours[0])[:, 0].max() == 100.0
+
+
+@pytest.mark.parametrize(("body", "words"), [
+    ("<g><use href='#a'/></g>", "has a <use> element, which wai-font does not draw; unlink the clone"),
+    ("<text>B</text>", "has a <text> element, which wai-font does not draw; convert the text to paths"),
+    ("<svg x='10'><path d='M0 0L9 0L9 9Z'/></svg>", "has a <svg> element"),
+    ("<style>.a { fill: red }</style>", "has a CSS <style> sheet"),
+    ("<g style='display:none'><path d='M0 0L9 0L9 9Z'/></g>", "CSS 'display' in the style of a <g>"),
+    ("<path d='M0 0 A1e300 1e300 0 1 1 50 50 Z'/>", "too large or too small to draw"),
+    ("<path d='M0 0 L1e400 0 L5 5 Z'/>", "not a finite number"),
+    ("<path transform='scale(1e300)' d='M0 0 L10 0 L5 5 Z'/>", "beyond the 32767 a font can store"),
+])
+def test_what_cannot_be_drawn_faithfully_is_named(tmp_path: Path, body: str, words: str) -> None:
+    path = _write(tmp_path, body)
+    with pytest.raises(OutlineFileError) as info:
+        read_glyph_svg(path, ascender=800)
+    assert str(path) in str(info.value) and words in str(info.value) and "\n" not in str(info.value)
+
+
+def test_point_limit_is_named(tmp_path: Path) -> None:
+    from wai_font.fontio.reader import MAX_OUTLINE_POINTS
+
+    below = " ".join(f"L{i % 300} {i % 7}" for i in range(MAX_OUTLINE_POINTS - 10))
+    assert len(read_glyph_svg(_write(tmp_path, f"<path d='M0 0 {below} Z'/>", "ok.svg"), ascender=0)) == 1
+    over = " ".join(f"L{i % 300} {i % 7}" for i in range(MAX_OUTLINE_POINTS + 10))
+    with pytest.raises(OutlineFileError, match=f"more than {MAX_OUTLINE_POINTS} outline points.*MAX_OUTLINE_POINTS"):
+        read_glyph_svg(_write(tmp_path, f"<path d='M0 0 {over} Z'/>", "over.svg"), ascender=0)

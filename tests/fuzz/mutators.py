@@ -193,13 +193,18 @@ def _composite(target: str, dx: int):
     return glyph
 
 
+def _chain(rng: random.Random, font: TTFont, length: int) -> list[str]:
+    """B followed by ``length`` other glyphs picked at random: the links a component mutation rewires."""
+    base = _base_glyph(font)
+    others = [name for name in font.getGlyphOrder()[1:] if name != base]
+    return [base] + rng.sample(others, min(length, len(others)))
+
+
 def composite_cycle(rng: random.Random, font: TTFont) -> str:
     """B (or a glyph B uses) refers, through components, back to itself."""
-    base = _base_glyph(font)
     if "glyf" in font:
         glyf = font["glyf"]
-        others = [name for name in font.getGlyphOrder()[1:] if name != base]
-        chain = [base] + rng.sample(others, rng.choice([0, 1, 3]))
+        chain = _chain(rng, font, rng.choice([0, 1, 3]))
         for name, target in zip(chain, chain[1:] + chain[:1]):
             glyf[name] = _composite(target, 0)
         return f"composite cycle {' -> '.join(chain + chain[:1])}"
@@ -208,16 +213,28 @@ def composite_cycle(rng: random.Random, font: TTFont) -> str:
 
 
 def deep_chain(rng: random.Random, font: TTFont) -> str:
-    base = _base_glyph(font)
     if "glyf" not in font:
         return swap_glyph_data(rng, font)
     glyf = font["glyf"]
-    depth = rng.choice([40, 200, 600])
-    others = [name for name in font.getGlyphOrder()[1:] if name != base]
-    chain = [base] + rng.sample(others, min(depth, len(others)))
+    chain = _chain(rng, font, rng.choice([40, 200, 600]))
     for name, target in zip(chain, chain[1:]):
         glyf[name] = _composite(target, 1)
-    return f"component chain {len(chain)} deep from {base}"
+    return f"component chain {len(chain)} deep from {chain[0]}"
+
+
+def component_bomb(rng: random.Random, font: TTFont) -> str:
+    """B uses a glyph twice that uses the next twice, and so on: 2**levels copies if expanded."""
+    if "glyf" not in font:
+        return cff_fault(rng, font)
+    glyf = font["glyf"]
+    levels = rng.choice([12, 20, 30])
+    chain = _chain(rng, font, levels)
+    for name, target in zip(chain, chain[1:]):
+        glyph = _composite(target, 0)
+        twin = _composite(target, 10).components[0]
+        glyph.components.append(twin)
+        glyf[name] = glyph
+    return f"component bomb {levels} levels deep from {chain[0]}"
 
 
 def swap_glyph_data(rng: random.Random, font: TTFont) -> str:
@@ -301,7 +318,7 @@ def cmap_to_notdef(rng: random.Random, font: TTFont) -> str:
 
 
 SEMANTIC_MUTATIONS: list[Callable[[random.Random, TTFont], str]] = [
-    composite_cycle, deep_chain, swap_glyph_data, break_langsys, bad_name_bytes, units_per_em, odd_advance,
+    composite_cycle, deep_chain, component_bomb, swap_glyph_data, break_langsys, bad_name_bytes, units_per_em, odd_advance,
     cff_fault, cmap_to_notdef,
 ]
 
@@ -349,6 +366,19 @@ def ufo_component_cycle(rng: random.Random, ufo: Path) -> str:
     return "B.glif and A.glif use each other"
 
 
+def ufo_component_bomb(rng: random.Random, ufo: Path) -> str:
+    """B uses A twice, A uses C twice, ... down 24 levels of glyphs that each draw their child twice."""
+    glyphs = ufo / "glyphs"
+    files = sorted(p for p in glyphs.glob("*.glif") if p.name != "B_.glif")[:24]
+    chain = [glyphs / "B_.glif"] + files
+    for glif, child in zip(chain, chain[1:]):
+        child_name = re.search(r'<glyph name="([^"]+)"', child.read_text()).group(1)
+        twice = f'<component base="{child_name}"/><component base="{child_name}" xOffset="10"/>'
+        text = re.sub(r"<outline>.*</outline>", f"<outline>{twice}</outline>", glif.read_text(), flags=re.S)
+        glif.write_text(text if "<outline>" in text else text.replace("</glyph>", f"<outline>{twice}</outline></glyph>"))
+    return f"component bomb {len(chain) - 1} levels deep from B"
+
+
 def ufo_missing_component(rng: random.Random, ufo: Path) -> str:
     _edit(ufo / "glyphs" / "B_.glif", r"<outline>", '<outline>\n    <component base="nothere"/>')
     return "B.glif uses a glyph that does not exist"
@@ -394,7 +424,7 @@ def ufo_missing_file(rng: random.Random, ufo: Path) -> str:
 
 
 UFO_MUTATIONS: list[Callable[[random.Random, Path], str]] = [
-    ufo_units_per_em, ufo_glif_numbers, ufo_component_cycle, ufo_missing_component, ufo_broken_xml, ufo_plist_types,
+    ufo_units_per_em, ufo_glif_numbers, ufo_component_cycle, ufo_component_bomb, ufo_missing_component, ufo_broken_xml, ufo_plist_types,
     ufo_features, ufo_missing_file,
 ]
 

@@ -197,3 +197,41 @@ def test_clean_outline_merges_lines_and_adds_extrema():
     assert lines(cleaned) < lines(glyph)  # the collinear pieces of each stem are one line again
     for old, new in zip(glyph, cleaned):
         assert contour_signed_area(new) == pytest.approx(contour_signed_area(old), rel=1e-12)
+
+
+def test_a_bowtie_fills_ink_and_is_kept():
+    # Two lobes of opposite direction: the signed area cancels to zero, the nonzero fill does not.
+    bowtie = line_contour([(100, 100), (500, 700), (500, 100), (100, 700)])
+    assert abs(contour_signed_area(bowtie)) < 1e-9
+    kept = drop_degenerate_segments([bowtie])
+    assert len(kept) == 1 and np.array_equal(kept[0], bowtie)
+    assert len(clean_outline([bowtie])) == 1
+
+
+def _traced_polygon(vertices: int) -> np.ndarray:
+    """A traced-looking closed polygon: a wavy ring with jitter, every fifth vertex doubled (a zero-length edge)."""
+    rng = np.random.default_rng(0)
+    angle = np.linspace(0, 2 * np.pi, vertices, endpoint=False)
+    radius = 400 + 30 * np.sin(7 * angle) + rng.normal(0, 0.3, vertices)
+    corners = np.stack([500 + radius * np.cos(angle), 400 + radius * np.sin(angle)], axis=1)
+    corners[::5] = corners[np.maximum(np.arange(0, vertices, 5) - 1, 0)]
+    return line_contour([tuple(p) for p in corners])
+
+
+def test_cleanup_of_300000_points_takes_seconds_not_hours():
+    # 100,000 segments are 300,000 control points; the quadratic version took 51 s for 8,000 points.
+    import time
+
+    contour = _traced_polygon(100_000)
+    start = time.perf_counter()
+    cleaned = clean_outline([contour])
+    assert time.perf_counter() - start < 15.0
+    assert len(cleaned) == 1 and 3_000 < len(cleaned[0]) // 3 < 100_000
+    assert contour_signed_area(cleaned[0]) == pytest.approx(contour_signed_area(contour), rel=1e-3)
+
+
+def test_a_straight_run_of_many_pieces_merges_in_one_pass():
+    x = np.linspace(0.0, 1000.0, 20_001)
+    edge = [(float(v), 0.0) for v in x] + [(500.0, 800.0)]
+    merged = merge_collinear_lines([line_contour(edge)])
+    assert segment_counts(merged) == [3]

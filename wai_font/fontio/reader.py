@@ -531,35 +531,44 @@ class CubicContourPen(BasePen):
 
 
 def _component_problem(glyphs, name: str) -> str | None:
-    """Why glyph ``name``'s components cannot be flattened (a cycle, a missing base, too deep), or None.
+    """Why glyph ``name``'s components cannot be flattened, or None.
 
-    A depth-first walk with an explicit stack, each glyph drawn once into a ``RecordingPen`` to list
-    its components: fontTools' decomposing pens recurse without limit, so a cycle there is a
-    RecursionError and a long chain costs the whole stack. ``glyphs`` is a glyph set (binary) or a
-    ``ufoLib2.Font``: anything mapping a name to an object that draws.
+    Refused: a cycle, a missing base, nesting deeper than :data:`MAX_COMPONENT_DEPTH`, or components
+    that expand to more than :data:`MAX_OUTLINE_POINTS` points (a glyph using another twice, that one
+    using the next twice, and so on, doubles with every level: 30 levels are a billion points). It is
+    a depth-first walk with an explicit stack that draws each glyph once into a ``RecordingPen`` and
+    memoises its height and expanded size: fontTools' decomposing pens recurse without limit, so a
+    cycle there is a RecursionError and a component bomb takes all memory. ``glyphs`` is a glyph set
+    (binary) or a ``ufoLib2.Font``: anything mapping a name to an object that draws.
     """
 
-    def bases(glyph: str) -> list[str]:
+    def record(glyph: str) -> tuple[list[str], int]:
         recording = RecordingPen()
         glyphs[glyph].draw(recording)
-        return [args[0] for operator, args in recording.value if operator == "addComponent"]
+        components = [args[0] for operator, args in recording.value if operator == "addComponent"]
+        return components, sum(len(args) for operator, args in recording.value if operator != "addComponent")
 
     height: dict[str, int] = {}
+    size: dict[str, int] = {}
     path = [name]
-    stack = [(name, bases(name), 0)]
+    stack = [(name, *record(name), 0)]
     while stack:
-        glyph, children, done = stack[-1]
+        glyph, children, own, done = stack[-1]
         while done < len(children) and children[done] in height:
             done += 1
         if done == len(children):
             stack.pop()
             path.pop()
             height[glyph] = 1 + max((height[base] for base in children), default=0)
+            size[glyph] = own + sum(size[base] for base in children)
             if height[glyph] > MAX_COMPONENT_DEPTH:
                 return f"its components nest more than {MAX_COMPONENT_DEPTH} deep"
+            if children and size[glyph] > MAX_OUTLINE_POINTS:  # one outline alone: the pen says so
+                return (f"its components expand to more than {MAX_OUTLINE_POINTS} outline points "
+                        "(the most a glyph can hold, MAX_OUTLINE_POINTS)")
             continue
         base = children[done]
-        stack[-1] = (glyph, children, done + 1)
+        stack[-1] = (glyph, children, own, done + 1)
         if base in path:
             return f"its components form a cycle ({' -> '.join(path[path.index(base):] + [base])})"
         if base not in glyphs:
@@ -567,7 +576,7 @@ def _component_problem(glyphs, name: str) -> str | None:
         if len(stack) >= MAX_COMPONENT_DEPTH:
             return f"its components nest more than {MAX_COMPONENT_DEPTH} deep"
         path.append(base)
-        stack.append((base, bases(base), 0))
+        stack.append((base, *record(base), 0))
     return None
 
 

@@ -79,7 +79,7 @@ def ots_rejection(font: FontSource) -> str | None:
         data = font.path.read_bytes()
     except OSError as error:
         raise InputFontError(f"Cannot read {font.path} again: {error.strerror}; check that it still exists.") from error
-    return sanitize_bytes(data, getattr(font, "face", None))
+    return sanitize_bytes(data, font.face)
 
 
 def check_input_with_ots(font: FontSource, *, strict: bool) -> str | None:
