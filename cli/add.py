@@ -14,7 +14,7 @@ from pathlib import Path
 
 import click
 
-from wai_font.errors import ConfigError
+from wai_font.errors import ConfigError, OutlineFileError
 
 
 @click.command()
@@ -57,6 +57,9 @@ def add(
         read_glyph(source, base)  # refuses a base with no outline (space) before anything is written
         # An editor's SVG may lack points at extrema or carry zero-length segments, as the optimiser's may.
         alternates[base] = clean_outline(read_glyph_svg(outline, source.metrics.ascender))
+        if not alternates[base]:
+            raise OutlineFileError(f"The outline file {outline} fills no visible ink (every contour is under half a "
+                                   "font unit wide); draw the glyph in font units, as `wai-font build` exports it.")
     # Last of the checks, so an input refused for its glyphs gets only that one line.
     if (ots_warning := check_input_with_ots(source, strict=strict)) is not None:
         click.echo(f"warning: {ots_warning}", err=True)

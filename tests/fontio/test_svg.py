@@ -140,7 +140,8 @@ def test_5000_nested_groups_compose_without_recursion(tmp_path: Path) -> None:
 
 def test_presentation_styles_are_read_and_hidden_elements_skipped(tmp_path: Path) -> None:
     body = ("<path style='fill:#000000;stroke:none' d='M0 0 L100 0 L100 100 Z'/>"
-            "<g display='none'><path d='M500 0 L600 0 L600 100 Z'/></g><style>  </style>")
+            "<g display='none'><path d='M500 0 L600 0 L600 100 Z'/></g><style>  </style>"
+            "<g style='fill:red;display:none'><path d='M700 0 L800 0 L800 100 Z'/></g>")
     contours = read_glyph_svg(_write(tmp_path, body), ascender=0)
     assert len(contours) == 1 and _on_curve(contours[0])[:, 0].max() == 100.0
 
@@ -150,7 +151,7 @@ def test_presentation_styles_are_read_and_hidden_elements_skipped(tmp_path: Path
     ("<text>B</text>", "has a <text> element, which wai-font does not draw; convert the text to paths"),
     ("<svg x='10'><path d='M0 0L9 0L9 9Z'/></svg>", "has a <svg> element"),
     ("<style>.a { fill: red }</style>", "has a CSS <style> sheet"),
-    ("<g style='display:none'><path d='M0 0L9 0L9 9Z'/></g>", "CSS 'display' in the style of a <g>"),
+    ("<g style='visibility:hidden'><path d='M0 0L9 0L9 9Z'/></g>", "a hidden (visibility) <g>"),
     ("<path d='M0 0 A1e300 1e300 0 1 1 50 50 Z'/>", "too large or too small to draw"),
     ("<path d='M0 0 L1e400 0 L5 5 Z'/>", "not a finite number"),
     ("<path transform='scale(1e300)' d='M0 0 L10 0 L5 5 Z'/>", "beyond the 32767 a font can store"),

@@ -208,3 +208,11 @@ def test_ots_valid_input_stays_valid(tmp_path: Path, cantarell: Path) -> None:
     font = Path(shutil.copy(cantarell, tmp_path / "Cantarell.otf"))
     assert add(font, write_outline_svg(cantarell, "B", tmp_path / "B.svg"))[0] == 0
     assert sanitize_bytes((tmp_path / "out.otf").read_bytes()) is None
+
+
+def test_svg_whose_contours_all_collapse_names_the_file(tmp_path: Path, quicksand: Path) -> None:
+    outline = tmp_path / "specks.svg"
+    outline.write_text(_svg("<path d='M0 0 L0.2 0 L0.2 0.2 Z M300 300 L300.3 300 L300 300.1 Z'/>"))
+    code, _, stderr = add(quicksand_copy(quicksand, tmp_path), outline)
+    line = one_error(stderr)
+    assert code == 5 and "specks.svg fills no visible ink" in line and "no contours" not in line

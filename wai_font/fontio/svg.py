@@ -13,13 +13,14 @@ Reading draws ``<path>``, ``<rect>``, ``<circle>``, ``<ellipse>``, ``<polygon>``
 applies an element's own ``matrix(...)``, which is why the walk is done here. Lines, quadratics and arcs
 become cubics; every subpath is closed, as SVG fill closes it. Elements inside ``<defs>``, ``<clipPath>``,
 ``<mask>``, ``<symbol>`` and ``<pattern>`` are not drawn, as browsers do not draw them either, and
-neither is an element with ``display="none"``.
+neither is an element with ``display: none`` (attribute or style: an editor's hidden layer).
 
 What would change the drawing but is not implemented is refused by name rather than silently left
 out, so the glyph written is never a different one from what the editor showed: ``<use>`` clones,
 ``<text>``, ``<image>``, nested ``<svg>`` viewports, CSS stylesheets (``<style>``) and the CSS
-properties in a ``style=`` attribute that move or hide geometry (``transform``, ``d``, ``display``,
-``visibility``). Colours and strokes are ignored: every shape is read as a filled outline.
+properties in a ``style=`` attribute that move geometry (``transform``, ``d``), and ``visibility``
+hiding (whose children may show again). Colours and strokes are ignored: every shape is read as a
+filled outline.
 
 The walk is an explicit stack, so 5,000 nested groups cost nothing special. An outline may have at most
 :data:`wai_font.fontio.reader.MAX_OUTLINE_POINTS` points and coordinates within
@@ -59,8 +60,8 @@ UNSUPPORTED = {
     "switch": "keep only the paths of the glyph",
 }
 """Elements that would draw something wai-font does not, with what to do instead: the file is refused."""
-UNSUPPORTED_CSS = ("transform", "d", "display", "visibility")
-"""CSS properties in ``style=`` that move or hide geometry, which wai-font does not apply."""
+UNSUPPORTED_CSS = ("transform", "d")
+"""CSS properties in ``style=`` that move geometry, which wai-font does not apply."""
 MAX_COORDINATE = 32767.0
 """Largest absolute coordinate (font units) an outline may have: a binary font stores 16-bit integers."""
 
@@ -113,14 +114,19 @@ def _unsupported(element: ElementTree.Element, name: str, is_root: bool) -> tupl
         return ("a CSS <style> sheet", "save with presentation attributes instead of CSS") if (element.text or "").strip() else None
     if name in UNSUPPORTED and not (name == "svg" and is_root):
         return f"a <{name}> element", UNSUPPORTED[name]
-    css = [key for key in _style(element) if key in UNSUPPORTED_CSS]
+    style = _style(element)
+    css = [key for key in style if key in UNSUPPORTED_CSS]
     if css:
         return f"CSS {css[0]!r} in the style of a <{name}>", "save with presentation attributes instead of CSS"
+    # A hidden element's children may be visible again, which a filled outline cannot say.
+    if style.get("visibility", element.attrib.get("visibility", "visible")).strip() in ("hidden", "collapse"):
+        return f"a hidden (visibility) <{name}>", "delete what should not be drawn, or show it"
     return None
 
 
 def _hidden(element: ElementTree.Element) -> bool:
-    return element.attrib.get("display", "").strip() == "none"
+    """``display: none`` (attribute or style, as editors write hidden layers): not drawn, children included."""
+    return _style(element).get("display", element.attrib.get("display", "")).strip() == "none"
 
 
 def _draw(root: ElementTree.Element, pen: AbstractPen) -> None:
