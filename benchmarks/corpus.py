@@ -43,6 +43,8 @@ sys.path.insert(0, str(REPO))
 FONT_EXTENSIONS = (".ttf", ".otf", ".ttc", ".otc", ".woff", ".woff2")
 COLLECTIONS = (".ttc", ".otc")
 FIRST_CHOICES = ("A", "B", "a")
+CANDIDATES = 40
+"""Glyphs with contours looked at, in order of preference, for one that text shows."""
 REACH_RE = re.compile(
     r"^  (?P<base>\S+) -> (?P<alt>\S+)  \((?:(?P<tag>ss\d\d) '.*'|salt only|not reached by any feature), "
     r"(?:salt (?P<salt>\d+)|no salt)\)$"
@@ -80,16 +82,14 @@ def read_packages(path: Path) -> list[str]:
 
 
 def _choose_glyph(font):
-    """``(glyph name, its outline)``: the first of A, B, a, the first letter, any glyph with contours."""
+    """``(glyph name, its outline)``: the first of A, B, a, the first letter, any glyph with contours.
+
+    A glyph text never shows (Noto Nastaliq's first letter is always replaced by its joined forms) is
+    passed over, as a user would: ``add`` warns about it, and its alternate would be dead.
+    """
     from wai_font.errors import WaiFontError
     from wai_font.fontio import read_glyph, resolve_glyph
-
-    def outline(name):
-        try:
-            glyph = read_glyph(font, name)
-        except WaiFontError:
-            return None
-        return glyph if glyph.contours else None
+    from wai_font.fontio.features import GsubShaper
 
     names = []
     for spec in FIRST_CHOICES:
@@ -101,11 +101,23 @@ def _choose_glyph(font):
     names += [cmap[code] for code in sorted(cmap) if chr(code).isalpha()]
     # Then any encoded glyph, then any other; never glyph 0, the missing-character box.
     names += [cmap[code] for code in sorted(cmap)] + font.glyph_names[1:]
+    drawn = []
     for name in dict.fromkeys(names):
-        glyph = outline(name)
-        if glyph is not None:
-            return name, glyph
-    return None
+        try:
+            glyph = read_glyph(font, name)
+        except WaiFontError:
+            continue
+        if glyph.contours:
+            drawn.append(glyph)
+        if len(drawn) == CANDIDATES:
+            break
+    if font.ttfont is None or not drawn:
+        return (drawn[0].name, drawn[0]) if drawn else None
+    shaper = GsubShaper(font.ttfont, [glyph.name for glyph in drawn])
+    fates = [shaper.fate(glyph.name) for glyph in drawn]
+    shown = [glyph for glyph, fate in zip(drawn, fates) if fate is None or fate.shown]
+    chosen = (shown or drawn)[0]
+    return chosen.name, chosen
 
 
 def _deformed(contours) -> list[np.ndarray]:
@@ -122,7 +134,7 @@ def _deformed(contours) -> list[np.ndarray]:
 def _prepare(path: Path, work: Path, face: int | None) -> tuple[str, Path, str | None]:
     """``(--glyph value, SVG path, base character)``; a plain square when the font cannot be opened here.
 
-    The font that cannot be opened is still handed to ``add``, so its refusal is ``add``'s own line.
+    A font that cannot be opened here is still handed to ``add``, so its refusal is ``add``'s own line.
     """
     from wai_font.errors import WaiFontError
     from wai_font.fontio import open_font
@@ -178,7 +190,7 @@ def _shaped(output: Path, text: str, features: dict) -> list[int]:
     return [info.codepoint for info in shaped.glyph_infos]
 
 
-def _check_output(output: Path, stdout: str, stderr: str, char: str | None, work: Path) -> str | None:
+def _check_output(source_path: Path, output: Path, stdout: str, stderr: str, char: str | None, work: Path) -> str | None:
     """The reason the written font is wrong, or None."""
     import ots
     from fontTools.ttLib import TTFont
@@ -188,7 +200,9 @@ def _check_output(output: Path, stdout: str, stderr: str, char: str | None, work
     sanitized = ots.sanitize(str(output), str(work / "sanitized"), capture_output=True)
     if sanitized.returncode != 0:
         lines = (sanitized.stdout + sanitized.stderr).decode(errors="replace").strip().splitlines()
-        return f"OTS rejects the output: {lines[-1] if lines else sanitized.returncode}"
+        source = ots.sanitize(str(source_path), str(work / "sanitized-input"), capture_output=True)
+        also = " (the input too)" if source.returncode != 0 else " (the input passes)"
+        return f"OTS rejects the output{also}: {lines[-1] if lines else sanitized.returncode}"
     reaches = [match for line in stdout.splitlines() if (match := REACH_RE.match(line))]
     if len(reaches) != 1:
         return f"add printed no alternate line: {stdout.strip().splitlines()[-1:]}"
@@ -233,7 +247,7 @@ def run_font(path: Path, timeout: float) -> Outcome:
             if len(error_lines) == 1 and error_lines[0].startswith("error: ") and not output.exists():
                 return Outcome(str(path), "refused", error_lines[0][len("error: "):])
             return Outcome(str(path), "FAIL", f"exit {done.returncode}: {errors[-1] if errors else '(no message)'}")
-        reason = _check_output(output, done.stdout, done.stderr, char, work)
+        reason = _check_output(path, output, done.stdout, done.stderr, char, work)
         return Outcome(str(path), "FAIL", reason) if reason else Outcome(str(path), "pass")
 
 
