@@ -75,6 +75,7 @@ def test_add_and_inspect_print_the_salt_index_harfbuzz_gives(tmp_path: Path) -> 
     assert result.exit_code == 0, result.output
     # Roboto's own salt turns g into its alternate at salt 1; ours is reached at 2.
     assert result.stdout.splitlines()[-1] == "  g -> g.bear  (ss08 'bear', salt 2)"
+    assert "reach" not in result.stderr
     inspected = run("inspect", output)
     assert inspected.exit_code == 0, inspected.output
     assert "  g -> g.bear  concept 'bear'  ss08  salt 2" in inspected.stdout.splitlines()
@@ -89,7 +90,10 @@ def test_add_says_when_no_feature_reaches_the_alternate(tmp_path: Path) -> None:
     output = tmp_path / "NotoSansArabicBear-Regular.ttf"
     result = run("add", arabic, "--glyph", "uni0647", "--concept", "bear", "--outline", svg, "-o", output)
     assert result.exit_code == 0, result.output
-    # Heh is always shaped to its isol/init/medi/fina forms: nothing shows uni0647.bear.
+    # Heh is always shaped to its isol/init/medi/fina forms: nothing shows uni0647.bear, and a warning says what to do.
     assert result.stdout.splitlines()[-1] == "  uni0647 -> uni0647.bear  (not reached by any feature, no salt)"
+    warnings = [line for line in result.stderr.splitlines() if "uni0647" in line]
+    assert len(warnings) == 1 and warnings[0].startswith("warning: uni0647 is never shown in Noto Sans Arabic Regular")
+    assert warnings[0].endswith("(--glyphs uniFEE9,uniFEEA,uniFEEB,uniFEEC).")
     text = run("inspect", output).stdout
     assert "  uni0647 -> uni0647.bear  concept 'bear'  not reached by any feature  no salt" in text.splitlines()

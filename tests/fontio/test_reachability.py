@@ -121,9 +121,13 @@ def test_letter_always_replaced_is_named_with_its_forms(tmp_path):
 
 
 def test_math_and_aat_fonts_warn(tmp_path):
-    ttfont, names = _with_copies(system_font(STIX_MATH), ["A"])
-    (warning,) = add_alternate_features(ttfont, names, "bear").warnings
-    assert warning.startswith("STIXMath-Regular is a math font (MATH table)")
+    font = open_font(system_font(STIX_MATH))
+    report = write_alternates(font, "bear", {"A": warped(read_glyph(font, "A").contours, 1000)}, tmp_path / "STIXBear.otf")
+    assert [w for w in report.warnings if "MATH" in w] == [
+        "STIXMath-Regular is a math font (MATH table): math layout (MathML, LaTeX, equation editors) picks glyphs "
+        "from MATH and never applies ssNN or salt, so the alternates show only in ordinary text."
+    ]
+    assert report.salt_index == {"A": 1}
     # DejaVu Math TeX Gyre's GSUB has only the "math" script, which no text selects: a DFLT script makes
     # the alternate reachable in text, and default shaping stays the same.
     path = system_font(DEJAVU_MATH)
