@@ -482,7 +482,7 @@ def write_alternates(
     except Exception as error:  # a compile failure is a bug; say where, write nothing
         raise OutputError(f"Could not compile the new font for {output}: {error}; nothing was written.") from error
     if dry_run:
-        log.info("dry run: %s would be written with %s", output, ", ".join(names.values()))
+        log.debug("dry run: %s would be written with %s", output, ", ".join(names.values()))
     else:
         atomic_write_bytes(output, buffer.getvalue())
         log.info("wrote %s with %s", output, ", ".join(names.values()))
