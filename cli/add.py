@@ -23,7 +23,8 @@ from wai_font.errors import ConfigError, OutlineFileError
 @click.option("--concept", required=True, help="What the alternate depicts; names the stylistic set (bear).")
 @click.option("--outline", "outlines", multiple=True, required=True, type=click.Path(path_type=Path), help="SVG outline for the matching --glyph. Repeatable.")
 @click.option("-o", "--output", type=click.Path(path_type=Path), default=None, help="Output font (default: FamilyConcept-Style.ext beside FONT).")
-@click.option("--family", "family_name", default=None, help="Family name of the output (default: family + concept).")
+@click.option("--family", "family_name", default=None, help="Family name of the output (default: family + concept; kept on a font wai-font wrote).")
+@click.option("--keep-family", is_flag=True, help="Leave every name record and CFF name as in FONT: only glyphs and features are added (release builds).")
 @click.option("--force", is_flag=True, help="Replace an existing output.")
 @click.option("--face", type=click.IntRange(min=0), default=None, help="Which font of a .ttc/.otc collection (0-based); the output is that one font.")
 @click.option("--strict", is_flag=True, help="Refuse an input font that OTS (the sanitizer browsers run) rejects, instead of warning.")
@@ -34,6 +35,7 @@ def add(
     outlines: tuple[Path, ...],
     output: Path | None,
     family_name: str | None,
+    keep_family: bool,
     force: bool,
     face: int | None,
     strict: bool,
@@ -64,7 +66,8 @@ def add(
     if (ots_warning := check_input_with_ots(source, strict=strict)) is not None:
         click.echo(f"warning: {ots_warning}", err=True)
     output = output or default_output_path(source, concept, family_name)
-    report = write_alternates(source, concept, alternates, output, family_name=family_name, force=force)
+    report = write_alternates(source, concept, alternates, output, family_name=family_name, keep_family=keep_family,
+                              force=force)
     for message in report.warnings:
         click.echo(f"warning: {message}", err=True)
     click.echo(f"wrote {report.output}")

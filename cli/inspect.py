@@ -1,4 +1,9 @@
-"""``wai-font inspect``: what a font has, what is free, and which alternates wai-font added before."""
+"""``wai-font inspect``: what a font has, what is free, and which alternates wai-font added before.
+
+Each alternate is listed with what reaches it (its stylistic set, or salt only) and its salt index, as
+HarfBuzz shapes the font; then each concept with its set, the wai-font version that added it and its
+glyphs. ``--json`` prints the same report: ``alternates`` one entry per glyph, ``concepts`` grouped.
+"""
 
 from __future__ import annotations
 
@@ -37,4 +42,10 @@ def inspect(font: Path, as_json: bool, face: int | None) -> None:
         salt = f"salt {alt.salt_index}" if alt.salt_index else "no salt"
         reach = alt.feature_tag or ("salt only" if alt.salt_index else "not reached by any feature")
         lines.append(f"  {alt.base} -> {alt.name}  concept {alt.concept!r}  {reach}  {salt}")
+    if info.concepts:
+        lines.append(f"concepts:    {len(info.concepts)}")
+    for concept in info.concepts:
+        version = f"wai-font {concept.version}" if concept.version else "wai-font version not recorded"
+        glyphs = " ".join(f"{alt.name} (salt {alt.salt_index or '-'})" for alt in concept.alternates)
+        lines.append(f"  {concept.concept!r}  {concept.feature_tag or 'salt only'}  {version}  glyphs {glyphs}")
     click.echo("\n".join(lines))

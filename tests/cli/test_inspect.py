@@ -9,6 +9,7 @@ from pathlib import Path
 
 from click.testing import CliRunner
 
+from wai_font import __version__
 from wai_font_cli.main import cli
 
 from tests.cli import write_outline_svg
@@ -42,7 +43,8 @@ def test_inspect_lists_alternates_added_before(tmp_path: Path, quicksand: Path, 
         svg = write_outline_svg(source, "B", tmp_path / "B.svg")
         assert run("add", source, "--glyph", "B", "--concept", "bear", "--outline", svg, "-o", output).exit_code == 0
         info = json.loads(run("inspect", output, "--json").stdout)
-        assert info["alternates"] == [{"base": "B", "name": "B.bear", "concept": "bear", "feature_tag": tag, "salt_index": 1}]
+        assert info["alternates"] == [{"base": "B", "name": "B.bear", "concept": "bear", "feature_tag": tag, "salt_index": 1,
+                                       "version": __version__}]
         assert tag in info["features"] and tag not in info["free_stylistic_sets"]
         text = run("inspect", output).stdout
         assert f"  B -> B.bear  concept 'bear'  {tag}  salt 1" in text.splitlines()

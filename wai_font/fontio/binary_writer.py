@@ -72,7 +72,8 @@ from fontTools.ttLib.tables.TupleVariation import TupleVariation
 from wai_font.errors import GlyphError, InputFontError, OutputError
 from wai_font.fontio.features import add_alternate_features
 from wai_font.fontio.kerning import inherit_positioning
-from wai_font.fontio.naming import alternate_glyph_name, concept_suffix, family_with_concept, rename_binary
+from wai_font.fontio.inspect import written_by_wai_font
+from wai_font.fontio.naming import alternate_glyph_name, concept_suffix, output_family, rename_binary
 from wai_font.fontio.output import atomic_write_bytes, check_output_kind, check_output_path
 from wai_font.fontio.reader import FontSource, decompile_tables
 from wai_font.fontio.segments import cubic_segments, is_line, orient_contours
@@ -383,6 +384,7 @@ def write_alternates(
     output: str | Path,
     *,
     family_name: str | None = None,
+    keep_family: bool = False,
     force: bool = False,
     dry_run: bool = False,
 ) -> WriteReport:
@@ -396,6 +398,10 @@ def write_alternates(
     With ``dry_run`` every check and the whole compile run, and nothing is written: the returned
     report says what a real write would give.
 
+    The family is renamed once (:func:`wai_font.fontio.naming.output_family`): to ``family_name`` when
+    given, else to family + concept unless wai-font wrote the input already; ``keep_family`` leaves
+    every name record and CFF name as the input has them (only the set's name and the marker are added).
+
     Raises:
         OutputError: the output's extension does not fit the input (:func:`check_output_kind`), it is
             the input, or it exists without ``force``; checked before anything is read or written.
@@ -408,9 +414,12 @@ def write_alternates(
         from wai_font.fontio.ufo_writer import write_ufo_alternates
 
         return write_ufo_alternates(
-            font, concept, alternates, output, family_name=family_name, force=force, dry_run=dry_run
+            font, concept, alternates, output, family_name=family_name, keep_family=keep_family, force=force,
+            dry_run=dry_run,
         )
     check_output_path(font.path, output, force)
+    new_family = output_family(font.family, concept, family_name=family_name, keep_family=keep_family,
+                               written_by_wai_font=font.ttfont is not None and written_by_wai_font(font.ttfont))
     if not alternates:
         raise GlyphError("No alternates were given; name at least one glyph.")
     contours = {base: _validated(base, outline) for base, outline in alternates.items()}
@@ -468,7 +477,8 @@ def write_alternates(
             "through salt only."
         )
     warnings.extend(inherit_positioning(ttfont, names))
-    rename_binary(ttfont, family_name or family_with_concept(font.family, concept))
+    if new_family is not None:
+        rename_binary(ttfont, new_family)
     if "DSIG" in ttfont:
         del ttfont["DSIG"]
     if "glyf" in ttfont:

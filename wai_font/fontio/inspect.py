@@ -1,19 +1,21 @@
 """What ``wai-font inspect`` reports about a font, including alternates earlier runs added.
 
 wai-font alternates are recognised by the marker each run writes (see :mod:`wai_font.fontio.features`):
-a name record (ID >= 256) ``wai-font alternates for "bear": B.bear g.bear``. Only glyphs a marker
-names, that are still in the font, count. Structure alone cannot tell them apart from a designer's:
+a name record (ID >= 256) ``wai-font alternates for "bear": B.bear g.bear; made by wai-font 0.1.0``.
+Only glyphs a marker names, that are still in the font, count; the version is None for markers written
+before it was recorded. Structure alone cannot tell them apart from a designer's:
 DejaVu Serif's salt lists ``g -> g.alt``, and Scheherazade's lists ``uni06DD.alt`` and
 ``uni06DD.altB``, unencoded glyphs reached by no other feature, exactly as a salt-only run of ours.
 
-A font written before markers existed (or compiled from a UFO, which keeps its own record) is read
-by the stricter of the old rules: an ``ssNN`` whose ``FeatureParams`` UI name is a concept, with a
+A font written before markers existed is read by the stricter of the old rules (a font compiled from
+a UFO gets the markers from the UFO's own record, see :mod:`wai_font.fontio.ufo_writer`): an ``ssNN`` whose ``FeatureParams`` UI name is a concept, with a
 single substitution ``base -> base.<concept_suffix(concept)>`` to an unencoded glyph. A designer's set
 named "Closed S" mapping ``S -> S.closed`` is not one (``S.Closed_S`` would be).
 
 The stylistic set and salt index reported are what HarfBuzz does with the font
 (:class:`wai_font.fontio.features.GsubShaper`): the ``ssNN`` that shapes the base to the alternate, and
-the first ``salt`` value that does (``"salt" N`` in CSS and design apps), or None.
+the first ``salt`` value that does (``"salt" N`` in CSS and design apps), or None. :attr:`FontInfo.concepts`
+groups the alternates by concept: one entry per concept (and set and version), with its glyphs.
 """
 
 from __future__ import annotations
@@ -23,12 +25,12 @@ from wai_font.fontio.features import (
     GsubShaper,
     font_feature_tags,
     free_stylistic_sets,
-    read_markers,
+    read_marker_records,
     single_substitutions,
 )
 from wai_font.fontio.naming import concept_suffix
 from wai_font.fontio.reader import FontSource
-from wai_font.fontio.types import FontInfo, WaiAlternate
+from wai_font.fontio.types import FontInfo, WaiAlternate, WaiConcept
 
 
 def _stylistic_sets_of(ttfont, gsub) -> dict[str, list[tuple[str, str]]]:
@@ -45,22 +47,22 @@ def _stylistic_sets_of(ttfont, gsub) -> dict[str, list[tuple[str, str]]]:
     return found
 
 
-def _marked(ttfont) -> list[tuple[str, str, str]]:
-    """``(base, alternate, concept)`` for each glyph a wai-font marker names and the font still has."""
+def _marked(ttfont) -> list[tuple[str, str, str, str | None]]:
+    """``(base, alternate, concept, version)`` for each glyph a wai-font marker names and the font still has."""
     glyphs = set(ttfont.getGlyphOrder())
-    found: list[tuple[str, str, str]] = []
-    for concept, names in read_markers(ttfont):
+    found: list[tuple[str, str, str, str | None]] = []
+    for concept, names, version in read_marker_records(ttfont):
         for alt in names:
             base = alt.rpartition(".")[0]
             if alt in glyphs and base in glyphs and all(alt != entry[1] for entry in found):
-                found.append((base, alt, concept))
+                found.append((base, alt, concept, version))
     return found
 
 
-def _unmarked(ttfont, gsub) -> list[tuple[str, str, str]]:
-    """``(base, alternate, concept)`` by the ssNN rule, for fonts written before markers."""
+def _unmarked(ttfont, gsub) -> list[tuple[str, str, str, str | None]]:
+    """``(base, alternate, concept, None)`` by the ssNN rule, for fonts written before markers."""
     encoded = set((ttfont.getBestCmap() or {}).values())
-    found: list[tuple[str, str, str]] = []
+    found: list[tuple[str, str, str, str | None]] = []
     for record in gsub.FeatureList.FeatureRecord:
         params = record.Feature.FeatureParams
         if record.FeatureTag not in STYLISTIC_SETS or params is None or not getattr(params, "UINameID", 0):
@@ -71,8 +73,29 @@ def _unmarked(ttfont, gsub) -> list[tuple[str, str, str]]:
         suffix = concept_suffix(concept)
         for base, alt in single_substitutions(gsub, record).items():
             if alt == f"{base}.{suffix}" and alt not in encoded and all(alt != entry[1] for entry in found):
-                found.append((base, alt, concept))
+                found.append((base, alt, concept, None))
     return found
+
+
+def written_by_wai_font(ttfont) -> bool:
+    """Whether a binary font holds alternates an earlier wai-font run added (its marker, or the old ssNN rule).
+
+    A font wai-font wrote is named already (``Quicksand Bear``): the next concept goes in without a
+    second rename.
+    """
+    if read_marker_records(ttfont):
+        return True
+    if "GSUB" not in ttfont or ttfont["GSUB"].table.FeatureList is None:
+        return False
+    return bool(_unmarked(ttfont, ttfont["GSUB"].table))
+
+
+def group_concepts(alternates: tuple[WaiAlternate, ...]) -> tuple[WaiConcept, ...]:
+    """The alternates grouped by concept, stylistic set and version, in the order they were added."""
+    groups: dict[tuple[str, str | None, str | None], list[WaiAlternate]] = {}
+    for alt in alternates:
+        groups.setdefault((alt.concept, alt.feature_tag, alt.version), []).append(alt)
+    return tuple(WaiConcept(concept, tag, version, tuple(alts)) for (concept, tag, version), alts in groups.items())
 
 
 def wai_alternates(font: FontSource) -> tuple[WaiAlternate, ...]:
@@ -81,17 +104,17 @@ def wai_alternates(font: FontSource) -> tuple[WaiAlternate, ...]:
     if ttfont is None or "GSUB" not in ttfont or ttfont["GSUB"].table.FeatureList is None:
         return ()
     gsub = ttfont["GSUB"].table
-    found = _marked(ttfont) if read_markers(ttfont) else _unmarked(ttfont, gsub)
+    found = _marked(ttfont) if read_marker_records(ttfont) else _unmarked(ttfont, gsub)
     if not found:
         return ()
-    shaper = GsubShaper(ttfont, sorted({base for base, _, _ in found}))
+    shaper = GsubShaper(ttfont, sorted({base for base, _, _, _ in found}))
     sets = _stylistic_sets_of(ttfont, gsub)
     alternates = []
-    for base, alt, concept in found:
+    for base, alt, concept, version in found:
         # The set named after this concept first; then any other set that substitutes the alternate.
         candidates = sorted(sets.get(alt, []), key=lambda entry: entry[1] != concept)
         tag = next((tag for tag, _ in candidates if shaper.reaches(base, alt, {tag: True})), None)
-        alternates.append(WaiAlternate(base, alt, concept, tag, shaper.salt_index(gsub, base, alt)))
+        alternates.append(WaiAlternate(base, alt, concept, tag, shaper.salt_index(gsub, base, alt), version))
     return tuple(alternates)
 
 
@@ -103,6 +126,7 @@ def inspect_font(font: FontSource) -> FontInfo:
         return inspect_ufo(font)
     ttfont = font.ttfont
     axes = tuple(axis.axisTag for axis in ttfont["fvar"].axes) if "fvar" in ttfont else ()
+    alternates = wai_alternates(font)
     return FontInfo(
         path=str(font.path),
         format=font.format,
@@ -114,5 +138,6 @@ def inspect_font(font: FontSource) -> FontInfo:
         axes=axes,
         features=tuple(sorted(font_feature_tags(ttfont))),
         free_stylistic_sets=free_stylistic_sets(ttfont),
-        alternates=wai_alternates(font),
+        alternates=alternates,
+        concepts=group_concepts(alternates),
     )

@@ -8,7 +8,10 @@ concept is folded to ASCII and everything else becomes ``_``: ``teddy bear`` -> 
 
 The output font must install beside the original, so its family is renamed (``Quicksand`` ->
 ``Quicksand Bear``) in every name record that carries the family and in the CFF name strings, and
-the default file name follows the ``FamilyConcept-Style.ext`` convention font tools expect.
+the default file name follows the ``FamilyConcept-Style.ext`` convention font tools expect. The family
+is renamed once (:func:`output_family`): a second concept on a font wai-font wrote keeps its name
+(``Quicksand Bear``, file ``QuicksandBearCat-Regular.ttf``), and ``--keep-family`` keeps the input's
+names byte for byte, for a foundry's release build.
 """
 
 from __future__ import annotations
@@ -83,6 +86,31 @@ def family_with_concept(family: str, concept: str) -> str:
     if not words:
         raise ConfigError("The concept is empty; pass a word such as --concept bear.")
     return f"{family} {words}"
+
+
+def output_family(
+    family: str, concept: str, *, family_name: str | None, keep_family: bool, written_by_wai_font: bool
+) -> str | None:
+    """The family the output is renamed to, or None when its names stay exactly as the input's.
+
+    The family is renamed once: a font wai-font has not written becomes ``family + concept``
+    (``Quicksand Bear``); one it wrote already has its own name, and the next concept goes in without
+    a second rename (not ``Quicksand Bear Cat``). ``family_name`` (``--family``) names it explicitly;
+    ``keep_family`` (``--keep-family``, a foundry's release build) leaves every name as it is.
+
+    Raises:
+        ConfigError: both ``family_name`` and ``keep_family`` are given.
+    """
+    if keep_family and family_name is not None:
+        raise ConfigError("--family and --keep-family contradict each other; give one of them.")
+    if keep_family:
+        return None
+    if family_name is not None:
+        if not family_name.strip():
+            raise ConfigError("--family is empty; give the new family name, e.g. --family 'Quicksand Bear'.")
+        # The input's own name asks for no rename (and renaming to it would hash the PostScript name).
+        return None if family_name.strip() == family else family_name.strip()
+    return None if written_by_wai_font else family_with_concept(family, concept)
 
 
 def postscript_part(text: str) -> str:

@@ -70,6 +70,22 @@ class WaiAlternate:
     """The stylistic set that reaches it (``ss01``), or None when only salt does."""
     salt_index: int | None
     """1-based position in the base glyph's salt alternates (``"salt" 2`` in CSS), or None."""
+    version: str | None = None
+    """The wai-font version that added it (``0.1.0``), or None for a font written before versions were recorded."""
+
+
+@dataclass(frozen=True)
+class WaiConcept:
+    """One concept wai-font added to a font: its stylistic set, the wai-font version, and its glyphs."""
+
+    concept: str
+    """The concept (``bear``)."""
+    feature_tag: str | None
+    """The stylistic set that reaches its glyphs (``ss02``), or None when only salt does."""
+    version: str | None
+    """The wai-font version that added it, or None when the font does not say."""
+    alternates: tuple[WaiAlternate, ...]
+    """Its glyphs, each with the salt index HarfBuzz reaches it at."""
 
 
 @dataclass(frozen=True)
@@ -92,6 +108,8 @@ class FontInfo:
     """``ss01``..``ss20`` not yet used."""
     alternates: tuple[WaiAlternate, ...]
     """Alternates added by earlier wai-font runs."""
+    concepts: tuple[WaiConcept, ...] = ()
+    """The same alternates grouped by concept, in the order the runs added them."""
 
 
 @dataclass(frozen=True)

@@ -11,15 +11,12 @@ and the font compiled from the new UFO (ufo2ft, fontmake) behaves like the origi
   base, and every glyph-level pair naming the base is duplicated for it;
 * ``public.glyphOrder`` (right after the base), ``public.postscriptNames`` (``uni0042.bear`` when B is
   ``uni0042``) and ``public.openTypeCategories`` follow the base;
-* ``features.fea`` gains ``feature ssNN { featureNames { name "bear"; }; sub B by B.bear; } ssNN;`` in the
-  first stylistic set the file does not use, and one wai-font ``salt`` block in which every base has a
-  single ``sub B from [B.bear B.cat];`` rule. feaLib puts all rules of one block into one alternate
-  lookup, which is what makes ``salt=2`` reach the second concept: two separate lookups would turn B
-  into B.bear in the first and find no B in the second. On a re-run the old salt block (between its
-  marker comments) is replaced, not duplicated. When the file has an ``aalt``, a small
-  ``aalt { feature salt; }`` block pulls the alternates into it (feaLib merges aalt blocks);
-* what was added is recorded under the lib key ``org.waifont.alternates`` so :func:`inspect_ufo` and
-  later runs know which alternates, concepts and feature tags are wai-font's.
+* ``features.fea`` stays the designer's, byte for byte. What was added is recorded under the lib key
+  ``org.waifont.alternates`` (base, alternate, concept and the first stylistic set neither the file nor
+  an earlier run uses), and the lib declares wai-font's ufo2ft feature writer (with ufo2ft's default
+  writers, since the list replaces them), which writes the named ``ssNN``, ``salt`` (one alternate list
+  per base, so ``salt=2`` reaches the second concept) and ``aalt`` when the UFO is compiled
+  (:mod:`wai_font.fontio.ufo_features`). :func:`inspect_ufo` and later runs read the same record.
 
 ``include()`` statements in features.fea resolve as ufo2ft resolves them (relative to the folder that
 holds the UFO, whatever the current directory), and only inside that folder: an absolute path
@@ -43,7 +40,6 @@ import copy
 import io
 import logging
 import os
-import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -60,17 +56,34 @@ from fontTools.ufoLib.errors import UFOLibError
 from ufoLib2.objects import Contour, Features, Point
 from ufoLib2.objects.info import NameRecord
 
+from wai_font import __version__
 from wai_font.errors import GlyphError, InputFontError, OutputError, WaiFontError
 from wai_font.fontio.naming import (
     alternate_glyph_name,
     ascii_name,
     concept_suffix,
     default_output_path,
-    family_with_concept,
+    output_family,
     postscript_family,
     postscript_name,
     postscript_part,
     rename_name_records,
+)
+from wai_font.fontio.features import marker_text
+from wai_font.fontio.inspect import group_concepts
+from wai_font.fontio.policy import (
+    ALTERNATES_LIB_KEY,
+    FEATURE_WRITERS_KEY,
+    declared_feature_writers,
+    first_free_set,
+    free_sets,
+    salt_index,
+)
+from wai_font.fontio.ufo_features import (
+    alternate_feature_blocks,
+    check_feature_writers,
+    feature_file_tags,
+    record_tags,
 )
 from wai_font.fontio.output import atomic_write_bytes, atomic_write_dir, check_output_kind, check_output_path
 from wai_font.fontio.reader import FontSource
@@ -79,13 +92,10 @@ from wai_font.fontio.types import FontInfo, WaiAlternate, WriteReport
 
 log = logging.getLogger(__name__)
 
-LIB_KEY = "org.waifont.alternates"
-"""UFO lib key: a list of ``{"base", "name", "concept", "feature"}`` dicts, one per alternate, in order."""
+LIB_KEY = ALTERNATES_LIB_KEY
+"""UFO lib key: a list of ``{"base", "name", "concept", "feature", "version"}`` dicts, one per alternate, in order."""
 
 MAX_GLYPHS = 65535
-STYLISTIC_SETS = tuple(f"ss{i:02d}" for i in range(1, 21))
-SALT_BEGIN = "# wai-font salt begin: rewritten by each wai-font run, edit the ssNN blocks instead"
-SALT_END = "# wai-font salt end"
 MAX_INCLUDE_DEPTH = 5
 """Nested ``include()`` levels allowed: feaLib's own limit (it also stops include cycles)."""
 MAX_COORDINATE = 32767
@@ -100,6 +110,7 @@ def write_ufo_alternates(
     output: Path | str | None,
     *,
     family_name: str | None = None,
+    keep_family: bool = False,
     force: bool = False,
     dry_run: bool = False,
 ) -> WriteReport:
@@ -111,7 +122,9 @@ def write_ufo_alternates(
         alternates: base glyph name -> closed cubic contours in font units, y up, any direction.
         output: a ``.ufo`` directory, or a ``.ttf`` / ``.otf`` file compiled from the new UFO; None
             for the default ``.ufo`` name beside the input.
-        family_name: the new family name; default ``family_with_concept(font.family, concept)``.
+        family_name: the new family name; default ``family_with_concept(font.family, concept)``, or
+            none for a UFO wai-font wrote already (:func:`wai_font.fontio.naming.output_family`).
+        keep_family: leave every name in the font info as it is (a foundry's release build).
         force: replace an existing output.
         dry_run: run every check, and for a ``.ttf`` / ``.otf`` the whole compile, but write nothing.
 
@@ -136,7 +149,8 @@ def write_ufo_alternates(
     check_output_path(Path(font.path), out, force)
     # Includes still resolve when the new UFO sits in the same folder; anywhere else they are inlined.
     inline = kind != "ufo" or include_root(out) != include_root(Path(font.path))
-    ufo, report = ufo_with_alternates(font, concept, alternates, out, family_name=family_name, inline_includes=inline)
+    ufo, report = ufo_with_alternates(font, concept, alternates, out, family_name=family_name, keep_family=keep_family,
+                                      inline_includes=inline)
     if kind == "ufo":
         if not dry_run:
             save_ufo(ufo, out)
@@ -155,6 +169,7 @@ def ufo_with_alternates(
     output: Path,
     *,
     family_name: str | None = None,
+    keep_family: bool = False,
     inline_includes: bool = False,
 ) -> tuple[ufoLib2.Font, WriteReport]:
     """The new UFO (``font``'s copied, with alternates, kerning, lib keys, features and family) and its report.
@@ -171,9 +186,10 @@ def ufo_with_alternates(
     names = _check_alternates(font.ufo, path, alternates, suffix)
     features = read_features(font.ufo.features.text or "", font.ufo.keys(), path)
     previous = [r for r in wai_records(font.ufo, path) if r["name"] in font.ufo]
+    new_family = output_family(font.family, concept, family_name=family_name, keep_family=keep_family,
+                               written_by_wai_font=bool(previous))
     ufo = copy.deepcopy(font.ufo)
-    free = [tag for tag in STYLISTIC_SETS if tag not in _feature_tags(features.tree)]
-    tag = free[0] if free else None
+    tag = first_free_set(feature_file_tags(features.tree) | record_tags(previous))
     warnings: list[str] = []
     if tag is None:
         warnings.append(f"All twenty stylistic sets of {path.name} are taken; {concept!r} is reachable through salt only.")
@@ -183,18 +199,22 @@ def ufo_with_alternates(
         _inherit_kerning(ufo, base, names[base])
         _inherit_lib(ufo, base, names[base], suffix)
 
-    records = previous + [{"base": base, "name": names[base], "concept": concept, "feature": tag or ""} for base in alternates]
+    records = previous + [
+        {"base": base, "name": names[base], "concept": concept, "feature": tag or "", "version": __version__}
+        for base in alternates
+    ]
     ufo.lib[LIB_KEY] = records
-    text = features.inlined if inline_includes else features.text
-    ufo.features.text = _with_wai_features(text, features.tree, concept, names, tag, records)
-    _check_generated_features(ufo, path, include_root(path))
-    _rename_family(ufo.info, font.family, family_name or family_with_concept(font.family, concept))
-    salt = _salt_lists(records)
+    ufo.lib[FEATURE_WRITERS_KEY] = declared_feature_writers(ufo.lib.get(FEATURE_WRITERS_KEY))
+    if inline_includes:
+        ufo.features.text = features.inlined
+    _check_generated_features(records, features, ufo.keys(), path)
+    if new_family is not None:
+        _rename_family(ufo.info, font.family, new_family)
     report = WriteReport(
         output=str(output),
         feature_tag=tag,
         alternates=dict(names),
-        salt_index={base: salt[base].index(name) + 1 for base, name in names.items()},
+        salt_index={base: salt_index(records, base, name) for base, name in names.items()},
         warnings=tuple(warnings),
     )
     return ufo, report
@@ -265,6 +285,7 @@ def _compiled(ufo: ufoLib2.Font, kind: Literal["ttf", "otf"], located: Path | No
     import ufo2ft
 
     features = read_features(ufo.features.text or "", ufo.keys(), located)
+    check_feature_writers(ufo, located.name if located is not None else "the UFO")
     # ufo2ft compiles the inlined text, so it never opens an include file itself; the copy is shallow.
     inlined = copy.copy(ufo)
     inlined.features = Features(features.inlined)
@@ -282,6 +303,7 @@ def _compiled(ufo: ufoLib2.Font, kind: Literal["ttf", "otf"], located: Path | No
         ttfont = ufo2ft.compileTTF(inlined, **options) if kind == "ttf" else ufo2ft.compileOTF(inlined, **options)
         if cff_family is not None:
             _restore_preferred_family(ttfont["name"], cff_family, preferred)
+        _mark_compiled(ttfont, wai_records(ufo, located or Path("the UFO")), ufo.lib.get("public.postscriptNames"))
         buffer = io.BytesIO()
         ttfont.save(buffer)
     except Exception as error:  # ufo2ft and feaLib raise many types; all mean this UFO does not compile
@@ -456,14 +478,17 @@ class _Inliner:
         self._append(text[done:] + ("\n" if depth else ""), label, text.count("\n", 0, done) + 1)
 
 
-def _check_generated_features(ufo: ufoLib2.Font, path: Path, root: Path) -> None:
-    """The new features.fea parses: the source's did, so a failure here is wai-font's own."""
+def _check_generated_features(records: Sequence[Mapping[str, str]], features: UfoFeatures, glyph_names: Iterable[str],
+                              path: Path) -> None:
+    """The features the writer will add parse after the designer's: the source's did, so a failure is wai-font's."""
+    blocks = alternate_feature_blocks(records, feature_file_tags(features.tree), path.name)
+    text = features.inlined + "\n" + "\n".join(block.asFea() for block in blocks)
     try:
-        read_features(ufo.features.text or "", ufo.keys(), path, root)
-    except InputFontError as error:
+        Parser(io.StringIO(text), glyphNames=list(glyph_names), followIncludes=False).parse()
+    except FeatureLibError as error:
         raise OutputError(
-            f"The feature code wai-font added to {path.name} does not parse ({error}); this is a wai-font bug, "
-            "please report it; nothing was written."
+            f"The feature code wai-font adds to {path.name} does not parse ({_one_line(error)}); this is a wai-font "
+            "bug, please report it; nothing was written."
         ) from error
 
 
@@ -474,7 +499,7 @@ def _one_line(error: object) -> str:
 
 
 def wai_records(ufo: ufoLib2.Font, path: Path) -> list[dict[str, str]]:
-    """The ``org.waifont.alternates`` records of a UFO, checked: a list of dicts of four strings.
+    """The ``org.waifont.alternates`` records of a UFO, checked: a list of dicts of four strings (and a version).
 
     Raises:
         InputFontError: the record is not such a list (edited by hand, or written by something else).
@@ -490,27 +515,29 @@ def wai_records(ufo: ufoLib2.Font, path: Path) -> list[dict[str, str]]:
             f"{path.name}/lib.plist: the wai-font record {LIB_KEY!r} is damaged ({problem}); "
             "remove that key to treat the UFO as one without wai-font alternates."
         )
-    return [{key: record[key] for key in _LIB_RECORD_KEYS} for record in records]
+    # "version" (the wai-font that added it) is absent in records written before it was kept.
+    return [{key: record[key] for key in (*_LIB_RECORD_KEYS, "version") if isinstance(record.get(key), str)}
+            for record in records]
 
 
 def inspect_ufo(font: FontSource) -> FontInfo:
     """Describe a UFO source: its features, free stylistic sets and the alternates wai-font added."""
     ufo = font.ufo
     features = read_features(ufo.features.text or "", ufo.keys(), Path(font.path))
-    tags = set(_feature_tags(features.tree))
+    records = [r for r in wai_records(ufo, Path(font.path)) if r["name"] in ufo]
+    tags = feature_file_tags(features.tree) | record_tags(records) | ({"salt"} if records else set())
     if ufo.kerning:
         tags.add("kern")
     if _has_mark_anchors(ufo):
         tags.add("mark")
-    records = [r for r in wai_records(ufo, Path(font.path)) if r["name"] in ufo]
-    salt = _salt_lists(records)
     found = tuple(
         WaiAlternate(
             base=r["base"],
             name=r["name"],
             concept=r["concept"],
             feature_tag=r["feature"] or None,
-            salt_index=salt[r["base"]].index(r["name"]) + 1,
+            salt_index=salt_index(records, r["base"], r["name"]),
+            version=r.get("version"),
         )
         for r in records
     )
@@ -524,8 +551,9 @@ def inspect_ufo(font: FontSource) -> FontInfo:
         is_variable=False,
         axes=(),
         features=tuple(sorted(tags)),
-        free_stylistic_sets=tuple(t for t in STYLISTIC_SETS if t not in tags),
+        free_stylistic_sets=free_sets(tags),
         alternates=found,
+        concepts=group_concepts(found),
     )
 
 
@@ -550,8 +578,6 @@ def _check_alternates(
     return names
 
 
-def _feature_tags(features: fea_ast.FeatureFile) -> list[str]:
-    return [s.name for s in features.statements if isinstance(s, fea_ast.FeatureBlock)]
 
 
 def _add_glyph(ufo: ufoLib2.Font, base: str, name: str, contours: Sequence[np.ndarray]) -> None:
@@ -636,58 +662,34 @@ def _inherit_lib(ufo: ufoLib2.Font, base: str, name: str, suffix: str) -> None:
         categories[name] = categories[base]
 
 
-def _salt_lists(records: Sequence[Mapping[str, str]]) -> dict[str, list[str]]:
-    """Base -> its alternates in salt order (the order wai-font added them)."""
-    lists: dict[str, list[str]] = {}
-    for record in records:
-        lists.setdefault(record["base"], []).append(record["name"])
-    return lists
 
 
-def fea_string(text: str) -> str:
-    """``text`` as a quoted feature-file name string for the Windows platform.
-
-    The feature-file spec reserves ``"`` and ``\\`` and reads ``\\XXXX`` as a UTF-16 code unit, so those
-    two and anything outside printable ASCII are written as escapes (as glyphsLib does).
-    """
-    out = []
-    for char in text:
-        if char in '"\\' or not (0x20 <= ord(char) < 0x7F):
-            data = char.encode("utf-16-be")
-            out += [f"\\{int.from_bytes(data[i:i + 2], 'big'):04x}" for i in range(0, len(data), 2)]
-        else:
-            out.append(char)
-    return '"' + "".join(out) + '"'
 
 
-def _with_wai_features(
-    text: str,
-    features: fea_ast.FeatureFile,
-    concept: str,
-    names: Mapping[str, str],
-    tag: str | None,
-    records: Sequence[Mapping[str, str]],
-) -> str:
-    """features.fea with the new ssNN block appended and the wai-font salt block rewritten."""
-    kept = re.sub(rf"\n*{re.escape(SALT_BEGIN)}.*?{re.escape(SALT_END)}\n?", "\n", text, flags=re.S).rstrip("\n")
-    blocks = [kept] if kept else []
-    if tag is not None:
-        subs = "".join(f"    sub {base} by {name};\n" for base, name in names.items())
-        blocks.append(
-            f"# wai-font: {tag} for concept {fea_string(concept)}\n"
-            f"feature {tag} {{\n    featureNames {{\n        name {fea_string(concept)};\n    }};\n{subs}}} {tag};"
-        )
-    salt = "".join(f"    sub {base} from [{' '.join(alts)}];\n" for base, alts in _salt_lists(records).items())
-    salt_block = f"{SALT_BEGIN}\nfeature salt {{\n{salt}}} salt;\n"
-    if "aalt" in _feature_tags(features):
-        salt_block += "feature aalt {\n    feature salt;\n} aalt;\n"
-    blocks.append(salt_block + SALT_END)
-    return "\n\n".join(blocks) + "\n"
 
 
 def _has_mark_anchors(ufo: ufoLib2.Font) -> bool:
     names = {a.name for glyph in ufo for a in glyph.anchors if a.name}
     return any(n.startswith("_") and n[1:] in names for n in names)
+
+
+def _mark_compiled(ttfont, records: Sequence[Mapping[str, str]], production: object) -> None:
+    """Give a font compiled from a UFO the marker records a binary write leaves, one per concept.
+
+    The binary then tells its alternates, and the version that made them, from a designer's glyphs as
+    a font wai-font wrote directly does, and a next concept added to it keeps its family name. Names are
+    the compiled ones: ufo2ft gives glyphs their ``public.postscriptNames`` production names (``production``).
+    """
+    production = production if isinstance(production, Mapping) else {}
+    compiled = set(ttfont.getGlyphOrder())
+    runs: dict[tuple[str, str, str | None], list[str]] = {}
+    for record in records:
+        name = next((n for n in (production.get(record["name"]), record["name"]) if n in compiled), None)
+        if name is not None:
+            runs.setdefault((record["concept"], record["feature"], record.get("version")), []).append(name)
+    for (concept, _, version), names in runs.items():
+        text = marker_text(concept, names, version)
+        ttfont["name"].addMultilingualName({"en": text}, ttFont=ttfont, minNameID=256, mac=False)
 
 
 def _rename_family(info: ufoLib2.objects.Info, old_family: str, new_family: str) -> None:
