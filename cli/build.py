@@ -50,7 +50,9 @@ def _deterministic_torch() -> None:
 @click.option("--glyphs", required=True, multiple=True, callback=_glyph_list,
               help="Characters or glyph names, comma separated: B or B,E,A.")
 @click.option("-o", "--output", type=click.Path(path_type=Path), help="Output font [FamilyConcept-Style.ext].")
-@click.option("--family", "family_name", help="Family name of the output font [family + concept].")
+@click.option("--family", "family_name", help="Family name of the output font [family + concept; kept on a font wai-font wrote].")
+@click.option("--keep-family", is_flag=True,
+              help="Leave every name record and CFF name as in FONT: only glyphs and features are added (release builds).")
 @click.option("--face", type=click.IntRange(min=0), default=None,
               help="Which font of a .ttc/.otc collection (0-based); the output is that one font.")
 @click.option("--model", help="Hub id or local diffusers folder [stable-diffusion-v1-5/stable-diffusion-v1-5].")
@@ -77,7 +79,7 @@ def _deterministic_torch() -> None:
 @click.option("--force", is_flag=True, help="Replace existing output files.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress output (batch use).")
 def build(font: Path, concept: str, glyphs: tuple[str, ...], output: Path | None, family_name: str | None,
-          face: int | None, model: str | None, allow_pickle: bool, steps: int, seed: int, device: str,
+          keep_family: bool, face: int | None, model: str | None, allow_pickle: bool, steps: int, seed: int, device: str,
           precision: str, preview_dir: Path | None, prompt: str | None, negative_prompt: str, guidance_scale: float,
           lr: float, acap_weight: float, tone_weight: float, augment_fill: float, views: int, checkpoint_every: int,
           resume: bool, force: bool, quiet: bool) -> None:
@@ -88,7 +90,7 @@ def build(font: Path, concept: str, glyphs: tuple[str, ...], output: Path | None
     if not quiet:
         _show_progress_lines()
     checked = BuildConfig(font=font, concept=concept, glyphs=glyphs, output=output, family_name=family_name,
-                          preview_dir=preview_dir, face=face, model=model or DEFAULT_MODEL, allow_pickle=allow_pickle,
+                          keep_family=keep_family, preview_dir=preview_dir, face=face, model=model or DEFAULT_MODEL, allow_pickle=allow_pickle,
                           prompt=prompt, negative_prompt=negative_prompt, seed=seed, device=device,
                           precision=precision, force=force, checkpoint_every=checkpoint_every, resume=resume)
     plan = check_build(checked)  # no torch yet: a mistake is one line in a second

@@ -65,7 +65,9 @@ class BuildConfig:
     output: Path | None = None
     """Output font; default ``FamilyConcept-Style.ext`` next to the input."""
     family_name: str | None = None
-    """Family name of the output; default family + concept (``Quicksand Bear``)."""
+    """Family name of the output; default family + concept (``Quicksand Bear``), kept when wai-font wrote the input."""
+    keep_family: bool = False
+    """Leave every name record and CFF name as the input has them (a foundry's release build)."""
     preview_dir: Path | None = None
     """Where the SVG, PNG and JSON go; default the output font's directory."""
     face: int | None = None
@@ -156,7 +158,8 @@ def check_build(config: BuildConfig) -> BuildPlan:
                   if config.resume else None)
     with _folders(paths.font.parent, paths.proof.parent):
         trial = write_alternates(font, config.concept, {g.name: g.contours for g in glyphs}, paths.font,
-                                 family_name=config.family_name, force=config.force, dry_run=True)
+                                 family_name=config.family_name, keep_family=config.keep_family, force=config.force,
+                                 dry_run=True)
     return BuildPlan(font=font, names=names, glyphs=glyphs, paths=paths, alternates=dict(trial.alternates),
                      model=model, input_fingerprint=fingerprint, checkpoint=checkpoint)
 
@@ -222,7 +225,7 @@ def _write_font(config: BuildConfig, plan: BuildPlan, contours: dict[str, list[n
     """The new font; when it still fails, the error says where the optimised outlines are kept."""
     try:
         return write_alternates(plan.font, config.concept, contours, plan.paths.font,
-                                family_name=config.family_name, force=config.force)
+                                family_name=config.family_name, keep_family=config.keep_family, force=config.force)
     except WaiFontError as error:
         kept = ", ".join(str(path) for path in plan.paths.svgs)
         raise type(error)(f"{str(error).rstrip('.')}; the optimised outlines are kept in {kept} "

@@ -18,8 +18,8 @@ stylistic set's name. Instead new lookups are appended with ``fontTools.otlLib``
 * Every new feature is added to **every** LangSys of every script: a feature only under ``DFLT`` passes
   OTS yet does nothing for Latin text. A font without GSUB (or without scripts) gets ``DFLT`` and
   ``latn``; one whose only script is ``math`` gets ``DFLT``, the script other text falls back to. ``sortFeatureList`` restores tag order and remaps every feature index afterwards.
-* **marker.** A name record (ID >= 256) ``wai-font alternates for "bear": B.bear g.bear`` says which
-  glyphs this run added, so :mod:`wai_font.fontio.inspect` tells them from a designer's ``.alt`` glyphs.
+* **marker.** A name record (ID >= 256) ``wai-font alternates for "bear": B.bear g.bear; made by wai-font
+  0.1.0`` says which glyphs this run added, and which version, so :mod:`wai_font.fontio.inspect` tells them from a designer's ``.alt`` glyphs.
 
 What the merge reports is what HarfBuzz does, not what the tables seem to say (:class:`GsubShaper`):
 the salt index is the first value of ``salt`` for which shaping the base's character (in every
@@ -48,6 +48,8 @@ from fontTools.ttLib.tables import otTables as ot
 from fontTools.ttLib.tables._c_m_a_p import CmapSubtable
 from fontTools.varLib.featureVars import sortFeatureList
 
+from wai_font import __version__
+
 STYLISTIC_SETS = tuple(f"ss{index:02d}" for index in range(1, 21))
 """The twenty registered stylistic set tags."""
 _ALTERNATE_SUBST = 3
@@ -60,7 +62,8 @@ _PUA_B = 0x100000
 _JOINING_SCRIPTS = frozenset({"Arab", "Syrc", "Mong", "Nkoo", "Phag", "Mand", "Mani", "Adlm", "Rohg", "Sogd", "Chrs", "Ougr"})
 """Scripts whose letters take positional forms when they join (HarfBuzz's script tags)."""
 MARKER_PREFIX = "wai-font alternates for "
-_MARKER_RE = re.compile(r'^wai-font alternates for ("(?:[^"\\]|\\.)*"): (\S+(?: \S+)*)$')
+_MARKER_RE = re.compile(r'^wai-font alternates for ("(?:[^"\\]|\\.)*"): ([^\s;]+(?: [^\s;]+)*)(?:; made by wai-font (\S+))?$')
+"""A marker; the version part is absent in fonts written before wai-font recorded it."""
 
 
 @dataclass(frozen=True)
@@ -448,14 +451,15 @@ class GsubShaper:
         return None
 
 
-def marker_text(concept: str, names: Sequence[str]) -> str:
-    """The name record that says which glyphs one wai-font run added (ASCII, whatever the concept)."""
-    return f"{MARKER_PREFIX}{json.dumps(concept)}: {' '.join(names)}"
+def marker_text(concept: str, names: Sequence[str], version: str | None = __version__) -> str:
+    """The name record that says which glyphs one wai-font run added, and which version (ASCII, whatever the concept)."""
+    made_by = f"; made by wai-font {version}" if version else ""
+    return f"{MARKER_PREFIX}{json.dumps(concept)}: {' '.join(names)}{made_by}"
 
 
-def read_markers(ttfont: TTFont) -> list[tuple[str, tuple[str, ...]]]:
-    """``(concept, alternate glyph names)`` of every wai-font marker record in the font, in name-ID order."""
-    found: dict[int, tuple[str, tuple[str, ...]]] = {}
+def read_marker_records(ttfont: TTFont) -> list[tuple[str, tuple[str, ...], str | None]]:
+    """``(concept, alternate glyph names, wai-font version or None)`` of every marker record, in name-ID order."""
+    found: dict[int, tuple[str, tuple[str, ...], str | None]] = {}
     if "name" not in ttfont:
         return []
     for record in ttfont["name"].names:
@@ -463,8 +467,13 @@ def read_markers(ttfont: TTFont) -> list[tuple[str, tuple[str, ...]]]:
             continue
         match = _MARKER_RE.match(record.toUnicode(errors="replace"))
         if match:
-            found[record.nameID] = (json.loads(match.group(1)), tuple(match.group(2).split()))
+            found[record.nameID] = (json.loads(match.group(1)), tuple(match.group(2).split()), match.group(3))
     return [found[name_id] for name_id in sorted(found)]
+
+
+def read_markers(ttfont: TTFont) -> list[tuple[str, tuple[str, ...]]]:
+    """``(concept, alternate glyph names)`` of every wai-font marker record in the font, in name-ID order."""
+    return [(concept, names) for concept, names, _ in read_marker_records(ttfont)]
 
 
 def _font_name(ttfont: TTFont) -> str:
