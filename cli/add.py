@@ -42,10 +42,12 @@ def add(
 ) -> None:
     """Add the outline(s) to FONT as alternates reached by a new ssNN and salt."""
     from wai_font.fontio import default_output_path, inspect_font, open_font, read_glyph, resolve_glyph, write_alternates
+    from wai_font.fontio.naming import check_family_options
     from wai_font.fontio.sanitize import check_input_with_ots
     from wai_font.fontio.svg import read_glyph_svg
     from wai_font.geometry import clean_outline
 
+    check_family_options(family_name, keep_family)
     if len(glyphs) != len(outlines):
         raise ConfigError(
             f"Got {len(glyphs)} --glyph and {len(outlines)} --outline options; give one --outline per --glyph, in order."

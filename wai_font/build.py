@@ -36,7 +36,7 @@ from wai_font.checkpoint import CHECKPOINT_SUFFIX, Checkpoint, checkpoint_bytes,
 from wai_font.errors import ConfigError, WaiFontError
 from wai_font.fontio import (CubicGlyph, FontMetrics, FontSource, WriteReport, atomic_write_bytes, check_output_kind,
                              check_output_path, open_font, read_glyph, resolve_glyph, write_alternates)
-from wai_font.fontio.naming import alternate_glyph_name, concept_suffix, default_output_path
+from wai_font.fontio.naming import alternate_glyph_name, check_family_options, concept_suffix, default_output_path
 from wai_font.fontio.proof import proof_image, save_png
 from wai_font.fontio.svg import glyph_svg
 from wai_font.model_source import DEFAULT_MODEL, ModelSource, check_model_source
@@ -150,6 +150,7 @@ def check_build(config: BuildConfig) -> BuildPlan:
     font = open_font(config.font, config.face)
     names = tuple(dict.fromkeys(resolve_glyph(font, spec) for spec in config.glyphs))
     paths = _output_paths(font, config, names)
+    check_family_options(config.family_name, config.keep_family)
     glyphs = tuple(read_glyph(font, name) for name in names)
     needs_model = config.optimize is None or config.optimize.sds_weight != 0
     model = check_model_source(config.model, allow_pickle=config.allow_pickle) if needs_model else None

@@ -88,6 +88,18 @@ def family_with_concept(family: str, concept: str) -> str:
     return f"{family} {words}"
 
 
+def check_family_options(family_name: str | None, keep_family: bool) -> None:
+    """Refuse ``--family`` given with ``--keep-family``, or empty: before any font is read.
+
+    Raises:
+        ConfigError: both are given, or the family name is blank.
+    """
+    if keep_family and family_name is not None:
+        raise ConfigError("--family and --keep-family contradict each other; give one of them.")
+    if family_name is not None and not family_name.strip():
+        raise ConfigError("--family is empty; give the new family name, e.g. --family 'Quicksand Bear'.")
+
+
 def output_family(
     family: str, concept: str, *, family_name: str | None, keep_family: bool, written_by_wai_font: bool
 ) -> str | None:
@@ -99,15 +111,12 @@ def output_family(
     ``keep_family`` (``--keep-family``, a foundry's release build) leaves every name as it is.
 
     Raises:
-        ConfigError: both ``family_name`` and ``keep_family`` are given.
+        ConfigError: from :func:`check_family_options`.
     """
-    if keep_family and family_name is not None:
-        raise ConfigError("--family and --keep-family contradict each other; give one of them.")
+    check_family_options(family_name, keep_family)
     if keep_family:
         return None
     if family_name is not None:
-        if not family_name.strip():
-            raise ConfigError("--family is empty; give the new family name, e.g. --family 'Quicksand Bear'.")
         # The input's own name asks for no rename (and renaming to it would hash the PostScript name).
         return None if family_name.strip() == family else family_name.strip()
     return None if written_by_wai_font else family_with_concept(family, concept)
