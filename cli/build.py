@@ -85,6 +85,9 @@ def build(font: Path, concept: str, glyphs: tuple[str, ...], output: Path | None
           resume: bool, force: bool, quiet: bool) -> None:
     """Optimise GLYPHS of FONT so they depict CONCEPT and write a new font with them as alternates."""
     from wai_font.build import BuildConfig, check_build
+    from wai_font.extras import require_generate
+
+    require_generate("wai-font build")  # `pip install wai-font` has no torch: say so before anything else
     from wai_font.model_source import DEFAULT_MODEL
 
     if not quiet:

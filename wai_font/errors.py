@@ -49,3 +49,9 @@ class ConfigError(WaiFontError):
     """An option value is out of range or inconsistent with another."""
 
     exit_code = 2
+
+
+class MissingExtraError(WaiFontError):
+    """A command needs packages of an optional extra that is not installed (``wai-font[generate]``)."""
+
+    exit_code = 8

@@ -15,7 +15,9 @@ from fontTools.pens.areaPen import AreaPen
 
 from wai_font.errors import GlyphError, InputFontError, OutputError
 from wai_font.fontio import open_font, read_glyph
-from wai_font.fontio.ufo_writer import LIB_KEY, SALT_BEGIN, fea_string, inspect_ufo, write_ufo_alternates
+from wai_font.fontio.policy import FEATURE_WRITER, FEATURE_WRITERS_KEY, UFO2FT_DEFAULT_WRITERS
+from wai_font.fontio.ufo_features import fea_string
+from wai_font.fontio.ufo_writer import LIB_KEY, inspect_ufo, write_ufo_alternates
 
 from tests.fontio.helpers import LANGUAGES, kerning_mismatches, ots_passes, shape_names, warped
 
@@ -123,13 +125,14 @@ def test_kerning_groups_and_lib_follow_the_base(bear) -> None:
     assert ufo.lib["public.openTypeCategories"]["B.bear"] == "base"
 
 
-def test_features_fea_blocks_and_single_salt_block(bear) -> None:
-    text = (bear[1] / "features.fea").read_text()
-    assert text.startswith("languagesystem DFLT dflt;")
-    assert 'feature ss02 {\n    featureNames {\n        name "bear";' in text
-    assert "sub B by B.cat;\n    sub a by a.cat;" in text
-    assert text.count(SALT_BEGIN) == 1 and "sub B from [B.bear B.cat];" in text
-    assert "feature ss01" in text and "sub f i by fi;" in text
+def test_features_fea_is_the_designers_and_the_lib_declares_the_writer(bear, sample_ufo: Path) -> None:
+    for written in bear[:2]:
+        assert (written / "features.fea").read_bytes() == (sample_ufo / "features.fea").read_bytes()
+    lib = ufoLib2.Font.open(bear[1]).lib
+    assert [(r["base"], r["name"], r["concept"], r["feature"]) for r in lib[LIB_KEY]] == [
+        ("B", "B.bear", "bear", "ss02"), ("B", "B.cat", "cat", "ss03"), ("a", "a.cat", "cat", "ss03")]
+    # The list replaces ufo2ft's defaults, so they are named after ours, once (the second run adds nothing).
+    assert lib[FEATURE_WRITERS_KEY] == [FEATURE_WRITER, *({"class": name} for name in UFO2FT_DEFAULT_WRITERS)]
 
 
 @pytest.mark.parametrize("compile_fn", [ufo2ft.compileTTF, ufo2ft.compileOTF], ids=["ttf", "otf"])

@@ -49,9 +49,8 @@ from fontTools.ttLib.tables._c_m_a_p import CmapSubtable
 from fontTools.varLib.featureVars import sortFeatureList
 
 from wai_font import __version__
+from wai_font.fontio.policy import STYLISTIC_SETS, first_free_set, free_sets
 
-STYLISTIC_SETS = tuple(f"ss{index:02d}" for index in range(1, 21))
-"""The twenty registered stylistic set tags."""
 _ALTERNATE_SUBST = 3
 _SINGLE_SUBST = 1
 _EXTENSION_SUBST = 7
@@ -90,8 +89,7 @@ def font_feature_tags(ttfont: TTFont) -> set[str]:
 
 def free_stylistic_sets(ttfont: TTFont) -> tuple[str, ...]:
     """``ss01``..``ss20`` that no GSUB or GPOS feature of the font uses, in order."""
-    used = font_feature_tags(ttfont)
-    return tuple(tag for tag in STYLISTIC_SETS if tag not in used)
+    return free_sets(font_feature_tags(ttfont))
 
 
 def lookup_subtables(lookup: ot.Lookup) -> Iterator[tuple[int, object]]:
@@ -549,9 +547,8 @@ def add_alternate_features(ttfont: TTFont, alternates: Mapping[str, str], concep
     (and aalt) reach them and ``feature_tag`` is None. The glyphs must already be in the font's
     glyph order. What HarfBuzz does with the merged GSUB decides ``salt_index`` and ``warnings``.
     """
-    free = free_stylistic_sets(ttfont)
+    tag = first_free_set(font_feature_tags(ttfont))
     gsub = ensure_gsub(ttfont)
-    tag = free[0] if free else None
     if tag is not None:
         _add_stylistic_set(ttfont, gsub, tag, alternates, concept)
     _add_salt(gsub, alternates)

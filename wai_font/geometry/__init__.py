@@ -19,21 +19,30 @@ from wai_font.geometry.contours import (
     segment_indices,
     winding_numbers,
 )
-from wai_font.geometry.frame import CanvasFrame, fit_frame, reference_font_height
-from wai_font.geometry.outline import Outline
-from wai_font.geometry.subdivide import (
-    POINTS_PER_CANVAS_PIXEL,
-    gravesen_length,
-    outline_length,
-    subdivide,
-    target_point_count,
-)
-from wai_font.geometry.triangulate import (
-    TriangulationMethod,
-    TriangulationReport,
-    triangulate,
-    triangulate_with_report,
-)
+# Outline, the canvas frame, subdivision and triangulation hold torch tensors; cleanup and contours are
+# numpy only. Those four load on first use, so writing a font (``wai-font add``, the ufo2ft plugins)
+# never imports torch: ``pip install wai-font`` has no torch.
+_TORCH_NAMES = {
+    "CanvasFrame": "frame", "fit_frame": "frame", "reference_font_height": "frame",
+    "Outline": "outline",
+    "POINTS_PER_CANVAS_PIXEL": "subdivide", "gravesen_length": "subdivide", "outline_length": "subdivide",
+    "subdivide": "subdivide", "target_point_count": "subdivide",
+    "TriangulationMethod": "triangulate", "TriangulationReport": "triangulate", "triangulate": "triangulate",
+    "triangulate_with_report": "triangulate",
+}
+
+
+def __getattr__(name: str) -> object:
+    if name not in _TORCH_NAMES:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    from importlib import import_module
+
+    # All four at once: importing the submodule ``subdivide`` binds that name to the module, so the
+    # functions of the same names are bound after every import.
+    modules = {module: import_module(f"{__name__}.{module}") for module in set(_TORCH_NAMES.values())}
+    globals().update({key: getattr(modules[module], key) for key, module in _TORCH_NAMES.items()})
+    return globals()[name]
+
 
 __all__ = [
     "POINTS_PER_CANVAS_PIXEL",

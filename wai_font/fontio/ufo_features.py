@@ -1,0 +1,152 @@
+"""The GSUB features of a UFO's wai-font alternates, written when the UFO is compiled.
+
+A UFO's ``features.fea`` is the designer's text, so wai-font never edits it. What a run added is a
+record in the UFO lib (:data:`wai_font.fontio.policy.ALTERNATES_LIB_KEY`: base, alternate, concept,
+stylistic set, in the order added), and ufo2ft turns the record into features at compile time through
+wai-font's feature writer (:mod:`wai_font.ufo2ft.features`), which the UFO lib declares under ufo2ft's
+``featureWriters`` key. The features it writes, after the designer's (:func:`alternate_feature_blocks`),
+are what the feature file would say::
+
+    feature ss02 { featureNames { name "bear"; }; sub B by B.bear; } ss02;
+    feature salt { sub B from [B.bear B.cat]; } salt;      # one block: one alternate list per base
+    feature aalt { feature salt; } aalt;                    # only when the designer has an aalt
+
+ufo2ft *skips* a declared writer it cannot import, and the font would silently lose its stylistic set,
+so wai-font's own compile path refuses such a UFO first (:func:`check_feature_writers`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Collection, Mapping, Sequence
+
+from fontTools.feaLib import ast
+
+from wai_font.errors import InputFontError, OutputError
+from wai_font.fontio.policy import (
+    ALTERNATES_LIB_KEY,
+    FEATURE_WRITER,
+    FEATURE_WRITERS_KEY,
+    aalt_takes_alternates,
+    is_wai_writer,
+    salt_lists,
+)
+
+
+def fea_string(text: str) -> str:
+    """``text`` as a quoted feature-file name string for the Windows platform.
+
+    The feature-file spec reserves ``"`` and ``\\`` and reads ``\\XXXX`` as a UTF-16 code unit, so those
+    two and anything outside printable ASCII are written as escapes (as glyphsLib does).
+    """
+    out = []
+    for char in text:
+        if char in '"\\' or not (0x20 <= ord(char) < 0x7F):
+            data = char.encode("utf-16-be")
+            out += [f"\\{int.from_bytes(data[i:i + 2], 'big'):04x}" for i in range(0, len(data), 2)]
+        else:
+            out.append(char)
+    return '"' + "".join(out) + '"'
+
+
+class _SetName(ast.FeatureNameStatement):
+    """A stylistic set's name, written with :func:`fea_string` whatever fontTools' own escaping does."""
+
+    def __init__(self, concept: str) -> None:
+        super().__init__("name", 3, 1, 0x409, concept)
+
+    def asFea(self, indent: str = "") -> str:
+        return f"name {fea_string(self.string)};"
+
+
+def record_tags(records: Sequence[Mapping[str, str]]) -> set[str]:
+    """The stylistic sets the records use (an empty ``feature``: reached by salt only)."""
+    return {record["feature"] for record in records if record["feature"]}
+
+
+def alternate_feature_blocks(records: Sequence[Mapping[str, str]], existing: Collection[str],
+                             source: str) -> list[ast.FeatureBlock]:
+    """The ssNN, salt and (where the font has one) aalt blocks for ``records``, as feaLib statements.
+
+    Args:
+        records: the alternates in the order added (``base``, ``name``, ``concept``, ``feature``),
+            only those whose glyphs the font being compiled has.
+        existing: the feature tags the designer's feature file defines.
+        source: names the UFO in an error.
+
+    Raises:
+        InputFontError: a record's stylistic set is also one the designer's features define (added to
+            features.fea after wai-font took it), or one set is named after two concepts.
+    """
+    sets: dict[str, tuple[str, list[Mapping[str, str]]]] = {}
+    for record in records:
+        tag = record["feature"]
+        if not tag:
+            continue
+        if tag in existing:
+            raise InputFontError(
+                f"{source}: features.fea defines {tag}, which the wai-font record gives to {record['concept']!r} "
+                f"({record['name']}); rename the designer's {tag}, or drop {record['name']} from the lib key "
+                f"{ALTERNATES_LIB_KEY!r}."
+            )
+        concept, members = sets.setdefault(tag, (record["concept"], []))
+        if concept != record["concept"]:
+            raise InputFontError(f"{source}: the wai-font record names {tag} after both {concept!r} and "
+                                 f"{record['concept']!r}; give each concept its own stylistic set.")
+        members.append(record)
+    blocks = []
+    for tag, (concept, members) in sets.items():
+        block = ast.FeatureBlock(tag)
+        names = ast.NestedBlock(tag, "featureNames")
+        names.statements.append(_SetName(concept))
+        block.statements.append(names)
+        block.statements += [ast.SingleSubstStatement([ast.GlyphName(r["base"])], [ast.GlyphName(r["name"])], [], [], False)
+                             for r in members]
+        blocks.append(block)
+    if records:
+        salt = ast.FeatureBlock("salt")
+        salt.statements += [ast.AlternateSubstStatement([], ast.GlyphName(base), [], ast.GlyphClass([ast.GlyphName(n) for n in alts]))
+                            for base, alts in salt_lists(records).items()]
+        blocks.append(salt)
+        if aalt_takes_alternates(existing):
+            aalt = ast.FeatureBlock("aalt")
+            aalt.statements.append(ast.FeatureReferenceStatement("salt"))
+            blocks.append(aalt)
+    return blocks
+
+
+def feature_file_tags(feature_file: ast.FeatureFile) -> set[str]:
+    """The feature tags a parsed feature file defines at its top level."""
+    return {statement.name for statement in feature_file.statements if isinstance(statement, ast.FeatureBlock)}
+
+
+def check_feature_writers(ufo: object, source: str) -> None:
+    """Refuse to compile a UFO with wai-font alternates whose lib would lose their features.
+
+    ufo2ft loads the writers the lib declares and skips, with a logged error, one it cannot import;
+    the font would then compile without its stylistic set and salt. So: a UFO with a record must
+    declare wai-font's writer, and every declared writer must load.
+
+    Raises:
+        OutputError: the writer is not declared, or a declared writer does not load (naming it).
+    """
+    from ufo2ft.featureWriters import loadFeatureWriters
+
+    lib = ufo.lib  # type: ignore[attr-defined]
+    if not lib.get(ALTERNATES_LIB_KEY):
+        return
+    declared = lib.get(FEATURE_WRITERS_KEY)
+    spec = f"{FEATURE_WRITER['module']}::{FEATURE_WRITER['class']}"
+    if not isinstance(declared, list) or not any(is_wai_writer(entry) for entry in declared):
+        raise OutputError(
+            f"{source} has wai-font alternates but its lib key {FEATURE_WRITERS_KEY!r} does not name {spec}, so "
+            "ufo2ft would compile them without their stylistic set and salt; run `wai-font add` on it again, "
+            "or add that writer to the key."
+        )
+    try:
+        loadFeatureWriters(ufo, ignoreErrors=False)
+    except Exception as error:  # an import error, a wrong class or option: all leave features out
+        raise OutputError(
+            f"{source}: a feature writer its lib declares does not load ({type(error).__name__}: {error}); ufo2ft "
+            f"would skip it and drop the alternates' features. Install wai-font where the font is compiled "
+            f"(pip install wai-font) so {spec} imports."
+        ) from error

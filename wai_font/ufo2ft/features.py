@@ -1,0 +1,47 @@
+"""The ufo2ft feature writer for wai-font alternates (see :mod:`wai_font.fontio.ufo_features`).
+
+Which alternates: those the UFO lib records (``org.waifont.alternates``) and those
+:class:`wai_font.ufo2ft.alternates.AlternatesFilter` added to the glyph set (each carries its record
+in its glyph lib), the lib's first; an alternate or base the compiled glyph set lacks (a skipped
+export glyph) is left out. For a designspace (``fontmake -m``) the default source's record counts.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ufo2ft.featureWriters import BaseFeatureWriter
+
+from wai_font.fontio.policy import ALTERNATE_GLYPH_LIB_KEY, STYLISTIC_SETS
+from wai_font.fontio.ufo_features import alternate_feature_blocks, feature_file_tags
+from wai_font.fontio.ufo_writer import wai_records
+
+
+class AlternatesFeatureWriter(BaseFeatureWriter):
+    """Writes ``ssNN`` (with its name), ``salt`` and ``aalt`` for the recorded wai-font alternates."""
+
+    tableTag = "GSUB"
+    features = frozenset(["salt", "aalt", *STYLISTIC_SETS])
+    # Added after the designer's features whatever they define: their own salt stays, ours joins it.
+    mode = "append"
+    _SUPPORTED_MODES = frozenset(["append"])
+
+    def _write(self) -> bool:
+        font = self.context.font
+        if self.context.isVariable:
+            font = font.findDefault().font
+        glyphs = self.getOrderedGlyphSet()
+        path = Path(getattr(font, "path", None) or "the UFO")
+        records = [r for r in wai_records(font, path) if r["name"] in glyphs]
+        known = {r["name"] for r in records}
+        for name, glyph in glyphs.items():
+            carried = getattr(glyph, "lib", {}).get(ALTERNATE_GLYPH_LIB_KEY)
+            if name not in known and isinstance(carried, dict):
+                records.append({"base": carried["base"], "name": name, "concept": carried["concept"],
+                                "feature": carried["feature"]})
+        records = [r for r in records if r["base"] in glyphs]
+        if not records:
+            return False
+        blocks = alternate_feature_blocks(records, feature_file_tags(self.context.feaFile), path.name)
+        self._insert(feaFile=self.context.feaFile, features=blocks)
+        return True
