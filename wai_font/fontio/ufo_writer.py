@@ -53,7 +53,7 @@ from fontTools.feaLib.lexer import Lexer
 from fontTools.feaLib.parser import Parser
 from fontTools.ttLib.tables._n_a_m_e import makeName
 from fontTools.ufoLib.errors import UFOLibError
-from ufoLib2.objects import Contour, Features, Point
+from ufoLib2.objects import Features, Point
 from ufoLib2.objects.info import NameRecord
 
 from wai_font import __version__
@@ -587,12 +587,28 @@ def _add_glyph(ufo: ufoLib2.Font, base: str, name: str, contours: Sequence[np.nd
     glyph.height = source.height
     for anchor in source.anchors:
         glyph.appendAnchor({"name": anchor.name, "x": anchor.x, "y": anchor.y})
+    draw_alternate(contours, glyph.getPointPen(), name)
+
+
+def draw_alternate(contours: Sequence[np.ndarray], point_pen, name: str) -> None:
+    """Draw an alternate's cubic contours into any point pen as the UFO writer stores them.
+
+    Outers counter-clockwise, holes clockwise (y up, the UFO/PostScript convention, from nesting depth),
+    integer coordinates (:func:`_storable`), straight segments as ``line`` points. A ufoLib2 or defcon
+    glyph's point pen gets exactly what ``wai-font add`` writes into a UFO.
+
+    Shape:
+        each contour: ``(3k, 2)``, k cubic segments, closed implicitly.
+    """
     usable = [np.asarray(c, dtype=np.float64) for c in contours if len(c) >= 3]
-    # Outers counter-clockwise, holes clockwise (y up): the UFO/PostScript convention, from nesting depth.
     for contour in orient_contours(usable, outer_clockwise=False):
         points = _ufo_points(contour, name)
-        if points:
-            glyph.contours.append(Contour(points=points))
+        if not points:
+            continue
+        point_pen.beginPath()
+        for point in points:
+            point_pen.addPoint((point.x, point.y), segmentType=point.type)
+        point_pen.endPath()
 
 
 def _storable(points_font: np.ndarray, glyph: str) -> np.ndarray:

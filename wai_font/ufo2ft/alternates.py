@@ -1,0 +1,131 @@
+"""The ufo2ft filter that puts wai-font alternates in at compile time, from a folder of alternates.
+
+Some pipelines keep generated glyphs out of their sources: the UFO stays the designer's, and the
+alternates live in a folder of what ``wai-font build --preview-dir alternates/`` writes there, one
+``<font>.report.json`` per build and its ``<font>.<B.bear>.svg`` files (commit them; they are small
+and editable). At compile time this filter reads them and adds each alternate to the glyph set
+ufo2ft compiles, exactly as ``wai-font add`` would have written it into the UFO (the SVG's outline
+cleaned as ``add`` cleans it, the base's advance and anchors, integer points), and leaves on each a
+glyph-lib note (``org.waifont.alternate``: base, concept, stylistic set) from which
+:class:`wai_font.ufo2ft.features.AlternatesFeatureWriter` writes the features. It never runs the
+optimiser: an alternate the folder lacks is an error naming the glyph and the command that makes it.
+
+Which alternates: every build report in the folder (sorted by file name, which is also the salt
+order), and any alternate the UFO lib records (``org.waifont.alternates``) whose glyph the UFO lacks
+(its SVG is the folder's ``*.<name>.svg``). A relative ``alternates`` folder is relative to the folder
+holding the UFO, as ``include()`` paths are. The filter runs before ufo2ft's own (``pre``), so the
+alternates are converted to quadratics and have overlaps removed like every other glyph::
+
+    fontmake -u Font.ufo -o ttf --filter "wai_font.ufo2ft.alternates::AlternatesFilter(alternates='alternates')" \\
+        --feature-writer "wai_font.ufo2ft.features::AlternatesFeatureWriter" --feature-writer ...
+
+or in the UFO lib, under ``com.github.googlei18n.ufo2ft.filters``:
+``{"namespace": "wai_font.ufo2ft", "name": "alternates", "kwargs": {"alternates": "alternates"}, "pre": true}``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from ufo2ft.filters import BaseFilter
+
+from wai_font.errors import OutlineFileError
+from wai_font.fontio.policy import ALTERNATE_GLYPH_LIB_KEY
+from wai_font.fontio.svg import read_glyph_svg
+from wai_font.fontio.ufo_writer import draw_alternate, wai_records
+from wai_font.geometry import clean_outline
+
+REPORT_SUFFIX = ".report.json"
+
+
+class AlternatesFilter(BaseFilter):
+    """Adds the alternates of a folder of ``wai-font build`` outputs to the glyph set being compiled."""
+
+    _kwargs = {"alternates": "alternates"}
+    _pre = True
+
+    def __call__(self, font, glyphSet=None):
+        if glyphSet is None:
+            # In place it would add glyphs to the designer's source.
+            raise OutlineFileError("AlternatesFilter adds alternates to the glyphs ufo2ft compiles; run it through "
+                                   "ufo2ft or fontmake (--filter), not on a font by itself.")
+        context = self.set_context(font, glyphSet)
+        ufo_path = Path(font.path) if getattr(font, "path", None) else None
+        folder = Path(self.options.alternates)
+        if not folder.is_absolute() and ufo_path is not None:
+            folder = ufo_path.parent / folder
+        label = ufo_path.name if ufo_path is not None else "the UFO"
+        wanted = _wanted(font, glyphSet, folder, label)
+        info = font.info
+        upm = info.unitsPerEm or 1000
+        ascender = round(info.ascender if info.ascender is not None else 0.8 * upm)
+        for name, (base, concept, feature, svg) in wanted.items():
+            if base not in glyphSet:
+                raise OutlineFileError(f"{svg} is the alternate {name} of {base!r}, which {label} does not have; "
+                                       "remove it from the alternates folder or make it from this font.")
+            source = glyphSet[base]
+            contours = clean_outline(read_glyph_svg(svg, ascender))
+            if not contours:
+                raise OutlineFileError(f"The outline file {svg} fills no visible ink; redraw {name} in font units.")
+            glyph = context.glyphFactory(name)
+            glyph.width = source.width
+            glyph.height = source.height
+            for anchor in source.anchors:
+                glyph.appendAnchor({"name": anchor.name, "x": anchor.x, "y": anchor.y})
+            draw_alternate(contours, glyph.getPointPen(), name)
+            glyph.lib[ALTERNATE_GLYPH_LIB_KEY] = {"base": base, "concept": concept, "feature": feature}
+            glyphSet[name] = glyph
+            context.modified.add(name)
+        return context.modified
+
+
+def _wanted(font, glyph_set, folder: Path, label: str) -> dict[str, tuple[str, str, str, Path]]:
+    """Alternate name -> (base, concept, stylistic set, SVG), for those the glyph set lacks.
+
+    Raises:
+        OutlineFileError: the folder is missing or holds nothing, a report is damaged, or an SVG is missing.
+    """
+    if not folder.is_dir():
+        raise OutlineFileError(f"The alternates folder {folder} does not exist; write it with `wai-font build "
+                               f"{label} --concept ... --glyphs ... --preview-dir {folder}`.")
+    wanted: dict[str, tuple[str, str, str, Path]] = {}
+    for report_path in sorted(folder.glob(f"*{REPORT_SUFFIX}")):
+        stem = report_path.name[: -len(REPORT_SUFFIX)]
+        try:
+            report = json.loads(report_path.read_text(encoding="utf-8"))
+            concept = report["inputs"]["concept"]
+            feature = report["output"]["feature_tag"] or ""
+            pairs = dict(report["output"]["alternates"])
+        except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError) as error:
+            raise OutlineFileError(f"{report_path} is not a wai-font build report ({type(error).__name__}); "
+                                   "remove it or write it again with `wai-font build`.") from error
+        for base, name in pairs.items():
+            if name not in glyph_set:
+                wanted[name] = (base, concept, feature, _svg(folder, stem, name, base, concept, label))
+    for record in wai_records(font, Path(label)):
+        name = record["name"]
+        if name not in glyph_set and name not in wanted:
+            wanted[name] = (record["base"], record["concept"], record["feature"],
+                            _svg(folder, None, name, record["base"], record["concept"], label))
+    if not wanted and not any(folder.iterdir()):
+        raise OutlineFileError(f"The alternates folder {folder} is empty; write it with `wai-font build {label} "
+                               f"--concept ... --glyphs ... --preview-dir {folder}`.")
+    return wanted
+
+
+def _svg(folder: Path, stem: str | None, name: str, base: str, concept: str, label: str) -> Path:
+    """The SVG of alternate ``name``: ``<stem>.<name>.svg`` of its report, or the one ``*.<name>.svg``."""
+    found = [folder / f"{stem}.{name}.svg"] if stem is not None else sorted(folder.glob(f"*.{name}.svg"))
+    found = [path for path in found if path.is_file()] or sorted(p for p in [folder / f"{name}.svg"] if p.is_file())
+    if not found:
+        raise OutlineFileError(
+            f"The alternate {name} (of {base!r}, concept {concept!r}) is not in {folder}: the filter never runs the "
+            f"optimiser; make it with `wai-font build {label} --concept {_quoted(concept)} --glyphs {base} "
+            f"--preview-dir {folder}`, or export it as {folder / (name + '.svg')}."
+        )
+    return found[0]
+
+
+def _quoted(text: str) -> str:
+    return text if text.replace("-", "").replace("_", "").isalnum() else json.dumps(text)
