@@ -581,13 +581,20 @@ def _check_alternates(
 
 
 def _add_glyph(ufo: ufoLib2.Font, base: str, name: str, contours: Sequence[np.ndarray]) -> None:
-    source = ufo[base]
-    glyph = ufo.newGlyph(name)
-    glyph.width = source.width
-    glyph.height = source.height
-    for anchor in source.anchors:
+    fill_alternate(ufo.newGlyph(name), ufo[base], contours)
+
+
+def fill_alternate(glyph, base, contours: Sequence[np.ndarray]) -> None:
+    """Give an empty UFO glyph (ufoLib2 or defcon) ``base``'s advance and anchors and the alternate's outline.
+
+    Shape:
+        each contour: ``(3k, 2)``.
+    """
+    glyph.width = base.width
+    glyph.height = base.height
+    for anchor in base.anchors:
         glyph.appendAnchor({"name": anchor.name, "x": anchor.x, "y": anchor.y})
-    draw_alternate(contours, glyph.getPointPen(), name)
+    draw_alternate(contours, glyph.getPointPen(), glyph.name)
 
 
 def draw_alternate(contours: Sequence[np.ndarray], point_pen, name: str) -> None:

@@ -33,7 +33,7 @@ from ufo2ft.filters import BaseFilter
 from wai_font.errors import OutlineFileError
 from wai_font.fontio.policy import ALTERNATE_GLYPH_LIB_KEY
 from wai_font.fontio.svg import read_glyph_svg
-from wai_font.fontio.ufo_writer import draw_alternate, wai_records
+from wai_font.fontio.ufo_writer import fill_alternate, wai_records
 from wai_font.geometry import clean_outline
 
 REPORT_SUFFIX = ".report.json"
@@ -69,11 +69,7 @@ class AlternatesFilter(BaseFilter):
             if not contours:
                 raise OutlineFileError(f"The outline file {svg} fills no visible ink; redraw {name} in font units.")
             glyph = context.glyphFactory(name)
-            glyph.width = source.width
-            glyph.height = source.height
-            for anchor in source.anchors:
-                glyph.appendAnchor({"name": anchor.name, "x": anchor.x, "y": anchor.y})
-            draw_alternate(contours, glyph.getPointPen(), name)
+            fill_alternate(glyph, source, contours)
             glyph.lib[ALTERNATE_GLYPH_LIB_KEY] = {"base": base, "concept": concept, "feature": feature}
             glyphSet[name] = glyph
             context.modified.add(name)
