@@ -76,14 +76,18 @@ def _deterministic_torch() -> None:
               help="Augmented views per glyph and step in the guidance batch (the paper: 1).")
 @click.option("--checkpoint-every", type=click.IntRange(min=0), default=0, help="Save a resumable checkpoint every N steps.")
 @click.option("--resume", is_flag=True, help="Continue from the checkpoint next to the output.")
+@click.option("--cache", "cache_dir", type=click.Path(path_type=Path, file_okay=False),
+              help="Glyph cache shared with `wai-font batch` [$WAI_FONT_CACHE, else the user cache folder].")
+@click.option("--no-cache", is_flag=True, help="Neither reuse nor store optimised glyphs.")
 @click.option("--force", is_flag=True, help="Replace existing output files.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress output (batch use).")
 def build(font: Path, concept: str, glyphs: tuple[str, ...], output: Path | None, family_name: str | None,
           keep_family: bool, face: int | None, model: str | None, allow_pickle: bool, steps: int, seed: int, device: str,
           precision: str, preview_dir: Path | None, prompt: str | None, negative_prompt: str, guidance_scale: float,
           lr: float, acap_weight: float, tone_weight: float, augment_fill: float, views: int, checkpoint_every: int,
-          resume: bool, force: bool, quiet: bool) -> None:
+          resume: bool, cache_dir: Path | None, no_cache: bool, force: bool, quiet: bool) -> None:
     """Optimise GLYPHS of FONT so they depict CONCEPT and write a new font with them as alternates."""
+    from wai_font.batch.cache import default_cache_dir
     from wai_font.build import BuildConfig, check_build
     from wai_font.extras import require_generate
 
@@ -95,7 +99,8 @@ def build(font: Path, concept: str, glyphs: tuple[str, ...], output: Path | None
     checked = BuildConfig(font=font, concept=concept, glyphs=glyphs, output=output, family_name=family_name,
                           keep_family=keep_family, preview_dir=preview_dir, face=face, model=model or DEFAULT_MODEL, allow_pickle=allow_pickle,
                           prompt=prompt, negative_prompt=negative_prompt, seed=seed, device=device,
-                          precision=precision, force=force, checkpoint_every=checkpoint_every, resume=resume)
+                          precision=precision, force=force, checkpoint_every=checkpoint_every, resume=resume,
+                          cache=None if no_cache else cache_dir or default_cache_dir())
     plan = check_build(checked)  # no torch yet: a mistake is one line in a second
     try:
         with _hub_progress_bars_off(quiet):

@@ -28,6 +28,12 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
             item.add_marker(skip)
 
 
+@pytest.fixture(autouse=True)
+def _own_glyph_cache(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Each test its own glyph cache (``wai-font build`` uses one by default): no hits from other tests."""
+    monkeypatch.setenv("WAI_FONT_CACHE", str(tmp_path_factory.mktemp("glyph_cache")))
+
+
 @pytest.fixture(scope="session")
 def quicksand() -> Path:
     """Static TTF with GSUB (frac, liga, locl), class kerning and marks: the paper's own font."""

@@ -183,7 +183,7 @@ def test_checkpointed_build_resumes_to_the_same_font(quicksand, tiny_model_dir, 
     monkeypatch.setattr(optimize_module, "optimize", interrupted)
     result = CliRunner().invoke(cli, ["build", str(quicksand), "--concept", "bear", "--glyphs", "B", "--steps", "3",
                                       "--model", str(tiny_model_dir), "-o", str(out), "--quiet",
-                                      "--checkpoint-every", "1"])
+                                      "--checkpoint-every", "1", "--no-cache"])
     assert result.exit_code != 0 and not out.exists()
     assert (tmp_path / "QB-Regular.ttf.wai-checkpoint.safetensors").exists()
     monkeypatch.setattr(optimize_module, "optimize", real_optimize)

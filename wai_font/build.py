@@ -32,8 +32,9 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 
 from wai_font import __version__
+from wai_font.batch.cache import GlyphCache, GlyphEntry, all_cached, glyph_keys, store_group
 from wai_font.checkpoint import CHECKPOINT_SUFFIX, Checkpoint, checkpoint_bytes, content_fingerprint, read_checkpoint
-from wai_font.errors import ConfigError, WaiFontError
+from wai_font.errors import ConfigError, GlyphError, WaiFontError
 from wai_font.fontio import (CubicGlyph, FontMetrics, FontSource, WriteReport, atomic_write_bytes, check_output_kind,
                              check_output_path, open_font, read_glyph, resolve_glyph, write_alternates)
 from wai_font.fontio.naming import alternate_glyph_name, check_family_options, concept_suffix, default_output_path
@@ -45,8 +46,8 @@ if TYPE_CHECKING:
     import torch
 
     from wai_font.geometry import CanvasFrame, Outline
-    from wai_font.guidance import Precision, ScoreDistillation, SDSConfig
-    from wai_font.optimize import LoopState, OptimizeConfig, OptimizeResult, StepReport
+    from wai_font.guidance import Precision, ScoreDistillation, SDComponents, SDSConfig
+    from wai_font.optimize import LoopState, OptimizeConfig, StepReport
 
 log = logging.getLogger(__name__)
 
@@ -96,6 +97,8 @@ class BuildConfig:
     """Save a resumable checkpoint every N steps (0: never)."""
     resume: bool = False
     """Continue from the checkpoint next to the output."""
+    cache: Path | None = None
+    """Glyph cache folder (:mod:`wai_font.batch.cache`): a group optimised before is reused; None: no cache."""
 
 
 @dataclass(frozen=True)
@@ -147,10 +150,10 @@ def check_build(config: BuildConfig) -> BuildPlan:
     feature cannot be reached, the output path or kind) fails here. Missing output folders are created;
     those created are removed again when a check fails.
     """
+    check_family_options(config.family_name, config.keep_family)
     font = open_font(config.font, config.face)
     names = tuple(dict.fromkeys(resolve_glyph(font, spec) for spec in config.glyphs))
     paths = _output_paths(font, config, names)
-    check_family_options(config.family_name, config.keep_family)
     glyphs = tuple(read_glyph(font, name) for name in names)
     needs_model = config.optimize is None or config.optimize.sds_weight != 0
     model = check_model_source(config.model, allow_pickle=config.allow_pickle) if needs_model else None
@@ -168,37 +171,37 @@ def check_build(config: BuildConfig) -> BuildPlan:
 def build(config: BuildConfig, on_step: Callable[[StepReport], None] | None = None, *,
           plan: BuildPlan | None = None) -> BuildResult:
     """Run the whole job; see the module docstring. ``plan``: :func:`check_build` of this config, if run."""
-    import torch
-
-    from wai_font.optimize import OptimizeConfig, optimize
+    from wai_font.optimize import OptimizeConfig
 
     timings: dict[str, float] = {}
-    # 1. Every check (skipped when the caller ran them), then the glyphs as canvas outlines.
+    history: tuple[StepReport, ...] = ()
+    # 1. Every check (skipped when the caller ran them); the glyph cache may hold this very group.
     with _timed(timings, "prepare_s"):
         plan = plan or check_build(config)
         loop = config.optimize or OptimizeConfig()
         device = _device(config.device)
-        frames = [_frame(g, plan.font.metrics, loop.canvas_size) for g in plan.glyphs]
-        outlines = [initial_outline(g, frame, device) for g, frame in zip(plan.glyphs, frames)]
         settings = _settings_fingerprint(config, loop)
-        resume = _resume_state(plan.checkpoint, settings, loop.steps, outlines, device) if plan.checkpoint else None
-    # 2. Guidance: prompt embeddings once, then only the UNet and the VAE encoder stay loaded.
-    with _timed(timings, "load_model_s"):
-        guidance = _guidance(config, device) if loop.sds_weight != 0 else None
-    # 3. Optimise all glyphs together (one batched guidance call per step).
-    with _timed(timings, "optimize_s"):
-        generator = torch.Generator(device=device).manual_seed(config.seed)
+        resume = (_resume_state(plan.checkpoint, settings, loop.steps, canvas_outlines(plan, loop, device)[1], device)
+                  if plan.checkpoint else None)
+        keys = glyph_cache_keys(config, loop, plan, device) if config.cache else None
+        entries = all_cached(GlyphCache(config.cache), keys) if config.cache and keys else None
+        cached = entries is not None
+    if entries is None:
+        # 2. Guidance: prompt embeddings once, then only the UNet and the VAE encoder stay loaded.
+        with _timed(timings, "load_model_s"):
+            guidance = _guidance(config, device) if loop.sds_weight != 0 else None
+        # 3. Optimise all glyphs together (one batched guidance call per step), back to font units.
+        with _timed(timings, "optimize_s"):
+            def save_checkpoint(state: LoopState) -> None:
+                _save_checkpoint(plan.paths.checkpoint, plan.input_fingerprint, settings, loop.steps, state)
 
-        def save_checkpoint(state: LoopState) -> None:
-            _save_checkpoint(plan.paths.checkpoint, plan.input_fingerprint, settings, loop.steps, state)
-
-        result = optimize(outlines, guidance, loop, generator, resume=resume, on_step=on_step,
-                          checkpoint_every=config.checkpoint_every, on_checkpoint=save_checkpoint,
-                          y_limits=[_y_limits(o, f, plan.font.metrics) for o, f in zip(outlines, frames)])
+            entries, history = optimise_group(config, plan, loop, guidance, device, resume=resume, on_step=on_step,
+                                              on_checkpoint=save_checkpoint)
+        if config.cache and keys:
+            store_group(GlyphCache(config.cache), keys, entries, plan.names, config.concept)
     with _timed(timings, "write_s"):
-        # 4. Back to font units (the exact inverse of the canvas frame), cleaned up the way designers
-        #    expect (no collapsed segments, whole straight lines, points at extrema).
-        contours_font = _font_outlines(plan, frames, result)
+        # 4. The cleaned font-unit outlines, optimised now or taken from the cache.
+        contours_font = {name: list(entry.contours) for name, entry in zip(plan.names, entries)}
         # 5. The editable SVGs first: they survive a font that fails to write.
         for folder in {plan.paths.font.parent, plan.paths.proof.parent}:
             folder.mkdir(parents=True, exist_ok=True)
@@ -215,11 +218,11 @@ def build(config: BuildConfig, on_step: Callable[[StepReport], None] | None = No
                             glyphs=[(name, written.alternates[name]) for name in unencoded])
         save_png(proof, plan.paths.proof)
     # 7. The report, last: it holds every timing.
-    report = _report(config, loop, plan, written, result, timings, device)
+    report = _report(config, loop, plan, written, entries, history, cached, timings, device)
     atomic_write_bytes(plan.paths.report, (json.dumps(report, indent=2, default=str) + "\n").encode())
     plan.paths.checkpoint.unlink(missing_ok=True)
     return BuildResult(font=Path(written.output), svgs=plan.paths.svgs, proof=plan.paths.proof,
-                       report=plan.paths.report, warnings=written.warnings, skipped_steps=result.skipped_steps)
+                       report=plan.paths.report, warnings=written.warnings, skipped_steps=entries[0].skipped_steps)
 
 
 def _write_font(config: BuildConfig, plan: BuildPlan, contours: dict[str, list[np.ndarray]]) -> WriteReport:
@@ -233,11 +236,63 @@ def _write_font(config: BuildConfig, plan: BuildPlan, contours: dict[str, list[n
                           "(`wai-font add` puts them into a font)") from error
 
 
-def _font_outlines(plan: BuildPlan, frames: Sequence[CanvasFrame], result: OptimizeResult) -> dict[str, list[np.ndarray]]:
-    from wai_font.geometry import clean_outline
+def canvas_outlines(plan: BuildPlan, loop: OptimizeConfig,
+                    device: torch.device) -> tuple[list[CanvasFrame], list[Outline]]:
+    """Each glyph's canvas frame and its outline on the canvas, as the optimiser starts from it."""
+    frames = [_frame(g, plan.font.metrics, loop.canvas_size) for g in plan.glyphs]
+    return frames, [initial_outline(g, frame, device) for g, frame in zip(plan.glyphs, frames)]
 
-    return {name: clean_outline([frame.canvas_to_font(c) for c in outline.to_numpy()])
-            for name, frame, outline in zip(plan.names, frames, result.outlines)}
+
+def optimise_group(config: BuildConfig, plan: BuildPlan, loop: OptimizeConfig, guidance: ScoreDistillation | None,
+                   device: torch.device, *, resume: LoopState | None = None,
+                   on_step: Callable[[StepReport], None] | None = None,
+                   on_checkpoint: Callable[[LoopState], None] | None = None,
+                   ) -> tuple[list[GlyphEntry], tuple[StepReport, ...]]:
+    """Optimise the plan's glyphs together and bring them back to font units, cleaned up.
+
+    Back to font units is the exact inverse of the canvas frame; the clean-up is what designers expect
+    (no collapsed segments, whole straight lines, points at extrema). A run whose outlines are not
+    finite (every step diverged) is a :class:`~wai_font.errors.GlyphError`, never a cache entry.
+    """
+    import torch
+
+    from wai_font.batch.cache import GlyphEntry
+    from wai_font.geometry import clean_outline
+    from wai_font.optimize import optimize
+
+    frames, outlines = canvas_outlines(plan, loop, device)
+    generator = torch.Generator(device=device).manual_seed(config.seed)
+    result = optimize(outlines, guidance, loop, generator, resume=resume, on_step=on_step,
+                      checkpoint_every=config.checkpoint_every, on_checkpoint=on_checkpoint,
+                      y_limits=[_y_limits(o, f, plan.font.metrics) for o, f in zip(outlines, frames)])
+    last = result.history[-1] if result.history else None
+    entries = []
+    for i, (name, frame, outline) in enumerate(zip(plan.names, frames, result.outlines)):
+        points = outline.to_numpy()
+        if not all(np.isfinite(c).all() for c in points):
+            raise GlyphError(f"glyph {name!r} of {plan.font.path.name} ({config.concept}): the optimisation diverged "
+                             f"({result.skipped_steps} of {loop.steps} steps were not finite); lower --lr or "
+                             "--guidance-scale")
+        entries.append(GlyphEntry(contours=tuple(clean_outline([frame.canvas_to_font(c) for c in points])),
+                                  acap_final=last.acap[i] if last else None, tone_final=last.tone[i] if last else None,
+                                  sds_final=last.sds if last else None, steps=loop.steps,
+                                  skipped_steps=result.skipped_steps))
+    return entries, result.history
+
+
+def glyph_cache_keys(config: BuildConfig, loop: OptimizeConfig, plan: BuildPlan,
+                     device: torch.device) -> tuple[str, ...] | None:
+    """The plan's glyphs' keys in the glyph cache; None while the model's weights cannot be identified."""
+    from wai_font.guidance import DEFAULT_PROMPT, SDSConfig, format_prompt, resolve_precision
+
+    identity = GlyphCache(config.cache or Path()).model_identity(plan.model) if plan.model else None
+    if plan.model and identity is None:
+        return None
+    settings = {"concept": config.concept, "prompt": format_prompt(config.prompt or DEFAULT_PROMPT, config.concept),
+                "negative_prompt": config.negative_prompt, "seed": config.seed, "loop": asdict(loop),
+                "sds": asdict(config.sds or SDSConfig()), "model": identity, "device": device.type,
+                "precision": [str(dtype) for dtype in resolve_precision(config.precision, device)]}
+    return glyph_keys(plan.glyphs, plan.font.metrics, settings)
 
 
 def _output_paths(font: FontSource, config: BuildConfig, names: tuple[str, ...]) -> OutputPaths:
@@ -296,12 +351,15 @@ def _y_limits(outline: Outline, frame: CanvasFrame, metrics: FontMetrics) -> tup
     return min(float(top), float(y.min())), max(float(bottom), float(y.max()))
 
 
-def _guidance(config: BuildConfig, device: torch.device) -> ScoreDistillation:
+def _guidance(config: BuildConfig, device: torch.device,
+              load: Callable[..., SDComponents] | None = None) -> ScoreDistillation:
+    """The concept's score distillation; ``load``: how to get the model (a batch worker keeps one loaded)."""
     from wai_font.guidance import DEFAULT_PROMPT, ScoreDistillation, SDSConfig, format_prompt, load_components
     from wai_font.guidance import resolve_precision
 
     weights_dtype, autocast_dtype = resolve_precision(config.precision, device)
-    components = load_components(config.model, device=device, dtype=weights_dtype, allow_pickle=config.allow_pickle)
+    components = (load or load_components)(config.model, device=device, dtype=weights_dtype,
+                                           allow_pickle=config.allow_pickle)
     return ScoreDistillation.from_components(
         components, prompt=format_prompt(config.prompt or DEFAULT_PROMPT, config.concept),
         negative_prompt=config.negative_prompt, config=config.sds or SDSConfig(), autocast_dtype=autocast_dtype)
@@ -386,7 +444,8 @@ def _resume_state(checkpoint: Checkpoint, settings: str, steps: int, outlines: S
 
 
 def _report(config: BuildConfig, loop: OptimizeConfig, plan: BuildPlan, written: WriteReport,
-            result: OptimizeResult, timings: dict[str, float], device: torch.device) -> dict:
+            entries: Sequence[GlyphEntry], history: Sequence[StepReport], cached: bool,
+            timings: dict[str, float], device: torch.device) -> dict:
     from dataclasses import replace
     from importlib.metadata import version
 
@@ -394,7 +453,6 @@ def _report(config: BuildConfig, loop: OptimizeConfig, plan: BuildPlan, written:
 
     from wai_font.guidance import SDSConfig
 
-    last = result.history[-1] if result.history else None
     return {
         "wai_font": __version__,
         "inputs": {"font": str(plan.font.path), "face": config.face, "concept": config.concept,
@@ -402,14 +460,13 @@ def _report(config: BuildConfig, loop: OptimizeConfig, plan: BuildPlan, written:
         "config": asdict(replace(config, optimize=loop, sds=config.sds or SDSConfig())),
         "output": {"font": written.output, "feature_tag": written.feature_tag, "alternates": written.alternates,
                    "salt_index": written.salt_index, "warnings": list(written.warnings)},
-        "glyphs": {name: {"alternate": written.alternates[name],
-                          "acap_final": last.acap[i] if last else None,
-                          "tone_final": last.tone[i] if last else None} for i, name in enumerate(plan.names)},
-        "sds_final": last.sds if last else None,
-        "skipped_steps": result.skipped_steps,
-        "steps": len(result.history),
-        "timings": {**timings, "step_mean_s": (sum(h.seconds for h in result.history) / len(result.history))
-                    if result.history else None},
+        "glyphs": {name: {"alternate": written.alternates[name], "acap_final": entry.acap_final,
+                          "tone_final": entry.tone_final} for name, entry in zip(plan.names, entries)},
+        "sds_final": entries[0].sds_final,
+        "skipped_steps": entries[0].skipped_steps,
+        "steps": len(history),
+        "cached": cached,
+        "timings": {**timings, "step_mean_s": (sum(h.seconds for h in history) / len(history)) if history else None},
         "versions": {"python": platform.python_version(), "torch": torch.__version__,
                      **{pkg: version(pkg) for pkg in ("diffusers", "transformers", "fonttools")}},
     }

@@ -1,0 +1,108 @@
+"""``wai-font batch JOBS.toml``: many fonts, concepts and glyphs in one run, finished glyphs cached.
+
+The manifest and every font are checked first, without torch (:func:`wai_font.batch.jobs.plan_batch`):
+a mistake is one ``error:`` line naming the table and key, and nothing is written. Then the cache is
+consulted, the missing groups run on the executor, and each font is written once all its concepts are
+done. Progress is one line per finished glyph job (``--progress jsonl``: one JSON object per event on
+stderr, for pipelines), a line per font written, and a summary; a failed job is an ``error:`` line, the
+others go on, and the exit code is 1 when any failed.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from pathlib import Path
+
+import click
+
+
+class _Progress:
+    """The events of a run as text lines (done / total, cache hits, failures, time left) or JSON lines."""
+
+    def __init__(self, total: int, mode: str, quiet: bool) -> None:
+        self.total, self.mode, self.quiet = total, mode, quiet
+        self.done = self.hits = self.failed = 0
+        self.started = time.monotonic()
+
+    def __call__(self, event: dict) -> None:
+        if self.mode == "jsonl":
+            click.echo(json.dumps(event, sort_keys=True), err=True)
+            return
+        if event["event"] == "job":
+            self.done += 1
+            self.hits += bool(event["cached"])
+            self.failed += event["status"] == "failed"
+            if self.quiet:
+                return
+            ran = self.done - self.hits
+            left = (time.monotonic() - self.started) / ran * (self.total - self.done) if ran else 0.0
+            click.echo(f"[{self.done}/{self.total}] {Path(str(event['font'])).name} {event['concept']} {event['glyph']}: "
+                       f"{'cached' if event['cached'] else event['status']}  ({self.hits} cached, {self.failed} failed,"
+                       f" {left:.0f} s left)", err=True)
+        elif event["event"] == "font" and event["status"] == "ok" and not self.quiet:
+            click.echo(f"wrote {event['output']}")
+
+
+@click.command("batch")
+@click.argument("manifest", type=click.Path(path_type=Path))
+@click.option("--out", type=click.Path(path_type=Path, file_okay=False),
+              help="Put every output in this folder [next to each font].")
+@click.option("--cache", "cache_dir", type=click.Path(path_type=Path, file_okay=False),
+              help="Glyph cache folder [$WAI_FONT_CACHE, else the user cache folder].")
+@click.option("--executor", default="local", show_default=True, help="local, or dask-local:N (pip install \"wai-font[dask]\").")
+@click.option("--dry-run", is_flag=True, help="Print the expanded job list with cache hits and an estimate; run nothing.")
+@click.option("--force", is_flag=True, help="Replace existing outputs (a rerun).")
+@click.option("--progress", type=click.Choice(["text", "jsonl"]), default="text", show_default=True,
+              help="jsonl: one JSON object per event on stderr.")
+@click.option("-q", "--quiet", is_flag=True, help="Only errors, warnings and the written fonts' count.")
+def batch(manifest: Path, out: Path | None, cache_dir: Path | None, executor: str, dry_run: bool, force: bool,
+          progress: str, quiet: bool) -> None:
+    """Run every font x concept x glyph of MANIFEST (TOML) and write one font per input, every concept in it."""
+    from wai_font.batch.cache import GlyphCache, default_cache_dir
+    from wai_font.batch.executors import executor_for
+    from wai_font.batch.jobs import look_up, plan_batch, run_batch
+    from wai_font.batch.manifest import read_manifest
+    from wai_font.errors import WaiFontError
+    from wai_font.extras import require_generate
+    from wai_font_cli.build import _deterministic_torch
+
+    require_generate("wai-font batch")
+    run = executor_for(executor, setup=_deterministic_torch)  # a bad --executor before any font is opened
+    jobs = read_manifest(manifest)
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+    plan = plan_batch(jobs, out=out, cache=GlyphCache(cache_dir or default_cache_dir()), force=force)
+    look_up(plan)
+    groups = list(plan.groups())
+    total = sum(len(g.plan.names) for g in groups)
+    if dry_run:
+        _print_dry_run(plan, groups, total)
+        return
+    summary = run_batch(plan, run, on_event=_Progress(total, progress, quiet))
+    for where, message in summary.failed:
+        click.echo(f"error: {where}: {message}", err=True)
+    if progress == "text":
+        click.echo(f"{summary.jobs} glyph jobs: {summary.optimised} optimised, {summary.cached} from the cache, "
+                   f"{sum(1 for _ in summary.failed)} groups failed; {len(summary.fonts)} fonts written in "
+                   f"{summary.seconds:.1f} s" + (f"; summary {summary.summary}" if summary.summary else ""),
+                   err=quiet)
+    if summary.failed:
+        raise WaiFontError(f"{len(summary.failed)} of {len(groups)} font x concept groups failed (listed above); "
+                           "their fonts were not written, the finished glyphs are cached for the rerun")
+
+
+def _print_dry_run(plan, groups, total: int) -> None:
+    hits = 0
+    for font in plan.fonts:
+        click.echo(f"{font.entry.font} -> {font.output}")
+        for group in font.groups:
+            found = [e is not None for e in group.entries]
+            hits += sum(found)
+            glyphs = ", ".join(f"{n}{' (cached)' if f else ''}" for n, f in zip(group.plan.names, found))
+            click.echo(f"  {group.config.concept}: {glyphs}" + ("" if group.keys or not plan.cache else
+                                                              "  (model not downloaded yet: no cache keys)"))
+    steps = sum((g.config.optimize.steps * len(g.plan.names) * g.config.optimize.views)
+                for g in groups if not g.cached)
+    click.echo(f"{total} glyph jobs, {hits} cached; {total - hits} to optimise in "
+               f"{sum(1 for g in groups if not g.cached)} groups ({steps} glyph-view steps)")

@@ -1,0 +1,256 @@
+"""The glyph cache: optimised outlines stored under a hash of everything that decided them.
+
+A build optimises a *group* of glyphs together (one batched guidance call per step, one random
+generator), so a glyph's result depends on the glyphs it was optimised with. The key of a glyph is
+therefore the SHA-256 of the canonical JSON (sorted keys, no spaces, no NaN) of::
+
+    algorithm   ALGORITHM, raised whenever the optimisation or the clean-up changes its output
+    group       each glyph of the group in order: its contours in font units and its character
+    index       which glyph of the group this entry is
+    metrics     the font metrics the canvas frame and the ink limits read (units per em, cap height,
+                ascender, Windows ascent and descent)
+    concept, prompt (formatted), negative_prompt, seed
+    loop, sds   every field of OptimizeConfig (augmentation included) and SDSConfig
+    model       hub id and snapshot revision, or a digest of a local folder's files
+    device, precision   the device type and the resolved dtypes: CPU and CUDA give different floats
+
+Glyph names, the font's other glyphs, its file name and its family are not in the key: the same
+letters of a renamed or extended font hit the same entries.
+
+An entry is one JSON file ``entries/<k[:2]>/<k>.json`` holding the cleaned contours in font units
+(float64, exact through JSON) and the run's final losses. Entries are immutable: they appear through a
+temporary sibling and a rename (a reader sees a whole file or none), and an existing valid entry is
+never replaced, so several processes or machines may share one folder. A file that does not parse is
+ignored (and replaced by the next writer). This module reads and writes files only; it imports neither
+torch nor anything above :mod:`wai_font.fontio`, so :mod:`wai_font.build` can use it.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import os
+import sys
+import time
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from wai_font.errors import ConfigError
+from wai_font.fontio import CubicGlyph, FontMetrics, atomic_write_bytes
+from wai_font.model_source import SUBFOLDERS, ModelSource
+
+log = logging.getLogger(__name__)
+
+ALGORITHM = "wai-font glyph 1"
+"""Part of every key; a change of what the optimisation computes must change it."""
+ENTRY_FORMAT = "wai-font glyph entry 1"
+CACHE_ENV = "WAI_FONT_CACHE"
+"""Environment variable naming the cache folder (below ``--cache``, above the platform default)."""
+
+
+def default_cache_dir() -> Path:
+    """``$WAI_FONT_CACHE``, else the platform's user cache folder + ``wai-font``.
+
+    Linux and other Unix: ``$XDG_CACHE_HOME/wai-font`` (``~/.cache/wai-font``); macOS:
+    ``~/Library/Caches/wai-font``; Windows: ``%LOCALAPPDATA%\\wai-font\\Cache``.
+    """
+    if os.environ.get(CACHE_ENV):
+        return Path(os.environ[CACHE_ENV]).expanduser()
+    home = Path.home()
+    if sys.platform == "darwin":
+        return home / "Library" / "Caches" / "wai-font"
+    if sys.platform == "win32":
+        return Path(os.environ.get("LOCALAPPDATA") or home / "AppData" / "Local") / "wai-font" / "Cache"
+    return Path(os.environ.get("XDG_CACHE_HOME") or home / ".cache") / "wai-font"
+
+
+@dataclass(frozen=True)
+class GlyphEntry:
+    """One cached glyph: its outline in font units and how the run that made it went."""
+
+    contours: tuple[np.ndarray, ...]
+    """Cleaned closed cubic contours, float64 ``(3k, 2)``, font units: what the writer receives."""
+    acap_final: float | None
+    tone_final: float | None
+    sds_final: float | None
+    """The group's last SDS loss."""
+    steps: int
+    skipped_steps: int
+
+
+def canonical_json(value: object) -> bytes:
+    """JSON with sorted keys and no spaces; NaN and infinities refused (they have no canonical text)."""
+    return json.dumps(value, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False).encode()
+
+
+def glyph_keys(group: Sequence[CubicGlyph], metrics: FontMetrics, settings: Mapping[str, object]) -> tuple[str, ...]:
+    """The key of each glyph of ``group`` (optimised together) under ``settings``.
+
+    ``settings`` holds everything else in the module docstring's list (concept, prompts, seed, loop, sds,
+    model, device, precision) as JSON-able values.
+    """
+    shared = {"algorithm": ALGORITHM, **settings,
+              "group": [{"contours": [np.asarray(c, dtype=np.float64).tolist() for c in g.contours],
+                         "unicode": g.unicode} for g in group],
+              "metrics": {"units_per_em": metrics.units_per_em, "cap_height": metrics.cap_height,
+                          "ascender": metrics.ascender, "win_ascent": metrics.win_ascent,
+                          "win_descent": metrics.win_descent}}
+    try:
+        return tuple(hashlib.sha256(canonical_json({**shared, "index": i})).hexdigest() for i in range(len(group)))
+    except ValueError as error:  # a NaN or infinite setting
+        raise ConfigError(f"a setting is not a finite number ({error}); give finite values") from None
+
+
+class GlyphCache:
+    """A cache folder: ``entries/`` (the glyphs) and ``models/`` (digests of local model folders)."""
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = Path(folder).expanduser()
+
+    def _path(self, key: str) -> Path:
+        return self.folder / "entries" / key[:2] / f"{key}.json"
+
+    def get(self, key: str) -> GlyphEntry | None:
+        """The entry for ``key``, or None when it is absent or unreadable (then it is a miss)."""
+        path = self._path(key)
+        try:
+            data = json.loads(path.read_bytes())
+            if data.get("format") != ENTRY_FORMAT or data.get("key") != key:
+                raise ValueError("not an entry of this key")
+            contours = tuple(np.asarray(c, dtype=np.float64).reshape(-1, 2) for c in data["contours"])
+            if not contours or any(len(c) % 3 or not np.isfinite(c).all() for c in contours):
+                raise ValueError("contours are not closed cubic finite ones")
+            entry = GlyphEntry(contours=contours, acap_final=data["acap_final"], tone_final=data["tone_final"],
+                               sds_final=data["sds_final"], steps=int(data["steps"]),
+                               skipped_steps=int(data["skipped_steps"]))
+        except FileNotFoundError:
+            return None
+        except (OSError, ValueError, KeyError, TypeError, AttributeError) as error:
+            log.warning("cache entry %s is unreadable (%s); the glyph is optimised again", path, error)
+            return None
+        # The last use, for `wai-font cache prune --older-than`; the content stays as written.
+        try:
+            os.utime(path)
+        except OSError:
+            pass
+        return entry
+
+    def put(self, key: str, entry: GlyphEntry, *, label: Mapping[str, str]) -> None:
+        """Store ``entry`` under ``key`` unless a valid one is there already (entries never change)."""
+        path = self._path(key)
+        if path.exists() and self.get(key) is not None:
+            return
+        path.parent.mkdir(parents=True, exist_ok=True)
+        data = {"format": ENTRY_FORMAT, "key": key, "label": dict(label),
+                "contours": [np.asarray(c, dtype=np.float64).tolist() for c in entry.contours],
+                "acap_final": entry.acap_final, "tone_final": entry.tone_final, "sds_final": entry.sds_final,
+                "steps": entry.steps, "skipped_steps": entry.skipped_steps}
+        atomic_write_bytes(path, json.dumps(data, sort_keys=True).encode() + b"\n")
+
+    def entries(self) -> list[Path]:
+        return sorted((self.folder / "entries").glob("*/*.json")) if (self.folder / "entries").is_dir() else []
+
+    def info(self) -> dict[str, object]:
+        """Folder, entry count, total bytes, and the oldest and newest last use (seconds since the epoch)."""
+        files = self.entries()
+        stats = [f.stat() for f in files]
+        return {"folder": str(self.folder), "entries": len(files), "bytes": sum(s.st_size for s in stats),
+                "oldest_use": min((s.st_mtime for s in stats), default=None),
+                "newest_use": max((s.st_mtime for s in stats), default=None)}
+
+    def prune(self, *, older_than_s: float | None) -> tuple[int, int]:
+        """Remove entries unused for ``older_than_s`` seconds (None: all) and stale temporaries; (files, bytes)."""
+        now = time.time()
+        removed = freed = 0
+        temporaries = (self.folder / "entries").glob("*/.*.tmp") if (self.folder / "entries").is_dir() else ()
+        for path in [*self.entries(), *temporaries]:
+            stat = path.stat()
+            stale = path.name.endswith(".tmp") and now - stat.st_mtime > 3600
+            if older_than_s is None or now - stat.st_mtime > older_than_s or stale:
+                path.unlink(missing_ok=True)
+                removed, freed = removed + 1, freed + stat.st_size
+        return removed, freed
+
+    def model_identity(self, source: ModelSource) -> dict[str, str] | None:
+        """What identifies a model's weights: see :func:`model_identity`; local digests memoised here."""
+        return model_identity(source, memo=self.folder / "models")
+
+
+def model_identity(source: ModelSource, *, memo: Path | None = None) -> dict[str, str] | None:
+    """``{"hub": id, "revision": commit}`` or ``{"folder_sha256": digest}``; None when not knowable yet.
+
+    A hub id is identified by the snapshot in the local Hugging Face cache (None when it has not been
+    downloaded: nothing can be cached for it before the first run). A local folder is identified by
+    the SHA-256 of every file the model loader reads (weights, configs, tokenizer), with their
+    relative paths; a digest is remembered in ``memo`` under the files' sizes and modification times,
+    so a multi-gigabyte folder is read once, not on every run.
+    """
+    if source.folder is None:
+        return _hub_revision(source.model)
+    files = sorted(p for sub in SUBFOLDERS for p in (source.folder / sub).rglob("*") if p.is_file())
+    files += [p for p in (source.folder / "model_index.json",) if p.is_file()]
+    stamp = hashlib.sha256(canonical_json([[p.relative_to(source.folder).as_posix(), p.stat().st_size,
+                                            p.stat().st_mtime_ns] for p in files])).hexdigest()
+    remembered = memo / stamp if memo is not None else None
+    if remembered is not None and remembered.is_file():
+        return {"folder_sha256": remembered.read_text().strip()}
+    digest = hashlib.sha256()
+    for file in files:
+        digest.update(file.relative_to(source.folder).as_posix().encode() + b"\0")
+        digest.update(_file_sha256(file).encode())
+    if remembered is not None:
+        remembered.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write_bytes(remembered, digest.hexdigest().encode())
+    return {"folder_sha256": digest.hexdigest()}
+
+
+def _file_sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with path.open("rb") as stream:
+        for block in iter(lambda: stream.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def _hub_revision(hub_id: str) -> dict[str, str] | None:
+    """The commit of the hub id's snapshot in the local Hugging Face cache, without network access."""
+    try:
+        import huggingface_hub
+
+        folder = Path(huggingface_hub.snapshot_download(hub_id, allow_patterns=["model_index.json"],
+                                                        local_files_only=True))
+    except Exception as error:  # not cached, or no huggingface_hub: nothing to key on yet
+        log.debug("no local snapshot of %s: %r", hub_id, error)
+        return None
+    return {"hub": hub_id, "revision": folder.name}
+
+
+def human_bytes(count: int) -> str:
+    value = float(count)
+    for unit in ("B", "KiB", "MiB", "GiB"):
+        if value < 1024 or unit == "GiB":
+            return f"{value:.0f} {unit}" if unit == "B" else f"{value:.1f} {unit}"
+        value /= 1024
+    return f"{value:.1f} GiB"
+
+
+def all_cached(cache: GlyphCache, keys: Iterable[str]) -> list[GlyphEntry] | None:
+    """Every key's entry, or None as soon as one is missing."""
+    found = []
+    for key in keys:
+        entry = cache.get(key)
+        if entry is None:
+            return None
+        found.append(entry)
+    return found
+
+
+def store_group(cache: GlyphCache, keys: Sequence[str], entries: Sequence[GlyphEntry], names: Sequence[str],
+                concept: str) -> None:
+    """Store each glyph of an optimised group under its key, at once (``label`` only helps people reading)."""
+    for key, entry, name in zip(keys, entries, names, strict=True):
+        cache.put(key, entry, label={"glyph": name, "concept": concept})
