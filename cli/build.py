@@ -90,8 +90,6 @@ def build(font: Path, concept: str, glyphs: tuple[str, ...], output: Path | None
     from wai_font.batch.cache import default_cache_dir
     from wai_font.build import BuildConfig, check_build
     from wai_font.extras import require_generate
-
-    require_generate("wai-font build")  # `pip install wai-font` has no torch: say so before anything else
     from wai_font.model_source import DEFAULT_MODEL
 
     if not quiet:
@@ -102,6 +100,7 @@ def build(font: Path, concept: str, glyphs: tuple[str, ...], output: Path | None
                           precision=precision, force=force, checkpoint_every=checkpoint_every, resume=resume,
                           cache=None if no_cache else cache_dir or default_cache_dir())
     plan = check_build(checked)  # no torch yet: a mistake is one line in a second
+    require_generate("wai-font build")  # `pip install wai-font` has no torch: after the checks, before it loads
     try:
         with _hub_progress_bars_off(quiet):
             result = _run(checked, plan, steps=steps, lr=lr, acap_weight=acap_weight, tone_weight=tone_weight,
