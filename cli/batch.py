@@ -84,12 +84,12 @@ def batch(manifest: Path, out: Path | None, cache_dir: Path | None, executor: st
         click.echo(f"error: {where}: {message}", err=True)
     if progress == "text":
         click.echo(f"{summary.jobs} glyph jobs: {summary.optimised} optimised, {summary.cached} from the cache, "
-                   f"{sum(1 for _ in summary.failed)} groups failed; {len(summary.fonts)} fonts written in "
+                   f"{len(summary.failed)} failed; {len(summary.fonts)} fonts written in "
                    f"{summary.seconds:.1f} s" + (f"; summary {summary.summary}" if summary.summary else ""),
                    err=quiet)
     if summary.failed:
-        raise WaiFontError(f"{len(summary.failed)} of {len(groups)} font x concept groups failed (listed above); "
-                           "their fonts were not written, the finished glyphs are cached for the rerun")
+        raise WaiFontError(f"{len(summary.failed)} of the batch's fonts or concepts failed (listed above); their fonts "
+                           "were not written, every finished glyph is cached for the rerun")
 
 
 def _print_dry_run(plan, groups, total: int) -> None:

@@ -13,8 +13,9 @@ seconds)`` as groups finish (:func:`wai_font.batch.jobs.run_batch` consumes it):
   starts from its beginning, so the result is the same bytes.
 
 A :class:`~wai_font.errors.WaiFontError` raised on a worker comes back as the same class with the same
-message (it pickles as its message), so it still prints as one line; anything else is a bug and
-propagates with its traceback.
+message (it pickles as its message), so it still prints as one line. A numeric or runtime failure
+inside torch (``RuntimeError``, ``ArithmeticError``, ``ValueError``) fails its group only, as one line
+naming the exception; anything else is a bug and propagates with its traceback.
 """
 
 from __future__ import annotations
@@ -47,6 +48,12 @@ def _timed_group(task: GroupTask, plan: BuildPlan | None = None,
         return run_group(task, plan), time.perf_counter() - started
     except WaiFontError as error:
         return error, time.perf_counter() - started
+    except (ArithmeticError, RuntimeError, ValueError) as error:
+        # A bug or a numeric blow-up in one group must not cost the night's other groups.
+        log.debug("group %d failed", task.index, exc_info=True)
+        first = str(error).strip().splitlines()[0] if str(error).strip() else ""
+        return (WaiFontError(f"the optimisation stopped with {type(error).__name__}: {first} (run this font alone "
+                             "with `wai-font build -vv` to see where)"), time.perf_counter() - started)
 
 
 def local_executor(setup: Callable[[], None] | None = None) -> Executor:

@@ -347,8 +347,9 @@ def _summary(batch: BatchPlan, groups: Sequence[GroupPlan], seconds: float,
              emit: Callable[[Event], None]) -> BatchSummary:
     jobs = sum(len(g.plan.names) for g in groups)
     cached = sum(len(g.plan.names) for g in groups if g.cached)
-    failed = tuple((g.where, str(g.error)) for g in groups if g.error)
-    failed += tuple((f.entry.where, str(f.error)) for f in batch.fonts if f.error and not any(g.error for g in f.groups))
+    failed = tuple((f"{g.where} ({f.entry.font.name})", str(g.error)) for f in batch.fonts for g in f.groups if g.error)
+    failed += tuple((f"{f.entry.where} ({f.entry.font.name})", str(f.error)) for f in batch.fonts
+                    if f.error and not any(g.error for g in f.groups))
     optimised = sum(len(g.plan.names) for g in groups if not g.cached and not g.error)
     written = tuple(f.written for f in batch.fonts if f.written)
     data = {"manifest": str(batch.manifest.path), "jobs": jobs, "cached": cached, "optimised": optimised,

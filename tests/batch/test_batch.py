@@ -1,0 +1,178 @@
+"""`wai-font batch` end to end with the tiny random Stable Diffusion: fonts, cache, failures, manifests."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from tests.test_build import shaped_names
+from wai_font_cli.main import cli
+
+SAMPLES = Path(__file__).resolve().parents[2] / "sample_fonts"
+
+
+def manifest(tmp_path: Path, model: Path, body: str, name: str = "jobs.toml") -> Path:
+    path = tmp_path / name
+    path.write_text(f'[defaults]\nsteps = 2\nmodel = "{model}"\n\n{body}')
+    return path
+
+
+TWO_BY_TWO = f"""
+[[fonts]]
+path = "{SAMPLES / 'Quicksand-Regular.ttf'}"
+[fonts.concepts]
+bear = "B,e"
+cat = ["C", "a"]
+
+[[fonts]]
+path = "{SAMPLES}/Cantarell-*.otf"
+[fonts.concepts]
+bear = "B"
+cat = "c"
+"""
+
+
+def batch(path: Path, out: Path, cache: Path, *extra: str):
+    return CliRunner().invoke(cli, ["batch", str(path), "--out", str(out), "--cache", str(cache), *extra])
+
+
+def digests(folder: Path) -> dict[str, str]:
+    return {p.name: hashlib.sha256(p.read_bytes()).hexdigest() for p in sorted(folder.glob("*.[ot]tf"))}
+
+
+def jsonl(result) -> list[dict]:
+    return [json.loads(line) for line in result.stderr.splitlines() if line.startswith("{")]
+
+
+def test_two_fonts_two_concepts_then_a_rerun_and_a_build_take_the_cache(tiny_model_dir, tmp_path):
+    jobs, cache = manifest(tmp_path, tiny_model_dir, TWO_BY_TWO), tmp_path / "cache"
+    first = batch(jobs, tmp_path / "a", cache, "--progress", "jsonl")
+    assert first.exit_code == 0, first.output
+    events = jsonl(first)
+    assert [e["cached"] for e in events if e["event"] == "job"] == [False] * 6
+    for font, bear, cat in (("QuicksandBearCat-Regular.ttf", "Bear", "Cat"), ("CantarellBearCat-Regular.otf", "B", "c")):
+        path = tmp_path / "a" / font
+        report = json.loads(path.with_name(path.stem + ".report.json").read_text())
+        tags = {concept: data["feature_tag"] for concept, data in report["concepts"].items()}
+        assert len(set(tags.values())) == 2
+        assert shaped_names(path, bear, {tags["bear"]: True})[0] == "B.bear"
+        assert shaped_names(path, cat, {tags["cat"]: True})[0].endswith(".cat")
+        assert shaped_names(path, bear, {})[0] == "B"
+    quicksand = tmp_path / "a" / "QuicksandBearCat-Regular.ttf"
+    assert shaped_names(quicksand, "Bear Cat", {"ss01": True, "ss02": True}) == ["B.bear", "e.bear", "a.cat", "r", "space",
+                                                                             "C.cat", "a.cat", "t"]
+
+    again = batch(jobs, tmp_path / "b", cache, "--progress", "jsonl")
+    assert again.exit_code == 0, again.output
+    assert all(e["cached"] for e in jsonl(again) if e["event"] == "job")
+    assert json.loads((tmp_path / "b" / "jobs.summary.json").read_text())["optimised"] == 0
+    assert digests(tmp_path / "a") == digests(tmp_path / "b") and len(digests(tmp_path / "a")) == 2
+
+    built = CliRunner().invoke(cli, ["build", str(SAMPLES / "Quicksand-Regular.ttf"), "--concept", "bear",
+                                     "--glyphs", "B,e", "--steps", "2", "--model", str(tiny_model_dir),
+                                     "-o", str(tmp_path / "c" / "QB-Regular.ttf"), "--cache", str(cache), "--quiet"])
+    assert built.exit_code == 0, built.output
+    assert json.loads((tmp_path / "c" / "QB-Regular.report.json").read_text())["cached"] is True
+
+
+def test_a_diverging_entry_fails_alone(tiny_model_dir, tmp_path):
+    body = f"""
+[[fonts]]
+path = "{SAMPLES / 'Quicksand-Regular.ttf'}"
+[fonts.concepts]
+bear = "B"
+
+[[fonts]]
+path = "{SAMPLES / 'Cantarell-Regular.otf'}"
+lr = 1e30
+[fonts.concepts]
+cat = "c"
+"""
+    result = batch(manifest(tmp_path, tiny_model_dir, body), tmp_path / "out", tmp_path / "cache")
+    assert result.exit_code == 1
+    errors = [line for line in result.stderr.splitlines() if line.startswith("error:")]
+    assert len(errors) == 2 and "fonts[2]" in errors[0] and "Cantarell-Regular.otf" in errors[0]
+    assert "'c'" in errors[0]
+    assert [p.name for p in (tmp_path / "out").glob("*.[ot]tf")] == ["QuicksandBear-Regular.ttf"]
+
+
+@pytest.mark.parametrize("body, words", [
+    ("[defaults]\nstepz = 3\n", ["defaults.stepz", "unknown key"]),
+    ("[[fonts]]\npath = \"{q}\"\nsteps = \"many\"\n[fonts.concepts]\nbear = \"B\"\n", ["fonts[1].steps", "integer"]),
+    ("[[fonts]]\npath = \"{q}\"\noutput = \"x.ttf\"\n[fonts.concepts]\nbear = \"B\"\n", ["fonts[1].output", "--out"]),
+    ("[[fonts]]\npath = \"fonts/*-Bold*.ttf\"\n[fonts.concepts]\nbear = \"B\"\n", ["fonts[1].path", "matches no file"]),
+    ("[[fonts]]\npath = \"missing.ttf\"\n[fonts.concepts]\nbear = \"B\"\n", ["fonts[1].path", "does not exist"]),
+    ("[[fonts]]\npath = \"{q}\"\n[fonts.concepts]\nbear = \"B,Ж\"\n", ["fonts[1]", "Ж"]),
+    ("[[fonts]]\npath = \"{q}\"\n[fonts.concepts]\n\"teddy bear\" = \"B\"\nteddy-bear = \"e\"\n",
+     ["fonts[1].concepts.teddy-bear", "same stylistic set"]),
+    ("[[fonts]]\npath = \"{q}\"\n[fonts.concepts]\nbear = 3\n", ["fonts[1].concepts.bear", "int"]),
+])
+def test_a_bad_manifest_is_one_line_and_writes_nothing(tiny_model_dir, tmp_path, body, words):
+    jobs = tmp_path / "jobs.toml"
+    text = body.replace("{q}", str(SAMPLES / "Quicksand-Regular.ttf"))
+    jobs.write_text(text if text.startswith("[defaults]") else f'[defaults]\nmodel = "{tiny_model_dir}"\n' + text)
+    out = tmp_path / "out"
+    result = batch(jobs, out, tmp_path / "cache")
+    lines = result.stderr.strip().splitlines()
+    assert result.exit_code != 0 and len(lines) == 1 and lines[0].startswith("error: jobs.toml: "), result.stderr
+    assert all(word in lines[0] for word in words), lines[0]
+    assert not any(out.iterdir()) if out.exists() else True
+    assert not (tmp_path / "cache" / "entries").exists()
+
+
+def test_dry_run_lists_jobs_and_cache_hits(tiny_model_dir, tmp_path):
+    body = f'[[fonts]]\npath = "{SAMPLES / "Quicksand-Regular.ttf"}"\n[fonts.concepts]\nbear = "B"\n'
+    jobs, cache = manifest(tmp_path, tiny_model_dir, body), tmp_path / "cache"
+    dry = batch(jobs, tmp_path / "out", cache, "--dry-run")
+    assert dry.exit_code == 0 and "1 glyph jobs, 0 cached" in dry.stdout and "bear: B" in dry.stdout
+    assert not list((tmp_path / "out").glob("*.ttf"))
+    assert batch(jobs, tmp_path / "out", cache, "-q").exit_code == 0
+    assert "bear: B (cached)" in batch(jobs, tmp_path / "out", cache, "--dry-run", "--force").stdout
+    info = CliRunner().invoke(cli, ["cache", "info", "--cache", str(cache)])
+    assert info.exit_code == 0 and "glyphs  1 " in info.stdout
+    pruned = CliRunner().invoke(cli, ["cache", "prune", "--all", "--cache", str(cache)])
+    assert pruned.exit_code == 0 and "removed 1 files" in pruned.stdout
+    assert "bear: B\n" in batch(jobs, tmp_path / "out", cache, "--dry-run", "--force").stdout
+
+
+def test_keys_follow_the_outline_not_the_name(tmp_path):
+    from wai_font.batch.cache import GlyphCache, GlyphEntry, glyph_keys
+    from wai_font.fontio import CubicGlyph, FontMetrics
+
+    square = np.array([[0, 0], [0, 50], [0, 100], [0, 100], [50, 100], [100, 100], [100, 100], [100, 50],
+                       [100, 0], [100, 0], [50, 0], [0, 0]], dtype=np.float64)
+    metrics = FontMetrics(units_per_em=1000, ascender=800, descender=-200, cap_height=700, x_height=500,
+                          win_ascent=900, win_descent=250)
+    glyph = CubicGlyph(name="B", contours=(square,), advance=600, unicode=66)
+    settings = {"concept": "bear", "seed": 0}
+    key = glyph_keys([glyph], metrics, settings)[0]
+    renamed = CubicGlyph(name="uni0042", contours=(square.copy(),), advance=700, unicode=66)
+    assert glyph_keys([renamed], metrics, settings)[0] == key
+    moved = CubicGlyph(name="B", contours=(square + 1e-9,), advance=600, unicode=66)
+    assert glyph_keys([moved], metrics, settings)[0] != key
+    assert glyph_keys([glyph], metrics, {**settings, "concept": "cat"})[0] != key
+    assert glyph_keys([glyph, renamed], metrics, settings)[0] != key  # optimised with a batch mate
+
+    cache = GlyphCache(tmp_path)
+    entry = GlyphEntry(contours=(square / 3,), acap_final=0.1, tone_final=None, sds_final=1.5, steps=2, skipped_steps=0)
+    cache.put(key, entry, label={"glyph": "B", "concept": "bear"})
+    back = cache.get(key)
+    assert back is not None and back.contours[0].tobytes() == (square / 3).tobytes()
+    path = next((tmp_path / "entries").glob("*/*.json"))
+    path.write_text("{not json")
+    assert cache.get(key) is None  # a damaged entry is a miss
+
+
+@pytest.mark.slow
+def test_dask_local_gives_the_same_bytes_as_local(tiny_model_dir, tmp_path):
+    pytest.importorskip("distributed")
+    jobs = manifest(tmp_path, tiny_model_dir, TWO_BY_TWO)
+    local = batch(jobs, tmp_path / "local", tmp_path / "cache-local", "-q")
+    dask = batch(jobs, tmp_path / "dask", tmp_path / "cache-dask", "-q", "--executor", "dask-local:2")
+    assert local.exit_code == 0 and dask.exit_code == 0, dask.output
+    assert digests(tmp_path / "local") == digests(tmp_path / "dask") and len(digests(tmp_path / "dask")) == 2
