@@ -7,6 +7,15 @@ glyph's advance box from ascender to descender. :func:`glyph_svg` writes that fr
 :func:`read_glyph_svg` reads it, so an alternate exported by ``wai-font build``, touched up in an editor
 and put back with ``wai-font add`` comes back to 0.01 font units.
 
+The frame is the file's page, read as a browser draws the file at its own size: one CSS pixel of the
+page (``width``/``height``; ``mm``, ``in``, ``pt`` ... converted at 96 px to the inch) is one font unit,
+and the ``viewBox`` maps user space onto the page with ``preserveAspectRatio`` (default ``xMidYMid
+meet``: scaled uniformly to fit, centred; ``slice`` to fill; ``none`` each axis on its own). A file
+saved at another scale (an editor's document scale: viewBox and path numbers scaled, page kept) thus
+reads back the same outline. Without ``width``/``height`` (or with a percentage) the page is the
+viewBox's own size, with only one of them the other follows the viewBox's aspect, and without a
+viewBox user space is the page.
+
 Reading draws ``<path>``, ``<rect>``, ``<circle>``, ``<ellipse>``, ``<polygon>`` and ``<polyline>``
 (through :mod:`fontTools.svgLib`) with the transforms of the element and of all its ancestors composed
 (``matrix``, ``translate``, ``scale``, ``rotate``, ``skewX``, ``skewY``). fontTools' own ``SVGPath`` only
@@ -129,13 +138,80 @@ def _hidden(element: ElementTree.Element) -> bool:
     return _style(element).get("display", element.attrib.get("display", "")).strip() == "none"
 
 
+_CSS_PX = {"": 1.0, "px": 1.0, "in": 96.0, "cm": 96.0 / 2.54, "mm": 96.0 / 25.4, "q": 96.0 / 101.6, "pt": 96.0 / 72.0, "pc": 16.0}
+"""CSS pixels per unit of an SVG length: the page's size in font units."""
+_ALIGN = {"min": 0.0, "mid": 0.5, "max": 1.0}
+
+
+def _page_length(root: ElementTree.Element, name: str) -> float | None:
+    """The root's ``width`` or ``height`` in CSS pixels; None when absent or relative (``%``, ``em``, ``auto``)."""
+    raw = root.attrib.get(name, "").strip()
+    match = re.fullmatch(r"([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*([A-Za-z%]*)", raw)
+    if not raw or raw == "auto" or (match and match.group(2).lower() in ("%", "em", "ex", "rem")):
+        return None
+    if match is None or match.group(2).lower() not in _CSS_PX:
+        raise _BadPage(f"a {name} of {raw[:40]!r}, which is not an SVG length", f"give {name} as a number (font units) or in px, mm, in, pt")
+    value = float(match.group(1)) * _CSS_PX[match.group(2).lower()]
+    if not math.isfinite(value) or value <= 0:
+        raise _BadPage(f"a {name} of {raw[:40]!r}", f"give the page a positive {name}")
+    return value
+
+
+def _viewbox_transform(root: ElementTree.Element) -> Transform:
+    """User space -> the page in font units (y down from the ascender): the SVG viewBox mapping.
+
+    Raises:
+        _BadPage: a viewBox that is not four numbers or has no area, a width or height that is not a
+            positive length, or a preserveAspectRatio that is not SVG.
+    """
+    width, height = _page_length(root, "width"), _page_length(root, "height")
+    if "viewBox" not in root.attrib:
+        return Identity
+    numbers = [n for n in re.split(r"[\s,]+", root.attrib["viewBox"].strip()) if n]
+    try:
+        min_x, min_y, box_w, box_h = (float(n) for n in numbers)
+    except ValueError:
+        raise _BadPage(f"a viewBox of {root.attrib['viewBox'][:60]!r}, which is not four numbers", "write it as min-x min-y width height") from None
+    if not all(map(math.isfinite, (min_x, min_y, box_w, box_h))) or box_w <= 0 or box_h <= 0:
+        raise _BadPage(f"a viewBox of {root.attrib['viewBox'][:60]!r}", "give the viewBox a positive width and height")
+    # A missing side follows the viewBox's aspect ratio, as a browser sizes the file.
+    if width is None and height is None:
+        width, height = box_w, box_h
+    elif width is None:
+        width = height * box_w / box_h
+    elif height is None:
+        height = width * box_h / box_w
+    aspect = root.attrib.get("preserveAspectRatio", "xMidYMid meet").split()
+    if aspect[:1] == ["defer"]:
+        aspect = aspect[1:]
+    align, fit = (aspect + ["meet"])[:2] if aspect else ("xMidYMid", "meet")
+    scale_x, scale_y = width / box_w, height / box_h
+    if align == "none" and len(aspect) <= 2 and fit in ("meet", "slice"):
+        return Identity.scale(scale_x, scale_y).translate(-min_x, -min_y)
+    placed = re.fullmatch(r"x(Min|Mid|Max)Y(Min|Mid|Max)", align)
+    if placed is None or fit not in ("meet", "slice") or len(aspect) > 2:
+        raise _BadPage(f"a preserveAspectRatio of {root.attrib['preserveAspectRatio'][:60]!r}",
+                       "use an SVG value such as xMidYMid meet")
+    scale = min(scale_x, scale_y) if fit == "meet" else max(scale_x, scale_y)
+    offset_x = (width - box_w * scale) * _ALIGN[placed.group(1).lower()]
+    offset_y = (height - box_h * scale) * _ALIGN[placed.group(2).lower()]
+    return Identity.translate(offset_x, offset_y).scale(scale).translate(-min_x, -min_y)
+
+
+class _BadPage(Exception):
+    """The root's viewBox, width, height or preserveAspectRatio cannot be read; ``args``: what, and what to do."""
+
+
 def _draw(root: ElementTree.Element, pen: AbstractPen) -> None:
     """Draw every shape under ``root`` with its composed transform, depth first, without recursion.
 
+    The root's viewBox mapping (:func:`_viewbox_transform`) comes first, so every point lands on the page.
+
     Raises:
         _Unsupported: an element that would draw what wai-font cannot (its reason attached).
+        _BadPage: the root's viewBox, size or preserveAspectRatio cannot be read.
     """
-    stack: list[tuple[ElementTree.Element, Transform]] = [(root, Identity)]
+    stack: list[tuple[ElementTree.Element, Transform]] = [(root, _viewbox_transform(root))]
     while stack:
         element, parent = stack.pop()
         name = _local_name(element.tag) if isinstance(element.tag, str) else ""
@@ -187,7 +263,8 @@ def read_glyph_svg(path: Path, ascender: float) -> tuple[np.ndarray, ...]:
 
     Raises:
         OutlineFileError: the file cannot be read, is not XML, uses a transform that is not SVG or an
-            element wai-font does not draw (named), has coordinates no font can store, more than
+            element wai-font does not draw (named), has a viewBox, width, height or preserveAspectRatio
+            that cannot be read, has coordinates no font can store, more than
             :data:`wai_font.fontio.reader.MAX_OUTLINE_POINTS` points, or no shape with drawable outline data.
     """
     try:
@@ -202,6 +279,9 @@ def read_glyph_svg(path: Path, ascender: float) -> tuple[np.ndarray, ...]:
     except _Unsupported as err:
         what, advice = err.args
         raise OutlineFileError(f"The outline file {path} has {what}, which wai-font does not draw; {advice}.") from err
+    except _BadPage as err:
+        what, advice = err.args
+        raise OutlineFileError(f"The outline file {path} has {what}; {advice}.") from err
     except OutlineTooLargeError as err:
         raise OutlineFileError(f"The outline file {path} {err}.") from err
     except (ZeroDivisionError, OverflowError) as err:
