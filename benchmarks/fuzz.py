@@ -53,6 +53,7 @@ def main() -> int:
           f"(slowest {max((o.seconds for o in outcomes), default=0):.1f} s)")
     for status, number in tally.items():
         print(f"  {status:15} {number}")
+    print(f"  outputs of OTS-valid inputs checked by OTS: {sum(o.ots_checked for o in outcomes)}")
     families = defaultdict(lambda: defaultdict(int))
     for outcome in outcomes:
         families[outcome.mutant.family][outcome.status] += 1

@@ -61,6 +61,8 @@ class Outcome:
     status: str
     detail: str
     seconds: float
+    ots_checked: bool = False
+    """Whether the input passed OTS and ``add`` wrote a binary, so the output was checked by OTS too."""
 
 
 @cache
@@ -183,6 +185,7 @@ def run_mutant(mutant: Mutant, limit: float = COMMAND_TIME_LIMIT_S) -> Outcome:
                 "-o", str(output)],
     }
     statuses: list[tuple[str, str]] = []
+    ots_checked = False
     start = time.perf_counter()
     for command, args in commands.items():
         began = time.perf_counter()
@@ -197,6 +200,7 @@ def run_mutant(mutant: Mutant, limit: float = COMMAND_TIME_LIMIT_S) -> Outcome:
             if not output.exists():
                 status, detail = "bad_message", "add: exit 0 but no output written"
             elif binary and input_verdict is None and output.is_file():
+                ots_checked = True
                 verdict = sanitize_bytes(output.read_bytes())
                 if verdict is not None:
                     status, detail = "ots_regression", f"add: OTS rejects the output: {verdict[:200]}"
@@ -205,7 +209,7 @@ def run_mutant(mutant: Mutant, limit: float = COMMAND_TIME_LIMIT_S) -> Outcome:
         statuses.append(("input_modified", "the input changed"))
     order = FAILURES + ("refused", "passed")
     status, detail = min(statuses, key=lambda item: order.index(item[0]))
-    return Outcome(mutant, status, detail, time.perf_counter() - start)
+    return Outcome(mutant, status, detail, time.perf_counter() - start, ots_checked)
 
 
 def fuzz(seed: int, count: int, workdir: Path, limit: float = COMMAND_TIME_LIMIT_S,

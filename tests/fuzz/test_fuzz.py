@@ -20,6 +20,7 @@ def test_short_seeded_run_has_no_traceback_hang_or_ots_regression(tmp_path: Path
     # Both ends are exercised: clean refusals of damaged inputs, and mutants that still make a font.
     assert tally["refused"] >= 10 and tally["passed"] >= 5, tally
     assert {o.mutant.family for o in outcomes} == {"sfnt", "semantic", "ufo", "svg"}
+    assert sum(o.ots_checked for o in outcomes) >= 3  # outputs of OTS-valid inputs were checked by OTS
 
 
 def test_a_mutant_is_the_same_bytes_alone_or_in_a_batch(tmp_path: Path) -> None:

@@ -143,7 +143,7 @@ def quicksand_copy(quicksand: Path, tmp_path: Path) -> Path:
     ("<text x='10' y='700'>B</text>", "a <text> element"),
     ("<style>path { fill: red }</style><path d='M0 0L500 0L500 500Z'/>", "a CSS <style> sheet"),
     ("<path style='transform: rotate(30deg)' d='M0 0L500 0L500 500Z'/>", "CSS 'transform' in the style of a <path>"),
-    ("<image href='x.png' width='10' height='10'/>", "a <image> element"),
+    ("<image href='x.png' width='10' height='10'/>", "an <image> element"),
 ])
 def test_svg_with_what_add_cannot_draw_names_it(tmp_path: Path, quicksand: Path, body: str, words: str) -> None:
     outline = tmp_path / "odd.svg"

@@ -235,3 +235,14 @@ def test_a_straight_run_of_many_pieces_merges_in_one_pass():
     edge = [(float(v), 0.0) for v in x] + [(500.0, 800.0)]
     merged = merge_collinear_lines([line_contour(edge)])
     assert segment_counts(merged) == [3]
+
+
+def test_a_curve_sampled_finer_than_the_tolerance_keeps_its_shape():
+    # 6,000 edges of 0.31 units: each collapsed on its own, yet together a circle of radius 300.
+    angle = np.linspace(0, 2 * np.pi, 6000, endpoint=False)
+    circle = line_contour([(300 * np.cos(a), 300 * np.sin(a)) for a in angle])
+    kept = drop_degenerate_segments([circle])
+    assert len(kept) == 1
+    assert contour_signed_area(kept[0]) == pytest.approx(contour_signed_area(circle), rel=1e-4)
+    assert np.abs(np.hypot(*kept[0][0::3].T) - 300.0).max() < 0.01  # every kept point is still on the circle
+    assert segment_counts(drop_degenerate_segments(kept)) == segment_counts(kept)

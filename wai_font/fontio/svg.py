@@ -122,7 +122,7 @@ def _unsupported(element: ElementTree.Element, name: str, is_root: bool) -> tupl
     if name == "style":
         return ("a CSS <style> sheet", "save with presentation attributes instead of CSS") if (element.text or "").strip() else None
     if name in UNSUPPORTED and not (name == "svg" and is_root):
-        return f"a <{name}> element", UNSUPPORTED[name]
+        return f"{'an' if name[0] in 'aeio' else 'a'} <{name}> element", UNSUPPORTED[name]
     style = _style(element)
     css = [key for key in style if key in UNSUPPORTED_CSS]
     if css:

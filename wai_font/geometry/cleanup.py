@@ -40,6 +40,9 @@ _FLAT_AXIS = 1e-9
 horizontal or vertical line has no extremum to add, and its derivative's roots are pure noise."""
 _END_PARAM = 1e-6
 """Roots nearer an end than this are that end, found again with rounding error: never split there."""
+_PASSES = 8
+"""Passes of collapsed-segment removal at most; each removes at least every other collapsed segment of
+a run, so real outlines settle in two and only a run of 2**8 specks could need more."""
 _MAX_EXTREMA = 4
 """A cubic has at most two extrema per axis, so no segment needs more than this many rounds of splits."""
 
@@ -169,14 +172,16 @@ def _collapsed(controls: np.ndarray, tolerance: float) -> np.ndarray:
 def _without_collapsed(contour: np.ndarray, tolerance: float) -> np.ndarray:
     """One contour with collapsed segments removed, each removal handing its end to its predecessor.
 
-    The kept segments form a stack. A segment is judged once its end is known: when the next kept
-    segment arrives (or, for the last, the first kept one, around the cycle). Removing the top
-    changes only its predecessor, now the top, which is judged again against the same end. Each
-    segment is pushed and popped at most once, so the cost is linear in the segment count; a
-    segment whose end did not change reuses the vectorised test of the whole contour.
+    One pass around the contour, from a segment that is not collapsed, keeps a stack of the segments
+    kept so far, each with its *anchor*: where its end was when it was kept. A collapsed segment is
+    removed only if that moves the end of the segment before it no farther than ``tolerance`` from its
+    anchor, so removals never add up to a drift: a curve sampled finer than ``tolerance`` loses every
+    other point instead of collapsing into one long segment. A removal can make its predecessor
+    collapsed in turn, which is then removed on the same terms. Each segment is pushed and popped at
+    most once: the cost is linear in the segment count.
 
     Shape:
-        contour: ``(3k, 2)``; returns ``(3k', 2)`` with ``k' <= k``.
+        contour: ``(3k, 2)``; returns ``(3k', 2)`` with ``k' <= k``, the kept segments in their order.
     """
     triples = contour.reshape(-1, 3, 2)
     count = len(triples)
@@ -184,22 +189,22 @@ def _without_collapsed(contour: np.ndarray, tolerance: float) -> np.ndarray:
     if not original.any():
         return contour
 
-    def collapsed(index: int, end: int) -> bool:
-        if end == (index + 1) % count:
-            return bool(original[index])
-        points = [*triples[index].tolist(), triples[end][0].tolist()]
+    def collapsed(index: int, end: np.ndarray) -> bool:
+        points = [*triples[index].tolist(), end.tolist()]
         return all(math.dist(a, b) <= tolerance for n, a in enumerate(points) for b in points[n + 1:])
 
-    kept: list[int] = []
-    for index in range(count):
-        while kept and collapsed(kept[-1], index):
+    first = int(np.argmin(original))  # the first segment that is not collapsed (0 when all are)
+    kept: list[tuple[int, np.ndarray]] = [(first, triples[(first + 1) % count][0])]
+    for step in range(1, count):
+        index = (first + step) % count
+        end = triples[(index + 1) % count][0]
+        if not (original[index] and math.dist(end, kept[-1][1]) <= tolerance):
+            kept.append((index, end))
+            continue
+        # Removed: the top of the stack now ends at `end`, which may collapse it as well.
+        while len(kept) > 1 and collapsed(kept[-1][0], end) and math.dist(end, kept[-2][1]) <= tolerance:
             kept.pop()
-        kept.append(index)
-    while len(kept) > 1 and collapsed(kept[-1], kept[0]):
-        kept.pop()
-    if len(kept) == 1 and collapsed(kept[0], kept[0]):
-        kept.pop()
-    return triples[kept].reshape(-1, 2)
+    return triples[sorted(index for index, _ in kept)].reshape(-1, 2)
 
 
 def _has_ink(contour: np.ndarray, tolerance: float) -> bool:
@@ -221,9 +226,10 @@ def drop_degenerate_segments(contours: Sequence[np.ndarray], *, tolerance: float
     """Contours without segments that collapsed to a point, and without contours that collapsed entirely.
 
     A segment is degenerate when all four of its points lie within ``tolerance`` of each other. It is
-    removed and the previous segment ends where it ended instead, which moves that one end by at most
-    ``tolerance``. This repeats until no segment is degenerate (a removal can shorten a neighbour), so
-    the result is stable under a second call; the work is linear in the number of segments. A contour
+    removed and the previous segment ends where it ended instead, as long as that moves the previous
+    segment's end at most ``tolerance`` from where it was (a chain of removals never drifts further).
+    A removal that collapses the previous segment removes it too, on the same terms; the work is
+    linear in the number of segments. A contour
     is dropped when fewer than two segments are left or the ink it fills (each lobe of a
     self-intersecting contour counted) is below a strip ``tolerance`` wide along its longer side.
 
@@ -239,8 +245,14 @@ def drop_degenerate_segments(contours: Sequence[np.ndarray], *, tolerance: float
     result = []
     for contour in contours:
         contour = np.asarray(contour, dtype=np.float64)
-        if len(contour) >= 3:
-            contour = _without_collapsed(contour, tolerance)
+        # A segment kept in one pass (its removal would have drifted the joint) may go in the next, with
+        # its neighbour's end as the new anchor; passes stop when nothing changes, at most _PASSES.
+        for _ in range(_PASSES):
+            if len(contour) < 3:
+                break
+            before, contour = len(contour), _without_collapsed(contour, tolerance)
+            if len(contour) == before:
+                break
         if len(contour) < 6 or not _has_ink(contour, tolerance):
             continue
         result.append(contour)
