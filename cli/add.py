@@ -27,6 +27,8 @@ from wai_font.errors import ConfigError, OutlineFileError
 @click.option("--keep-family", is_flag=True, help="Leave every name record and CFF name as in FONT: only glyphs and features are added (release builds).")
 @click.option("--force", is_flag=True, help="Replace an existing output.")
 @click.option("--face", type=click.IntRange(min=0), default=None, help="Which font of a .ttc/.otc collection (0-based); the output is that one font.")
+@click.option("--simplify", "simplify_em", type=click.FloatRange(min=0), default=0.0, show_default=True,
+              help="Join runs of curve segments within this many em (0: keep the SVG's points).")
 @click.option("--strict", is_flag=True, help="Refuse an input font that OTS (the sanitizer browsers run) rejects, instead of warning.")
 def add(
     font: Path,
@@ -38,6 +40,7 @@ def add(
     keep_family: bool,
     force: bool,
     face: int | None,
+    simplify_em: float,
     strict: bool,
 ) -> None:
     """Add the outline(s) to FONT as alternates reached by a new ssNN and salt."""
@@ -45,7 +48,7 @@ def add(
     from wai_font.fontio.naming import check_family_options
     from wai_font.fontio.sanitize import check_input_with_ots
     from wai_font.fontio.svg import read_glyph_svg
-    from wai_font.geometry import clean_outline
+    from wai_font.geometry import clean_outline, simplify_outline
 
     check_family_options(family_name, keep_family)
     if len(glyphs) != len(outlines):
@@ -60,7 +63,8 @@ def add(
             raise ConfigError(f"Glyph {base!r} is given twice; pass each --glyph once.")
         read_glyph(source, base)  # refuses a base with no outline (space) before anything is written
         # An editor's SVG may lack points at extrema or carry zero-length segments, as the optimiser's may.
-        alternates[base] = clean_outline(read_glyph_svg(outline, source.metrics.ascender))
+        cleaned = clean_outline(read_glyph_svg(outline, source.metrics.ascender))
+        alternates[base] = simplify_outline(cleaned, simplify_em * source.metrics.units_per_em)
         if not alternates[base]:
             raise OutlineFileError(f"The outline file {outline} fills no visible ink (every contour is under half a "
                                    "font unit wide); draw the glyph in font units, as `wai-font build` exports it.")

@@ -74,6 +74,8 @@ def _deterministic_torch() -> None:
               help="Gray level of corners the perspective warp uncovers (official code: 0, black).")
 @click.option("--views", type=click.IntRange(min=1), default=1, show_default=True,
               help="Augmented views per glyph and step in the guidance batch (the paper: 1).")
+@click.option("--simplify", "simplify_em", type=click.FloatRange(min=0), default=0.001, show_default=True,
+              help="Join runs of curve segments in the written glyph within this many em (0: the optimiser's points).")
 @click.option("--checkpoint-every", type=click.IntRange(min=0), default=0, help="Save a resumable checkpoint every N steps.")
 @click.option("--resume", is_flag=True, help="Continue from the checkpoint next to the output.")
 @click.option("--cache", "cache_dir", type=click.Path(path_type=Path, file_okay=False),
@@ -84,7 +86,8 @@ def _deterministic_torch() -> None:
 def build(font: Path, concept: str, glyphs: tuple[str, ...], output: Path | None, family_name: str | None,
           keep_family: bool, face: int | None, model: str | None, allow_pickle: bool, steps: int, seed: int, device: str,
           precision: str, preview_dir: Path | None, prompt: str | None, negative_prompt: str, guidance_scale: float,
-          lr: float, acap_weight: float, tone_weight: float, augment_fill: float, views: int, checkpoint_every: int,
+          lr: float, acap_weight: float, tone_weight: float, augment_fill: float, views: int, simplify_em: float,
+          checkpoint_every: int,
           resume: bool, cache_dir: Path | None, no_cache: bool, force: bool, quiet: bool) -> None:
     """Optimise GLYPHS of FONT so they depict CONCEPT and write a new font with them as alternates."""
     from wai_font.batch.cache import default_cache_dir
@@ -98,6 +101,7 @@ def build(font: Path, concept: str, glyphs: tuple[str, ...], output: Path | None
                           keep_family=keep_family, preview_dir=preview_dir, face=face, model=model or DEFAULT_MODEL, allow_pickle=allow_pickle,
                           prompt=prompt, negative_prompt=negative_prompt, seed=seed, device=device,
                           precision=precision, force=force, checkpoint_every=checkpoint_every, resume=resume,
+                          simplify_em=simplify_em,
                           cache=None if no_cache else cache_dir or default_cache_dir())
     plan = check_build(checked)  # no torch yet: a mistake is one line in a second
     require_generate("wai-font build")  # `pip install wai-font` has no torch: after the checks, before it loads

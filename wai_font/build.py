@@ -23,7 +23,7 @@ import json
 import logging
 import platform
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -99,6 +99,9 @@ class BuildConfig:
     """Continue from the checkpoint next to the output."""
     cache: Path | None = None
     """Glyph cache folder (:mod:`wai_font.batch.cache`): a group optimised before is reused; None: no cache."""
+    simplify_em: float = 0.001
+    """How far (in em) the written glyph may move when runs of its curve segments are joined into one
+    (:func:`wai_font.geometry.simplify_outline`); the SVG keeps the optimiser's points; 0: no joining."""
 
 
 @dataclass(frozen=True)
@@ -225,10 +228,19 @@ def build(config: BuildConfig, on_step: Callable[[StepReport], None] | None = No
                        report=plan.paths.report, warnings=written.warnings, skipped_steps=entries[0].skipped_steps)
 
 
+def outlines_to_write(config: BuildConfig, font: FontSource,
+                      contours: Mapping[str, Sequence[np.ndarray]]) -> dict[str, list[np.ndarray]]:
+    """The optimised outlines as the font gets them: simplified within ``config.simplify_em``."""
+    from wai_font.geometry import simplify_outline
+
+    tolerance = config.simplify_em * font.metrics.units_per_em
+    return {name: simplify_outline(outline, tolerance) for name, outline in contours.items()}
+
+
 def _write_font(config: BuildConfig, plan: BuildPlan, contours: dict[str, list[np.ndarray]]) -> WriteReport:
     """The new font; when it still fails, the error says where the optimised outlines are kept."""
     try:
-        return write_alternates(plan.font, config.concept, contours, plan.paths.font,
+        return write_alternates(plan.font, config.concept, outlines_to_write(config, plan.font, contours), plan.paths.font,
                                 family_name=config.family_name, keep_family=config.keep_family, force=config.force)
     except WaiFontError as error:
         kept = ", ".join(str(path) for path in plan.paths.svgs)

@@ -36,7 +36,7 @@ import numpy as np
 from wai_font.batch.cache import GlyphCache, GlyphEntry, store_group
 from wai_font.batch.manifest import FONT_LEVEL, FontEntry, Manifest
 from wai_font.build import (BuildConfig, BuildPlan, _device, _guidance, check_build, glyph_cache_keys, optimise_group,
-                            proof_text)
+                            outlines_to_write, proof_text)
 from wai_font.errors import WaiFontError
 from wai_font.fontio import FontSource, WriteReport, atomic_write_bytes, open_font, write_alternates
 from wai_font.fontio.naming import default_output_path
@@ -302,7 +302,8 @@ def write_font(font: FontPlan, contours: Mapping[str, Sequence[np.ndarray]], *, 
             suffix = {"ufo": ".ufo", "ttf": ".ttf", "otf": ".otf"}[source.format]
             target = font.output if last else Path(scratch) / f"concept{number}{suffix}"
             config = group.config
-            reports.append(write_alternates(source, config.concept, {n: contours[n] for n in group.plan.names}, target,
+            written = outlines_to_write(config, source, {n: contours[n] for n in group.plan.names})
+            reports.append(write_alternates(source, config.concept, written, target,
                                             family_name=config.family_name, keep_family=config.keep_family,
                                             force=config.force or not last, dry_run=dry_run and last))
             if not last:

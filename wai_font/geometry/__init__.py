@@ -19,6 +19,7 @@ from wai_font.geometry.contours import (
     segment_indices,
     winding_numbers,
 )
+from wai_font.geometry.simplify import simplify_contours, simplify_outline
 # Outline, the canvas frame, subdivision and triangulation hold torch tensors; cleanup and contours are
 # numpy only. Those four load on first use, so writing a font (``wai-font add``, the ufo2ft plugins)
 # never imports torch: ``pip install wai-font`` has no torch.
@@ -64,6 +65,8 @@ __all__ = [
     "outline_length",
     "reference_font_height",
     "segment_indices",
+    "simplify_contours",
+    "simplify_outline",
     "split_at_extrema",
     "subdivide",
     "target_point_count",

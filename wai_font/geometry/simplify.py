@@ -32,6 +32,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from wai_font.fontio.segments import cubic_segments, is_line
+from wai_font.geometry.cleanup import split_at_extrema
 
 MAX_RUN = 12
 """Most segments one merged cubic may replace (bounds each fit's cost)."""
@@ -201,3 +202,16 @@ def simplify_contours(contours: Sequence[np.ndarray], tolerance: float) -> list[
     if tolerance == 0.0 or sum(len(c) // 3 for c in contours) > MAX_SEGMENTS:
         return [c.copy() for c in contours]
     return [_simplify_contour(c, tolerance) if len(c) else c.copy() for c in contours]
+
+
+def simplify_outline(contours: Sequence[np.ndarray], tolerance: float) -> list[np.ndarray]:
+    """A cleaned outline (:func:`~wai_font.geometry.cleanup.clean_outline`) simplified for writing:
+    runs joined within ``tolerance`` (:func:`simplify_contours`), then on-curve points put back at the
+    extrema of the joined curves. ``tolerance`` 0 returns the contours unchanged.
+
+    Shape:
+        each contour: ``(3k, 2)`` in font units; returns the simplified contours.
+    """
+    if tolerance == 0.0:
+        return [np.asarray(c, dtype=np.float64).copy() for c in contours]
+    return split_at_extrema(simplify_contours(contours, tolerance))
