@@ -57,7 +57,7 @@ def test_empty_concept_is_config_error(concept):
 
 def test_alternate_glyph_name_rejects_invalid():
     assert alternate_glyph_name("uni0042", "bear") == "uni0042.bear"
-    with pytest.raises(GlyphError, match="not a valid glyph name"):
+    with pytest.raises(GlyphError, match="at most 63"):
         alternate_glyph_name("B" * 60, "bear")
 
 

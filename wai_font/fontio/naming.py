@@ -65,15 +65,32 @@ def concept_suffix(concept: str) -> str:
     return folded[:MAX_SUFFIX_LENGTH].rstrip("_")
 
 
+DEVELOPMENT_NAME_RE = re.compile(r"^(?![.0-9-])[a-zA-Z._0-9-]{1,63}$")
+"""Glyph names some real fonts ship (Noto's ``kashida-ar``, ``a-gujarati``): the production set plus ``-``,
+which the AFDKO feature-file syntax allows in names that do not start with it."""
+
+
 def alternate_glyph_name(base: str, suffix: str) -> str:
-    """``base.suffix``, checked against the production glyph-name rules."""
+    """``base.suffix``, checked against the production glyph-name rules.
+
+    The suffix is always a production name (:func:`concept_suffix`). A base glyph that the font itself
+    names with a ``-`` keeps its name: the alternate follows the font's own naming, and the part before
+    the first period still maps it back to the base's character.
+    """
     name = f"{base}.{suffix}"
-    if not GLYPH_NAME_RE.match(name):
+    if GLYPH_NAME_RE.match(name):
+        return name
+    if len(name) > 63:
         raise GlyphError(
-            f"Alternate name {name!r} is not a valid glyph name (at most 63 of A-Z a-z 0-9 . _); "
-            "use a shorter concept."
+            f"Alternate name {name!r} has {len(name)} characters and glyph names have at most 63; "
+            "use a shorter --concept."
         )
-    return name
+    if DEVELOPMENT_NAME_RE.match(base):
+        return name
+    raise GlyphError(
+        f"The font names the glyph {base!r} with characters no glyph name may have (only A-Z a-z 0-9 . _ -); "
+        "rename it in the font's source, or choose the glyph by its character."
+    )
 
 
 def _title_words(concept: str) -> str:
