@@ -78,9 +78,14 @@ def add(
         click.echo(f"warning: {message}", err=True)
     click.echo(f"wrote {report.output}")
     # What HarfBuzz does with the written file, not what the writer meant: a shaper may never reach it.
-    reached = {alt.name: alt for alt in inspect_font(open_font(report.output)).alternates}
+    written = open_font(report.output)
+    reached = inspect_font(written).alternates
+    # A UFO compiled to a binary carries production names (uni0042.bear): find its base by character too.
+    characters = {name: code for code, name in source.character_map().items()}
     for base, name in report.alternates.items():
-        found = reached.get(name)
+        written_base = written.character_map().get(characters.get(base, -1), base)
+        found = next((alt for alt in reached if alt.name == name), None) or next(
+            (alt for alt in reached if alt.base == written_base and alt.concept == concept), None)
         salt = f"salt {found.salt_index}" if found and found.salt_index else "no salt"
         if found and found.feature_tag:
             reach = f"{found.feature_tag} {concept!r}"

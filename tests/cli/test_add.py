@@ -74,6 +74,15 @@ def test_add_otf_through_the_installed_script(tmp_path: Path, cantarell: Path) -
     assert kerning_mismatches(cantarell, output, "B", {"ss02": True}) == []
 
 
+def test_add_ufo_to_a_binary_reports_the_set_harfbuzz_reaches(tmp_path: Path, sample_ufo: Path) -> None:
+    svg = write_outline_svg(sample_ufo, "B", tmp_path / "B.svg")
+    output = tmp_path / "QuicksandSampleBear-Regular.ttf"
+    result = run("add", sample_ufo, "--glyph", "B", "--concept", "bear", "--outline", svg, "-o", output)
+    assert result.exit_code == 0, result.output
+    assert "B -> B.bear  (ss02 'bear', salt 1)" in result.output
+    assert shape_names(output, "Bear", {"ss02": True})[0] == "uni0042.bear"
+
+
 def test_add_ufo_compiles_and_shapes_like_the_binary(tmp_path: Path, sample_ufo: Path) -> None:
     svg = write_outline_svg(sample_ufo, "B", tmp_path / "B.svg")
     output = tmp_path / "out.ufo"
