@@ -10,7 +10,7 @@ from fontTools.misc.bezierTools import calcCubicBounds
 from tests.fontio.helpers import warped
 from wai_font.fontio.segments import is_line
 from tests.geometry.glyphs import glyph_contours, line_contour, square
-from wai_font.geometry import (clean_outline, contour_signed_area, drop_degenerate_segments, flatten,
+from wai_font.geometry import (clean_outline, contour_signed_area, drop_degenerate_segments, flatten, level_extremum_handles,
                                merge_collinear_lines, segment_indices, split_at_extrema)
 
 QUICKSAND, CANTARELL = "Quicksand-Regular.ttf", "Cantarell-Regular.otf"
@@ -246,3 +246,26 @@ def test_a_curve_sampled_finer_than_the_tolerance_keeps_its_shape():
     assert contour_signed_area(kept[0]) == pytest.approx(contour_signed_area(circle), rel=1e-4)
     assert np.abs(np.hypot(*kept[0][0::3].T) - 300.0).max() < 0.01  # every kept point is still on the circle
     assert segment_counts(drop_degenerate_segments(kept)) == segment_counts(kept)
+
+
+def test_handles_beside_an_unsplit_extremum_turn_level():
+    from wai_font.geometry.cleanup import SNAP_MAX_MOVE
+
+    # Leaving (0, 0) the first handle dips 1 unit: the minimum of y sits at t ~ 0.02, too near to split.
+    contour = np.array([[0.0, 0.0], [60.0, -1.0], [140.0, 60.0], [200.0, 100.0], [100.0, 100.0], [0.0, 100.0]])
+    assert split_at_extrema([contour])[0].shape == contour.shape
+    assert overshoot([contour]) > 0.005
+    leveled = level_extremum_handles([contour])[0]
+    assert leveled[1, 1] == leveled[0, 1] == 0.0 and overshoot([leveled]) < 1e-9
+    assert np.abs(leveled - contour).max() <= SNAP_MAX_MOVE
+    np.testing.assert_array_equal(level_extremum_handles([leveled])[0], leveled)  # idempotent
+    # A steep handle is a real shape, not a hair off level: left alone.
+    steep = contour.copy()
+    steep[1] = [10.0, -8.0]
+    np.testing.assert_array_equal(level_extremum_handles([steep])[0], steep)
+
+
+def test_clean_outline_leaves_no_bulge_past_any_point():
+    for font, name in ((QUICKSAND, "B"), (QUICKSAND, "g"), (CANTARELL, "Q")):
+        contours = warped(glyph_contours(font, name), 1000)
+        assert overshoot(clean_outline(contours)) < 1e-6, (font, name)

@@ -7,8 +7,8 @@ exact inverse, areas and bounds are computed in closed form. Only :mod:`wai_font
 :mod:`wai_font.fontio.segments` (the writers' line test, which cleanup must agree with) are imported from below.
 """
 
-from wai_font.geometry.cleanup import (clean_outline, drop_degenerate_segments, merge_collinear_lines,
-                                       split_at_extrema)
+from wai_font.geometry.cleanup import (clean_outline, drop_degenerate_segments, level_extremum_handles,
+                                       merge_collinear_lines, split_at_extrema)
 from wai_font.geometry.contours import (
     ContourNesting,
     classify,
@@ -57,6 +57,7 @@ __all__ = [
     "contour_signed_area",
     "clean_outline",
     "drop_degenerate_segments",
+    "level_extremum_handles",
     "merge_collinear_lines",
     "evaluate",
     "fit_frame",

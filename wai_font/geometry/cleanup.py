@@ -8,7 +8,10 @@ Type designers expect two things of every outline they open (and font validators
   bounding boxes and later editing all rely on it. The optimiser moves control points freely, so the
   extrema of a warped bowl drift into the middle of its segments. :func:`split_at_extrema` puts them
   back by splitting each cubic where its derivative changes sign, with exact de Casteljau
-  subdivision: the curve itself does not move at all, only points are added.
+  subdivision: the curve itself does not move at all, only points are added. An extremum within a
+  sliver of an existing point is not split; :func:`level_extremum_handles` turns the handle there
+  exactly level instead (a move of a unit or two), or quadratic conversion and rounding keep a hair
+  of bulge past the point that FontForge's validation flags as a missing extremum.
 * **No degenerate segments.** Adam can pull the four points of a segment onto one spot, and an SVG
   editor can leave a zero-length closing segment. Such a segment draws nothing but shows up as a
   stacked point, trips ``outline_short_segments`` and breaks tangent continuity at the join.
@@ -45,6 +48,10 @@ _PASSES = 8
 a run, so real outlines settle in two and only a run of 2**8 specks could need more."""
 _MAX_EXTREMA = 4
 """A cubic has at most two extrema per axis, so no segment needs more than this many rounds of splits."""
+SNAP_DEGREES = 10.0
+"""A handle within this angle of horizontal (vertical) is turned level at an extremum beside it."""
+SNAP_MAX_MOVE = 4.0
+"""...when that moves the handle by at most this many font units."""
 
 
 def _split_cubic(controls: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
@@ -73,7 +80,7 @@ def _extremum_params(controls: np.ndarray, min_fraction: float) -> list[float]:
     d0, d1, d2 = controls[1] - controls[0], controls[2] - controls[1], controls[3] - controls[2]
     a, b, c = d0 - 2.0 * d1 + d2, 2.0 * (d1 - d0), d0
     span = controls.max(axis=0) - controls.min(axis=0)
-    roots: list[float] = []
+    roots: list[tuple[float, int]] = []
     for axis in range(2):
         if span[axis] < _FLAT_AXIS:
             continue
@@ -81,19 +88,35 @@ def _extremum_params(controls: np.ndarray, min_fraction: float) -> list[float]:
         qa, qb, qc = a[axis] / scale, b[axis] / scale, c[axis] / scale
         if abs(qa) < 1e-12:
             if abs(qb) > 1e-12:
-                roots.append(-qc / qb)
+                roots.append((-qc / qb, axis))
             continue
         discriminant = qb * qb - 4.0 * qa * qc
         if discriminant <= 1e-12:
             continue
         root = np.sqrt(discriminant)
-        roots += [(-qb + root) / (2.0 * qa), (-qb - root) / (2.0 * qa)]
+        roots += [((-qb + root) / (2.0 * qa), axis), ((-qb - root) / (2.0 * qa), axis)]
     kept: list[float] = []
     margin = max(min_fraction, _END_PARAM)
-    for t in sorted(float(r) for r in roots if margin < r < 1.0 - margin):
+
+    def wanted(t: float, axis: int) -> bool:
+        # Near an end, a root is split only where leveling the handle there would move it too far.
+        if t <= margin:
+            return t > _END_PARAM and not _levelable(controls[0], controls[1], axis)
+        if t >= 1.0 - margin:
+            return t < 1.0 - _END_PARAM and not _levelable(controls[3], controls[2], axis)
+        return True
+
+    for t in sorted(float(r) for r, axis in roots if wanted(float(r), axis)):
         if not kept or t - kept[-1] >= min_fraction:
             kept.append(t)
     return kept
+
+
+def _levelable(point: np.ndarray, handle: np.ndarray, axis: int) -> bool:
+    """Whether turning ``handle`` level on ``axis`` (its coordinate set to ``point``'s) is a small move:
+    within :data:`SNAP_DEGREES` of level and at most :data:`SNAP_MAX_MOVE` units."""
+    across, along = abs(float(handle[axis] - point[axis])), abs(float(handle[1 - axis] - point[1 - axis]))
+    return across <= SNAP_MAX_MOVE and across <= math.tan(math.radians(SNAP_DEGREES)) * along
 
 
 def _split_segment(controls: np.ndarray, params: Sequence[float]) -> list[np.ndarray]:
@@ -133,10 +156,11 @@ def split_at_extrema(contours: Sequence[np.ndarray], *, min_fraction: float = 0.
     """Contours with an on-curve point added at every interior x and y extremum of every segment.
 
     Each cubic is split exactly (de Casteljau) at the roots of its derivative, per axis, that lie in
-    ``(min_fraction, 1 - min_fraction)``. A root nearer an end is left alone: the existing on-curve
-    point is already at the extremum to within a fraction of the segment, and splitting there would
-    leave a sliver segment of a unit or less, which designers and fontbakery like less than a handle
-    a hair off horizontal. A segment within :data:`wai_font.fontio.segments.LINE_TOLERANCE` of its
+    ``(min_fraction, 1 - min_fraction)``. A root nearer an end is left for
+    :func:`level_extremum_handles` when the handle there is within a small move of level (the existing
+    on-curve point is already at the extremum to within a fraction of the segment, and splitting
+    there would leave a sliver segment of a unit or less, which designers and fontbakery like less);
+    where leveling would move the handle further, it is split too. A segment within :data:`wai_font.fontio.segments.LINE_TOLERANCE` of its
     chord is written as a line, so it stays one segment whatever its wobble.
 
     Args:
@@ -157,6 +181,66 @@ def split_at_extrema(contours: Sequence[np.ndarray], *, min_fraction: float = 0.
                 rows.append(piece[:3])
         result.append(np.concatenate(rows, axis=0) if rows else contour.copy())
     return result
+
+
+def level_extremum_handles(contours: Sequence[np.ndarray], *, min_fraction: float = 0.05) -> list[np.ndarray]:
+    """Contours whose handles are turned exactly level where an extremum sits within ``min_fraction``
+    of an on-curve point (see :func:`_level_handles`); run after :func:`split_at_extrema`.
+
+    Shape:
+        each contour: ``(3k, 2)``; returns contours of the same shapes.
+    """
+    return [_level_handles(np.asarray(c, dtype=np.float64), min_fraction) if len(c) else np.asarray(c).copy()
+            for c in contours]
+
+
+def _level_handles(contour: np.ndarray, min_fraction: float) -> np.ndarray:
+    """Handles turned exactly level where an extremum sits within ``min_fraction`` of an on-curve point.
+
+    :func:`split_at_extrema` leaves such an extremum unsplit, but the curve still bulges past the
+    point by a hair, and quadratic conversion and rounding keep that bulge: FontForge's validation
+    flags the glyph for missing extrema. Turning the handle on that side level (its coordinate on the
+    extremum's axis set to the point's) puts the extremum exactly on the point; the other handle of a
+    smooth point turns with it, so the point stays smooth. Only a handle within :data:`SNAP_DEGREES`
+    of level that moves by at most :data:`SNAP_MAX_MOVE` units is turned; lines are left alone.
+
+    Shape:
+        contour: ``(3k, 2)``; returns a new ``(3k, 2)``.
+    """
+    points = contour.copy()
+    count = len(points)
+    for segment_index, controls in enumerate(cubic_segments(contour)):
+        if is_line(*controls):
+            continue
+        start = 3 * segment_index
+        for axis in range(2):
+            for at_start in (True, False):
+                if not _extremum_near_end(controls, axis, at_start, min_fraction):
+                    continue
+                point = start if at_start else (start + 3) % count
+                handle = start + 1 if at_start else start + 2
+                other = (point - 1) % count if at_start else (point + 1) % count
+                offset = points[handle] - points[point]
+                if offset[axis] == 0.0 or not _levelable(points[point], points[handle], axis):
+                    continue
+                other_offset = points[other] - points[point]
+                smooth = float(np.cross(offset, other_offset)) ** 2 <= (
+                    math.sin(math.radians(SNAP_DEGREES)) ** 2 * float(offset @ offset) * float(other_offset @ other_offset))
+                points[handle, axis] = points[point, axis]
+                if smooth and float(offset @ other_offset) < 0 and abs(other_offset[axis]) <= SNAP_MAX_MOVE:
+                    points[other, axis] = points[point, axis]
+    return points
+
+
+def _extremum_near_end(controls: np.ndarray, axis: int, at_start: bool, min_fraction: float) -> bool:
+    """Whether the cubic's coordinate on ``axis`` turns within ``min_fraction`` of the chosen end."""
+    d0, d1, d2 = (controls[i + 1, axis] - controls[i, axis] for i in range(3))
+    a, b, c = d0 - 2.0 * d1 + d2, 2.0 * (d1 - d0), d0
+    roots = np.roots([a, b, c]) if abs(a) > 1e-12 else (np.array([-c / b]) if abs(b) > 1e-12 else np.array([]))
+    real = [float(r.real) for r in np.atleast_1d(roots) if abs(complex(r).imag) < 1e-12]
+    window = (lambda t: 0.0 < t <= min_fraction) if at_start else (lambda t: 1.0 - min_fraction <= t < 1.0)
+    # A sign change of the derivative: not a double root.
+    return any(window(t) and (2 * a * t + b) != 0.0 for t in real)
 
 
 def _collapsed(controls: np.ndarray, tolerance: float) -> np.ndarray:
@@ -372,10 +456,10 @@ def merge_collinear_lines(contours: Sequence[np.ndarray], *, tolerance: float = 
 
 def clean_outline(contours: Sequence[np.ndarray]) -> list[np.ndarray]:
     """Everything designers expect of a written outline: drop collapsed segments, merge straight runs,
-    then add on-curve points at extrema (that order: merging first keeps lines whole, splitting last
-    never touches lines).
+    then add on-curve points at extrema and level the handles beside the extrema left unsplit (that
+    order: merging first keeps lines whole, splitting last never touches lines).
 
     Shape:
         each contour: ``(3k, 2)`` in font units; returns the cleaned contours.
     """
-    return split_at_extrema(merge_collinear_lines(drop_degenerate_segments(contours)))
+    return level_extremum_handles(split_at_extrema(merge_collinear_lines(drop_degenerate_segments(contours))))

@@ -32,7 +32,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from wai_font.fontio.segments import cubic_segments, is_line
-from wai_font.geometry.cleanup import split_at_extrema
+from wai_font.geometry.cleanup import level_extremum_handles, split_at_extrema
 
 MAX_RUN = 12
 """Most segments one merged cubic may replace (bounds each fit's cost)."""
@@ -214,4 +214,4 @@ def simplify_outline(contours: Sequence[np.ndarray], tolerance: float) -> list[n
     """
     if tolerance == 0.0:
         return [np.asarray(c, dtype=np.float64).copy() for c in contours]
-    return split_at_extrema(simplify_contours(contours, tolerance))
+    return level_extremum_handles(split_at_extrema(simplify_contours(contours, tolerance)))
