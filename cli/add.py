@@ -86,6 +86,9 @@ def add(
         written_base = written.character_map().get(characters.get(base, -1), base)
         found = next((alt for alt in reached if alt.name == name), None) or next(
             (alt for alt in reached if alt.base == written_base and alt.concept == concept), None)
+        if found is None and name not in written.glyph_names:
+            click.echo(f"  {base} -> {name}  (the font stores no glyph names: reach it by glyph id)")
+            continue
         salt = f"salt {found.salt_index}" if found and found.salt_index else "no salt"
         if found and found.feature_tag:
             reach = f"{found.feature_tag} {concept!r}"

@@ -76,7 +76,7 @@ from wai_font.fontio.inspect import written_by_wai_font
 from wai_font.fontio.naming import alternate_glyph_name, concept_suffix, output_family, rename_binary
 from wai_font.fontio.output import atomic_write_bytes, check_output_kind, check_output_path
 from wai_font.fontio.reader import FontSource, decompile_tables
-from wai_font.fontio.segments import cubic_segments, is_line, orient_contours
+from wai_font.fontio.segments import cubic_segments, flatten_contour, is_line, orient_contours
 from wai_font.fontio.types import WriteReport
 
 log = logging.getLogger(__name__)
@@ -101,6 +101,35 @@ def _skia_path(contours: Sequence[np.ndarray]) -> pathops.Path:
                 pen.curveTo(tuple(c1), tuple(c2), tuple(p1))
         pen.closePath()
     return path
+
+
+MAX_SELF_CROSSINGS = 5000
+"""Overlap removal is skipped (overlaps kept, with a warning) for an outline crossing itself more often:
+skia's cost grows with the crossings (a 1,001-point star polygon, about 400,000 crossings: 7 s; twice
+the points: over a minute), while a real alternate crosses itself a few dozen times at most."""
+
+
+def _crossings_exceed(contours: Sequence[np.ndarray], limit: int) -> bool:
+    """Whether the flattened contours cross each other (or themselves) more than ``limit`` times.
+
+    Counted in blocks with shapely's tree, so a tangle stops the count early instead of costing its
+    full number of crossings.
+    """
+    import shapely
+
+    pieces = []
+    for contour in contours:
+        polygon = flatten_contour(np.asarray(contour, dtype=np.float64), 4)
+        pieces.append(np.stack([polygon, np.roll(polygon, -1, axis=0)], axis=1))
+    lines = shapely.linestrings(np.concatenate(pieces))
+    tree = shapely.STRtree(lines)
+    count = 0
+    for start in range(0, len(lines), 256):
+        left, right = tree.query(lines[start : start + 256], predicate="crosses")
+        count += int((right > left + start).sum())
+        if count > limit:
+            return True
+    return False
 
 
 def _without_overlaps(path: pathops.Path, glyph_name: str, warnings: list[str]) -> pathops.Path:
@@ -149,12 +178,22 @@ def _validated(base: str, contours: Sequence[np.ndarray]) -> list[np.ndarray]:
     return arrays
 
 
+MAX_POST2_NAMES = 65535 - 258
+"""post format 2 indexes names with 16 bits after the 258 standard Macintosh names: a font with more
+glyphs keeps format 3 (no names stored), as it came."""
+MAX_TRUETYPE_POINTS = 65535
+"""A TrueType glyph's point indices are 16-bit."""
+
+
 def _add_glyf_glyph(ttfont: TTFont, name: str, path: pathops.Path) -> tuple[int, int, int, int]:
     """Add the quadratic glyph; returns its stored box, the control box of its points."""
     tt_pen = TTGlyphPen(None)
     pen = Cu2QuPen(tt_pen, CU2QU_MAX_ERR_EM * ttfont["head"].unitsPerEm, reverse_direction=False, all_quadratic=True)
     path.draw(pen)
     glyph = tt_pen.glyph()
+    if glyph.numberOfContours > 0 and len(glyph.coordinates) > MAX_TRUETYPE_POINTS:
+        raise GlyphError(f"{name} needs {len(glyph.coordinates)} TrueType points once its curves are quadratic, and a "
+                         f"glyph holds at most {MAX_TRUETYPE_POINTS}; simplify the outline (e.g. --simplify 0.002).")
     glyf = ttfont["glyf"]
     glyf[name] = glyph
     glyph.recalcBounds(glyf)
@@ -438,7 +477,10 @@ def write_alternates(
 
     warnings: list[str] = []
     # CFF keeps names in its charset (and OTS rejects post 2 beside it); glyf and CFF2 need post 2.
-    if ttfont["post"].formatType == 3.0 and "CFF " not in ttfont:
+    if ttfont["post"].formatType == 3.0 and "CFF " not in ttfont and len(existing) + len(names) > MAX_POST2_NAMES:
+        warnings.append(f"{font.path.name} stores no glyph names (post format 3) and has too many glyphs for "
+                        "format 2; the alternates are reached by glyph id, and tools show them as glyphNNNNN.")
+    if ttfont["post"].formatType == 3.0 and "CFF " not in ttfont and len(existing) + len(names) <= MAX_POST2_NAMES:
         post = ttfont["post"]
         post.formatType = 2.0
         post.extraNames = []
@@ -446,7 +488,12 @@ def write_alternates(
     ttfont.setGlyphOrder(existing + list(names.values()))
     outer_clockwise = "glyf" in ttfont
     for base, name in names.items():
-        path = _without_overlaps(_skia_path(orient_contours(contours[base], outer_clockwise)), name, warnings)
+        path = _skia_path(orient_contours(contours[base], outer_clockwise))
+        if _crossings_exceed(contours[base], MAX_SELF_CROSSINGS):
+            warnings.append(f"{name} crosses itself more than {MAX_SELF_CROSSINGS} times; its overlaps are kept "
+                            "(fonts draw them filled), not removed.")
+        else:
+            path = _without_overlaps(path, name, warnings)
         if "glyf" in ttfont:
             box = _add_glyf_glyph(ttfont, name, path)
         else:
