@@ -228,6 +228,18 @@ def test_graphite_tables_kept_and_named_in_a_warning(tmp_path):
     assert _renders(output, count, (18,)) == _renders(source, count, (18,))
 
 
+def test_empty_table_browsers_reject_is_left_out(tmp_path):
+    # Nanum Gothic ships a zero-length TSI3 (a VTT source table): OTS rejects the input for it.
+    source = system_font("/usr/share/fonts/truetype/nanum/NanumGothic.ttf")
+    assert not ots_passes(source, tmp_path)[0]
+    font, base, report = _write(source, "B", tmp_path)
+    output = Path(report.output)
+    assert [w for w in report.warnings if "empty tables (TSI3)" in w]
+    assert ots_passes(output, tmp_path)[0] and "TSI3" not in TTFont(output)
+    assert shape_names(output, "B", {report.feature_tag: True}) == [report.alternates[base]]
+    assert _glyf_records(output).items() >= _glyf_records(source).items()
+
+
 def test_full_cjk_collection_face_is_refused_in_one_line(tmp_path):
     font = open_font(system_font(NOTO_CJK), 0)
     base = resolve_glyph(font, "\u4e2d")

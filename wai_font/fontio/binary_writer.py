@@ -509,6 +509,14 @@ def write_alternates(
             f"{font.path.name} is a variable font: the alternates' outlines stay the same at every axis position; "
             "only their advances follow the base glyphs."
         )
+    # A zero-length table holds nothing, and OTS (every browser) rejects the whole font for it (Nanum
+    # Gothic's empty VTT source table TSI3): dropping it loses nothing and makes the font load.
+    empty = sorted(tag for tag in ttfont.reader.keys() if ttfont.reader.tables[tag].length == 0)
+    for tag in empty:
+        del ttfont[tag]
+    if empty:
+        warnings.append(f"{font.path.name} has empty tables ({', '.join(empty)}) that browsers reject; the new font "
+                        "leaves them out.")
     graphite = [tag for tag in GRAPHITE_TABLES if tag in ttfont]
     if graphite:
         warnings.append(
