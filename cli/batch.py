@@ -65,10 +65,10 @@ def batch(manifest: Path, out: Path | None, cache_dir: Path | None, executor: st
     from wai_font.batch.manifest import read_manifest
     from wai_font.errors import WaiFontError
     from wai_font.extras import require_generate
-    from wai_font_cli.build import _deterministic_torch
+    from wai_font_cli.build import deterministic_torch
 
     require_generate("wai-font batch")
-    run = executor_for(executor, setup=_deterministic_torch)  # a bad --executor before any font is opened
+    run = executor_for(executor, setup=deterministic_torch)  # a bad --executor before any font is opened
     jobs = read_manifest(manifest)
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)

@@ -29,7 +29,7 @@ def _glyph_list(ctx: click.Context, param: click.Parameter, value: tuple[str, ..
     return tuple(items)
 
 
-def _deterministic_torch() -> None:
+def deterministic_torch() -> None:
     """Same seed, same device, same bytes: process-wide switches, so they live here and not in the library.
 
     CPU kernels are deterministic already; on CUDA, index_add (the rasterizer's accumulation) and cuDNN
@@ -135,7 +135,7 @@ def _run(checked, plan, *, steps: int, lr: float, acap_weight: float, tone_weigh
     optimize_config = OptimizeConfig(steps=steps, lr=lr, acap_weight=acap_weight, tone_peak=tone_weight, views=views,
                                      augment=AugmentConfig(fill=augment_fill))
     config = replace(checked, sds=SDSConfig(guidance_scale=guidance_scale), optimize=optimize_config)
-    _deterministic_torch()
+    deterministic_torch()
     printer = None if quiet else StepPrinter(steps)
     try:
         return run_build(config, on_step=printer, plan=plan)

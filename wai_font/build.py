@@ -182,7 +182,7 @@ def build(config: BuildConfig, on_step: Callable[[StepReport], None] | None = No
     with _timed(timings, "prepare_s"):
         plan = plan or check_build(config)
         loop = config.optimize or OptimizeConfig()
-        device = _device(config.device)
+        device = resolve_device(config.device)
         settings = _settings_fingerprint(config, loop)
         resume = (_resume_state(plan.checkpoint, settings, loop.steps, canvas_outlines(plan, loop, device)[1], device)
                   if plan.checkpoint else None)
@@ -192,7 +192,7 @@ def build(config: BuildConfig, on_step: Callable[[StepReport], None] | None = No
     if entries is None:
         # 2. Guidance: prompt embeddings once, then only the UNet and the VAE encoder stay loaded.
         with _timed(timings, "load_model_s"):
-            guidance = _guidance(config, device) if loop.sds_weight != 0 else None
+            guidance = load_guidance(config, device) if loop.sds_weight != 0 else None
         # 3. Optimise all glyphs together (one batched guidance call per step), back to font units.
         with _timed(timings, "optimize_s"):
             def save_checkpoint(state: LoopState) -> None:
@@ -363,7 +363,7 @@ def _y_limits(outline: Outline, frame: CanvasFrame, metrics: FontMetrics) -> tup
     return min(float(top), float(y.min())), max(float(bottom), float(y.max()))
 
 
-def _guidance(config: BuildConfig, device: torch.device,
+def load_guidance(config: BuildConfig, device: torch.device,
               load: Callable[..., SDComponents] | None = None) -> ScoreDistillation:
     """The concept's score distillation; ``load``: how to get the model (a batch worker keeps one loaded)."""
     from wai_font.guidance import DEFAULT_PROMPT, ScoreDistillation, SDSConfig, format_prompt, load_components
@@ -384,7 +384,7 @@ def _timed(timings: dict[str, float], key: str) -> Iterator[None]:
     timings[key] = time.perf_counter() - started
 
 
-def _device(choice: Device) -> torch.device:
+def resolve_device(choice: Device) -> torch.device:
     import torch
 
     match choice:

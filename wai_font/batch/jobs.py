@@ -35,8 +35,8 @@ import numpy as np
 
 from wai_font.batch.cache import GlyphCache, GlyphEntry, store_group
 from wai_font.batch.manifest import FONT_LEVEL, FontEntry, Manifest
-from wai_font.build import (BuildConfig, BuildPlan, _device, _guidance, check_build, glyph_cache_keys, optimise_group,
-                            outlines_to_write, proof_text)
+from wai_font.build import (BuildConfig, BuildPlan, check_build, glyph_cache_keys, load_guidance, optimise_group,
+                            outlines_to_write, proof_text, resolve_device)
 from wai_font.errors import WaiFontError
 from wai_font.fontio import FontSource, WriteReport, atomic_write_bytes, open_font, write_alternates
 from wai_font.fontio.naming import default_output_path
@@ -185,7 +185,7 @@ def look_up(batch: BatchPlan) -> None:
         loop, sds = loop_configs(font.entry.options)
         for group in font.groups:
             group.config = replace(group.config, optimize=loop, sds=sds)
-            device = _device(group.config.device)
+            device = resolve_device(group.config.device)
             group.keys = glyph_cache_keys(group.config, loop, group.plan, device) if batch.cache else None
             group.entries = ([batch.cache.get(k) for k in group.keys] if batch.cache and group.keys
                              else [None] * len(group.plan.names))
@@ -220,8 +220,8 @@ def run_group(task: GroupTask, plan: BuildPlan | None = None) -> list[GlyphEntry
     plan = plan or check_build(config)
     loop = config.optimize
     assert loop is not None, "look_up() sets the loop settings"
-    device = _device(config.device)
-    guidance = _guidance(config, device, load=_load_once) if loop.sds_weight != 0 else None
+    device = resolve_device(config.device)
+    guidance = load_guidance(config, device, load=_load_once) if loop.sds_weight != 0 else None
     entries, _ = optimise_group(config, plan, loop, guidance, device)
     if config.cache and task.keys:
         store_group(GlyphCache(config.cache), task.keys, entries, plan.names, config.concept)
