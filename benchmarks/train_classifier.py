@@ -39,7 +39,7 @@ from safetensors.torch import save_file
 from wai_font.errors import WaiFontError
 from wai_font.evaluate.glyph_image import glyph_images
 from wai_font.evaluate.model import LETTERS, LetterClassifier
-from wai_font.evaluate.scores import STYLE_MEASURES, style_representation
+from wai_font.evaluate.scores import STYLE_MEASURES, four_way_legibility, style_representation
 from wai_font.fontio import open_font, read_glyph
 
 HELD_OUT_FAMILIES = ("Cantarell", "Quicksand", "Inter")
@@ -160,16 +160,11 @@ def predict(model: LetterClassifier, images: torch.Tensor) -> tuple[torch.Tensor
     return torch.cat(logits).softmax(dim=1), torch.cat(features)
 
 
-def four_way_legibility(probs: torch.Tensor, labels: torch.Tensor, draws: int, seed: int) -> float:
-    """Mean over images and draws of p(true) / (p(true) + p(three random other letters))."""
+def mean_four_way_legibility(probs: torch.Tensor, labels: torch.Tensor, seed: int) -> float:
+    """The shipped ``legibility_4way`` score (:func:`four_way_legibility`), averaged over images."""
     rng = np.random.default_rng(seed)
-    total = 0.0
-    for _ in range(draws):
-        others = np.stack([rng.choice(np.delete(np.arange(len(LETTERS)), y), 3, replace=False) for y in labels.numpy()])
-        p_true = probs[torch.arange(len(labels)), labels]
-        p_others = probs.gather(1, torch.from_numpy(others)).sum(dim=1)
-        total += float((p_true / (p_true + p_others)).mean())
-    return total / draws
+    values = probs.double().numpy()
+    return float(np.mean([four_way_legibility(row, int(y), rng) for row, y in zip(values, labels.tolist())]))
 
 
 def style_check(model: LetterClassifier, clean: torch.Tensor, labels: torch.Tensor, family_ids: torch.Tensor,
@@ -260,7 +255,7 @@ def main() -> None:
     results = {
         "test_top1": float((predicted == test_y).float().mean()),
         "test_legibility": float(probs[torch.arange(len(test_y)), test_y].mean()),
-        "test_4way": four_way_legibility(probs, test_y, draws=20, seed=args.seed),
+        "test_4way": mean_four_way_legibility(probs, test_y, seed=args.seed),
         "test_deformed_top1": float((deformed_probs.argmax(dim=1) == test_y).float().mean()),
         "confusions": confusions.most_common(15),
         "style_check": style_check(model, test_x, test_y, test_f, seed=args.seed),
@@ -271,17 +266,17 @@ def main() -> None:
     print(json.dumps(results, indent=1))
 
     args.out.mkdir(parents=True, exist_ok=True)
-    metadata = {"letters": LETTERS, "seed": str(args.seed), "epochs": str(args.epochs),
-                "test_top1": f"{results['test_top1']:.4f}"}
+    # One metadata key holding sorted JSON: safetensors writes several keys in no fixed order.
+    metadata = {"letters": LETTERS, "seed": args.seed, "epochs": args.epochs, "test_top1": round(results["test_top1"], 4)}
     save_file({k: v.contiguous() for k, v in model.state_dict().items()},
-              str(args.out / "letter_classifier.safetensors"), metadata=metadata)
+              str(args.out / "letter_classifier.safetensors"), metadata={"wai_font": json.dumps(metadata, sort_keys=True)})
     measure = max(STYLE_MEASURES, key=lambda m: results["style_check"][m])
     bank_names = sorted(random.Random(args.seed).sample(train_names, min(BANK_FAMILIES, len(train_names))))
     bank = torch.stack([families[name][0] for name in bank_names])  # (families, 52, 1, 64, 64)
     representation = style_representation(measure, model, bank.flatten(0, 1))
     save_file({"bank": representation.reshape(len(bank_names), len(LETTERS), -1).to(torch.float16).contiguous()},
               str(args.out / "style_bank.safetensors"),
-              metadata={"measure": measure, "families": json.dumps(bank_names)})
+              metadata={"wai_font": json.dumps({"families": bank_names, "measure": measure}, sort_keys=True)})
     print(f"style measure: {measure}; wrote {args.out} in {time.monotonic() - start:.0f} s")
 
 

@@ -82,9 +82,9 @@ def load_classifier(weights_dir: Path = WEIGHTS_DIR) -> tuple[LetterClassifier, 
     model.eval()
     bank_path = str(weights_dir / "style_bank.safetensors")
     with safe_open(bank_path, framework="pt") as handle:
-        metadata = handle.metadata()
+        metadata = json.loads(handle.metadata()["wai_font"])
         vectors = handle.get_tensor("bank").to(torch.float32)
-    return model, StyleBank(metadata["measure"], tuple(json.loads(metadata["families"])), vectors)
+    return model, StyleBank(metadata["measure"], tuple(metadata["families"]), vectors)
 
 
 def four_way_legibility(probs: np.ndarray, true: int, rng: np.random.Generator) -> float:
