@@ -511,7 +511,8 @@ def write_alternates(
         )
     # A zero-length table holds nothing, and OTS (every browser) rejects the whole font for it (Nanum
     # Gothic's empty VTT source table TSI3): dropping it loses nothing and makes the font load.
-    empty = sorted(tag for tag in ttfont.reader.keys() if ttfont.reader.tables[tag].length == 0)
+    # On the bytes as read; loca is skipped, as a WOFF2 stores it inside glyf (its directory says length 0).
+    empty = sorted(tag for tag in ttfont.reader.keys() if tag != "loca" and len(ttfont.reader[tag]) == 0)
     for tag in empty:
         del ttfont[tag]
     if empty:
