@@ -551,7 +551,7 @@ def write_alternates(
         log.debug("dry run: %s would be written with %s", output, ", ".join(names.values()))
     else:
         atomic_write_bytes(output, buffer.getvalue())
-        log.info("wrote %s with %s", output, ", ".join(names.values()))
+        log.debug("wrote %s with %s", output, ", ".join(names.values()))
     return WriteReport(
         output=str(output),
         feature_tag=merge.feature_tag,

@@ -158,7 +158,7 @@ def write_ufo_alternates(
         data = compile_ufo(ufo, kind, out, original=font.ufo, original_path=Path(font.path))
         if not dry_run:
             atomic_write_bytes(out, data)
-    log.info("%s %s with %s", "checked" if dry_run else "wrote", out, ", ".join(report.alternates.values()))
+    log.debug("%s %s with %s", "checked" if dry_run else "wrote", out, ", ".join(report.alternates.values()))
     return report
 
 
