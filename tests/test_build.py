@@ -15,6 +15,7 @@ from fontTools.pens.recordingPen import RecordingPen
 from fontTools.ttLib import TTFont
 from PIL import Image
 
+from tests.interrupt import interrupted_after_step
 from wai_font.fontio.svg import read_glyph_svg
 from wai_font_cli.main import cli
 
@@ -164,29 +165,18 @@ def test_resume_without_checkpoint_says_how_to_make_one(quicksand, tiny_model_di
     assert result.exit_code != 0 and "--checkpoint-every" in result.output
 
 
-def test_checkpointed_build_resumes_to_the_same_font(quicksand, tiny_model_dir, tmp_path, monkeypatch):
-    import wai_font.optimize as optimize_module
-
+def test_checkpointed_build_resumes_to_the_same_font(quicksand, tiny_model_dir, tmp_path):
     straight = tmp_path / "straight" / "QB-Regular.ttf"
     straight.parent.mkdir()
     assert run_build(quicksand, straight, tiny_model_dir).exit_code == 0
 
     out = tmp_path / "QB-Regular.ttf"
-    real_optimize = optimize_module.optimize
-
-    def interrupted(*args, **kwargs):
-        def stop(report):
-            if report.step == 1:
-                raise KeyboardInterrupt
-        return real_optimize(*args, **{**kwargs, "on_step": stop})
-
-    monkeypatch.setattr(optimize_module, "optimize", interrupted)
-    result = CliRunner().invoke(cli, ["build", str(quicksand), "--concept", "bear", "--glyphs", "B", "--steps", "3",
-                                      "--model", str(tiny_model_dir), "-o", str(out), "--quiet",
-                                      "--checkpoint-every", "1", "--no-cache"])
+    with interrupted_after_step(1):
+        result = CliRunner().invoke(cli, ["build", str(quicksand), "--concept", "bear", "--glyphs", "B", "--steps",
+                                          "3", "--model", str(tiny_model_dir), "-o", str(out), "--quiet",
+                                          "--checkpoint-every", "1", "--no-cache"])
     assert result.exit_code != 0 and not out.exists()
     assert (tmp_path / "QB-Regular.ttf.wai-checkpoint.safetensors").exists()
-    monkeypatch.setattr(optimize_module, "optimize", real_optimize)
     assert run_build(quicksand, out, tiny_model_dir, "--resume", "--checkpoint-every", "1").exit_code == 0
     assert sha(out) == sha(straight)
     assert not (tmp_path / "QB-Regular.ttf.wai-checkpoint.safetensors").exists()

@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from tests.interrupt import interrupted_after_step
 from wai_font.checkpoint import CHECKPOINT_SUFFIX, content_fingerprint
 from wai_font_cli.main import cli
 
@@ -23,22 +24,9 @@ def args(font: Path, out: Path, model: Path, *extra: str) -> list[str]:
 @pytest.fixture(scope="module")
 def good_checkpoint(quicksand: Path, tiny_model_dir: Path, tmp_path_factory: pytest.TempPathFactory) -> bytes:
     """The checkpoint a real build leaves when it is interrupted after its second step."""
-    import wai_font.optimize as optimize_module
-
     out = tmp_path_factory.mktemp("interrupted") / "QB-Regular.ttf"
-    real = optimize_module.optimize
-
-    def interrupted(*positional, **keywords):
-        def stop(report):
-            if report.step == 1:
-                raise KeyboardInterrupt
-        return real(*positional, **{**keywords, "on_step": stop})
-
-    optimize_module.optimize = interrupted
-    try:
+    with interrupted_after_step(1):
         result = CliRunner().invoke(cli, args(quicksand, out, tiny_model_dir))
-    finally:
-        optimize_module.optimize = real
     assert result.exit_code == 130
     assert result.output.strip() == (f"error: interrupted; no font was written; rerun with --resume to continue "
                                      f"from the checkpoint {out}{CHECKPOINT_SUFFIX}")
@@ -137,23 +125,10 @@ def test_ufo_fingerprint_follows_its_content_not_its_path(sample_ufo, tmp_path):
 
 def test_checkpoint_resumes_a_moved_ufo(good_checkpoint, sample_ufo, tiny_model_dir, tmp_path):
     """A checkpoint of a UFO at one path resumes the same UFO copied elsewhere."""
-    import wai_font.optimize as optimize_module
-
     first = Path(shutil.copytree(sample_ufo, tmp_path / "a" / "Sample.ufo"))
     out = tmp_path / "QB-Regular.ufo"
-    real = optimize_module.optimize
-
-    def interrupted(*positional, **keywords):
-        def stop(report):
-            if report.step == 1:
-                raise KeyboardInterrupt
-        return real(*positional, **{**keywords, "on_step": stop})
-
-    optimize_module.optimize = interrupted
-    try:
+    with interrupted_after_step(1):
         assert CliRunner().invoke(cli, args(first, out, tiny_model_dir)).exit_code == 130
-    finally:
-        optimize_module.optimize = real
     moved = Path(shutil.move(first, tmp_path / "b.ufo"))
     result = CliRunner().invoke(cli, args(moved, out, tiny_model_dir, "--resume"))
     assert result.exit_code == 0, result.output
