@@ -82,8 +82,9 @@ def add(
     reached = inspect_font(written).alternates
     # A UFO compiled to a binary carries production names (uni0042.bear): find its base by character too.
     characters = {name: code for code, name in source.character_map().items()}
+    written_characters = written.character_map()
     for base, name in report.alternates.items():
-        written_base = written.character_map().get(characters.get(base, -1), base)
+        written_base = written_characters.get(characters.get(base, -1), base)
         found = next((alt for alt in reached if alt.name == name), None) or next(
             (alt for alt in reached if alt.base == written_base and alt.concept == concept), None)
         if found is None and name not in written.glyph_names:

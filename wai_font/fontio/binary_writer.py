@@ -59,6 +59,7 @@ from pathlib import Path
 
 import numpy as np
 import pathops
+import shapely
 from fontTools.pens.boundsPen import BoundsPen
 from fontTools.pens.cu2quPen import Cu2QuPen
 from fontTools.pens.t2CharStringPen import T2CharStringPen
@@ -115,8 +116,6 @@ def _crossings_exceed(contours: Sequence[np.ndarray], limit: int) -> bool:
     Counted in blocks with shapely's tree, so a tangle stops the count early instead of costing its
     full number of crossings.
     """
-    import shapely
-
     pieces = []
     for contour in contours:
         polygon = flatten_contour(np.asarray(contour, dtype=np.float64), 4)

@@ -66,13 +66,12 @@ def _split_cubic(controls: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray
     return np.stack([controls[0], p01, p012, middle]), np.stack([middle, p123, p23, controls[3]])
 
 
-def _extremum_params(controls: np.ndarray, min_fraction: float) -> list[float]:
-    """Parameters in ``(min_fraction, 1 - min_fraction)`` where x or y reaches a local extremum.
+def _extremum_roots(controls: np.ndarray) -> list[tuple[float, int]]:
+    """``(t, axis)`` for every parameter where x or y reaches a local extremum (any ``t``, unsorted).
 
     ``B'(t) / 3 = a t^2 + b t + c`` per axis; an extremum is a root where the sign changes, so a
-    double root (the curve only pauses, as at an inflection along a horizontal tangent) is skipped.
-    Roots closer than ``min_fraction`` to one already kept are merged into it: the on-curve point
-    lands within a sliver of both extrema, which beats a sliver segment between them.
+    double root (the curve only pauses, as at an inflection along a horizontal tangent) is skipped, and
+    so is an axis the segment is flat on.
 
     Shape:
         controls: ``(4, 2)``.
@@ -88,13 +87,27 @@ def _extremum_params(controls: np.ndarray, min_fraction: float) -> list[float]:
         qa, qb, qc = a[axis] / scale, b[axis] / scale, c[axis] / scale
         if abs(qa) < 1e-12:
             if abs(qb) > 1e-12:
-                roots.append((-qc / qb, axis))
+                roots.append((float(-qc / qb), axis))
             continue
         discriminant = qb * qb - 4.0 * qa * qc
         if discriminant <= 1e-12:
             continue
         root = np.sqrt(discriminant)
-        roots += [((-qb + root) / (2.0 * qa), axis), ((-qb - root) / (2.0 * qa), axis)]
+        roots += [(float((-qb + root) / (2.0 * qa)), axis), (float((-qb - root) / (2.0 * qa)), axis)]
+    return roots
+
+
+def _extremum_params(controls: np.ndarray, min_fraction: float) -> list[float]:
+    """Parameters in ``(min_fraction, 1 - min_fraction)`` where x or y reaches a local extremum
+    (:func:`_extremum_roots`), and those nearer an end that leveling cannot take (see below).
+
+    Roots closer than ``min_fraction`` to one already kept are merged into it: the on-curve point
+    lands within a sliver of both extrema, which beats a sliver segment between them.
+
+    Shape:
+        controls: ``(4, 2)``.
+    """
+    roots = _extremum_roots(controls)
     kept: list[float] = []
     margin = max(min_fraction, _END_PARAM)
 
@@ -106,7 +119,7 @@ def _extremum_params(controls: np.ndarray, min_fraction: float) -> list[float]:
             return t < 1.0 - _END_PARAM and not _levelable(controls[3], controls[2], axis)
         return True
 
-    for t in sorted(float(r) for r, axis in roots if wanted(float(r), axis)):
+    for t in sorted(r for r, axis in roots if wanted(r, axis)):
         if not kept or t - kept[-1] >= min_fraction:
             kept.append(t)
     return kept
@@ -234,13 +247,8 @@ def _level_handles(contour: np.ndarray, min_fraction: float) -> np.ndarray:
 
 def _extremum_near_end(controls: np.ndarray, axis: int, at_start: bool, min_fraction: float) -> bool:
     """Whether the cubic's coordinate on ``axis`` turns within ``min_fraction`` of the chosen end."""
-    d0, d1, d2 = (controls[i + 1, axis] - controls[i, axis] for i in range(3))
-    a, b, c = d0 - 2.0 * d1 + d2, 2.0 * (d1 - d0), d0
-    roots = np.roots([a, b, c]) if abs(a) > 1e-12 else (np.array([-c / b]) if abs(b) > 1e-12 else np.array([]))
-    real = [float(r.real) for r in np.atleast_1d(roots) if abs(complex(r).imag) < 1e-12]
     window = (lambda t: 0.0 < t <= min_fraction) if at_start else (lambda t: 1.0 - min_fraction <= t < 1.0)
-    # A sign change of the derivative: not a double root.
-    return any(window(t) and (2 * a * t + b) != 0.0 for t in real)
+    return any(window(t) for t, root_axis in _extremum_roots(controls) if root_axis == axis)
 
 
 def _collapsed(controls: np.ndarray, tolerance: float) -> np.ndarray:

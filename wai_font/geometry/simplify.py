@@ -79,12 +79,20 @@ def _unit(vector: np.ndarray) -> np.ndarray | None:
     return vector / norm if norm > 1e-9 else None
 
 
+def _leaving(controls: np.ndarray) -> np.ndarray | None:
+    """Unit tangent leaving a cubic's start (from the first control point that differs from it)."""
+    return next((t for t in (_unit(controls[i] - controls[0]) for i in (1, 2, 3)) if t is not None), None)
+
+
+def _arriving(controls: np.ndarray) -> np.ndarray | None:
+    """Unit tangent arriving at a cubic's end."""
+    return next((t for t in (_unit(controls[3] - controls[i]) for i in (2, 1, 0)) if t is not None), None)
+
+
 def _end_tangents(segments: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     """Unit tangent leaving the run's start and unit vector from its end back along the curve."""
-    first, last = segments[0], segments[-1]
-    start = next((t for t in (_unit(first[i] - first[0]) for i in (1, 2, 3)) if t is not None), None)
-    end = next((t for t in (_unit(last[i] - last[3]) for i in (2, 1, 0)) if t is not None), None)
-    return None if start is None or end is None else (start, end)
+    start, end = _leaving(segments[0]), _arriving(segments[-1])
+    return None if start is None or end is None else (start, -end)
 
 
 def _handles(samples: np.ndarray, t: np.ndarray, tangents: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
@@ -160,8 +168,8 @@ def _smooth_joints(segments: np.ndarray) -> np.ndarray:
     Shape:
         segments ``(k, 4, 2)`` -> ``(k,)`` bool.
     """
-    arriving = [next((t for t in (_unit(seg[3] - seg[i]) for i in (2, 1, 0)) if t is not None), None) for seg in segments]
-    leaving = [next((t for t in (_unit(seg[i] - seg[0]) for i in (1, 2, 3)) if t is not None), None) for seg in segments]
+    arriving = [_arriving(seg) for seg in segments]
+    leaving = [_leaving(seg) for seg in segments]
     limit = np.cos(np.radians(CORNER_DEGREES))
     before = arriving[-1:] + arriving[:-1]
     return np.array([a is not None and b is not None and float(a @ b) >= limit for a, b in zip(before, leaving)])
