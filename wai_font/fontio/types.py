@@ -126,3 +126,38 @@ class WriteReport:
     """Base glyph name -> 1-based index of the new alternate in that glyph's salt list."""
     warnings: tuple[str, ...]
     """One-line warnings for the user (salt-only fallback, static outline in a variable font, ...)."""
+
+
+AxisLocation = tuple[tuple[str, float], ...]
+"""A place in a variable font's design space in *normalised* coordinates (each axis -1..1, 0 at its
+default, after ``avar``), as ``(tag, value)`` pairs sorted by tag with the axes at 0 left out; ``()`` is
+the default location. The form gvar tuples, CFF2 regions and a designspace's sources all reduce to."""
+
+
+@dataclass(frozen=True)
+class MasterOutline:
+    """One master of a varying outline: its normalised location, its cubic contours and its advance."""
+
+    location: AxisLocation
+    """Where this master sits; ``()`` for the default master."""
+    contours: tuple[np.ndarray, ...]
+    """Closed cubic contours in font units, y up, each ``(3k, 2)`` as in :class:`CubicGlyph`."""
+    advance: float
+    """Advance width at this location, in font units."""
+
+
+@dataclass(frozen=True)
+class VaryingOutline:
+    """An outline at every master of a variable font (or designspace), point-compatible across them.
+
+    Every master has the same number of contours and each contour the same number of cubic segments
+    (the same array shapes), so the outline at any location is the interpolation of the masters, and
+    whatever a writer does to the points (direction, quadratic conversion, rounding) it does to all of
+    them alike. ``masters[0]`` is the default master (location ``()``); the others may sit anywhere.
+    """
+
+    masters: tuple[MasterOutline, ...]
+
+    @property
+    def default(self) -> MasterOutline:
+        return self.masters[0]
