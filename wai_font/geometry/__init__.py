@@ -27,7 +27,7 @@ _TORCH_NAMES = {
     "CanvasFrame": "frame", "fit_frame": "frame", "reference_font_height": "frame",
     "Outline": "outline",
     "POINTS_PER_CANVAS_PIXEL": "subdivide", "gravesen_length": "subdivide", "outline_length": "subdivide",
-    "subdivide": "subdivide", "target_point_count": "subdivide",
+    "split_plan": "subdivide", "subdivide": "subdivide", "target_point_count": "subdivide",
     "TriangulationMethod": "triangulate", "TriangulationReport": "triangulate", "triangulate": "triangulate",
     "triangulate_with_report": "triangulate",
 }
@@ -69,6 +69,7 @@ __all__ = [
     "simplify_contours",
     "simplify_outline",
     "split_at_extrema",
+    "split_plan",
     "subdivide",
     "target_point_count",
     "triangulate",

@@ -35,7 +35,7 @@ import numpy as np
 import torch
 
 from wai_font.fontio.segments import cubic_segments
-from wai_font.geometry.contours import segment_indices
+from wai_font.fontio.subdivision import SplitPlan, plan_matrix, planned_structure
 from wai_font.geometry.outline import Outline
 
 _LETTER_TARGETS = {
@@ -75,21 +75,13 @@ def outline_length(outline: Outline) -> float:
     return float(sum(gravesen_length(cubic_segments(c)).sum() for c in contours))
 
 
-def _blossom_weights(u: np.ndarray, v: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """Weights of the four control points in the blossom ``B(u, v, w)`` of a cubic.
+def split_plan(outline: Outline, target_points: int) -> SplitPlan:
+    """Where :func:`subdivide` cuts ``outline`` to reach ``target_points``: per contour, per segment, piece starts.
 
-    Shape:
-        u, v, w: ``(m,)``; returns ``(m, 4)``.
+    The plan alone decides the result, so it can cut another drawing of the same structure (the masters of
+    a variable font) the same way (:func:`wai_font.fontio.subdivision.apply_split_plan`).
     """
-    nu, nv, nw = 1.0 - u, 1.0 - v, 1.0 - w
-    return np.stack(
-        [nu * nv * nw, u * nv * nw + nu * v * nw + nu * nv * w, u * v * nw + u * nv * w + nu * v * w, u * v * w],
-        axis=-1,
-    )
-
-
-def _split_plan(outline: Outline, splits: int) -> list[list[list[float]]]:
-    """Per contour, per original segment, the sorted parameters where its pieces start."""
+    splits = target_points // 3 - outline.num_points // 3
     contours = outline.to_numpy()
     starts: list[list[list[float]]] = [[[0.0] for _ in range(k)] for k in outline.segments]
     # Heap of pieces keyed by (-length, contour, segment, start): the longest first, ties in outline order.
@@ -106,7 +98,7 @@ def _split_plan(outline: Outline, splits: int) -> list[list[list[float]]]:
         starts[c][s].append(middle)
         heapq.heappush(heap, (-float(gravesen_length(left)), c, s, a, middle, left))
         heapq.heappush(heap, (-float(gravesen_length(right)), c, s, middle, b, right))
-    return [[sorted(segment) for segment in contour] for contour in starts]
+    return tuple(tuple(tuple(sorted(segment)) for segment in contour) for contour in starts)
 
 
 def _halves(controls: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -126,31 +118,15 @@ def subdivide(outline: Outline, target_points: int) -> Outline:
     Shape:
         outline.points: ``(N, 2)``; returns an outline with ``max(N, 3 * (target_points // 3))`` points.
     """
-    splits = target_points // 3 - outline.num_points // 3
-    if splits <= 0:
+    plan = split_plan(outline, target_points)
+    if all(len(pieces) == 1 for contour in plan for pieces in contour):
         return outline
-    plan = _split_plan(outline, splits)
-    rows: list[np.ndarray] = []
-    weights: list[np.ndarray] = []
-    offset = 0
-    for k, contour_plan in zip(outline.segments, plan):
-        local = segment_indices(k) + offset
-        for s, starts in enumerate(contour_plan):
-            a = np.asarray(starts)
-            b = np.append(a[1:], 1.0)
-            # Three rows per piece: its start point and two handles; its end is the next piece's start.
-            piece = np.stack(
-                [_blossom_weights(a, a, a), _blossom_weights(a, a, b), _blossom_weights(a, b, b)], axis=1
-            )
-            weights.append(piece.reshape(-1, 4))
-            rows.append(np.repeat(local[s][None, :], 3 * len(a), axis=0))
-        offset += 3 * k
+    index, weight = plan_matrix(outline.segments, plan)
     points = outline.points
-    index = torch.as_tensor(np.concatenate(rows), device=points.device)
-    weight = torch.as_tensor(np.concatenate(weights), dtype=points.dtype, device=points.device)
-    new_points = (weight[..., None] * points[index]).sum(dim=1)
-    new_segments = tuple(sum(len(starts) for starts in contour_plan) for contour_plan in plan)
-    return Outline(points=new_points, segments=new_segments)
+    index_t = torch.as_tensor(index, device=points.device)
+    weight_t = torch.as_tensor(weight, dtype=points.dtype, device=points.device)
+    new_points = (weight_t[..., None] * points[index_t]).sum(dim=1)
+    return Outline(points=new_points, segments=tuple(planned_structure(plan)))
 
 
 def target_point_count(char: str | None, outline: Outline) -> int:

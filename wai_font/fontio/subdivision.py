@@ -1,0 +1,116 @@
+"""The split plan: where subdivision cut each segment, so every master of a font can be cut the same way.
+
+Before optimising, a glyph is subdivided (:func:`wai_font.geometry.subdivide`): the longest segments are
+split at ``t = 0.5`` until the glyph has its target number of points. Which segments are split depends
+on the drawing, so it is decided once, on the drawing the optimiser looks at, and recorded as a
+:data:`SplitPlan`: per contour, per original segment, the sorted parameters where its pieces start
+(``(0.0,)`` for a segment left whole, ``(0.0, 0.5)`` for one split in two).
+
+Applying a plan is linear in the control points: the piece of a cubic on ``[a, b]`` has the blossoms
+``B(a,a,a), B(a,a,b), B(a,b,b), B(b,b,b)`` as control points, fixed combinations of the segment's four.
+So the plan applied to the masters of a variable font (which are point-compatible) gives subdivided
+masters that are point-compatible too, and their differences are the base glyph's own variation carried
+onto the subdivided structure. That is how an optimised alternate varies: the optimiser moves the
+subdivided drawing at one location by a displacement ``d``; the alternate at master ``k`` is
+``plan(base_k) + d`` (:func:`carry_displacement`). Stroke weight, width and optical size follow the base,
+the concept's shape rides on top. This module is numpy only: ``wai-font add`` uses it without torch.
+
+Shape:
+    contours: each ``(3k, 2)``, k cubic segments ``[p0, c1, c2, p1, ...]`` closed implicitly.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from wai_font.errors import GlyphError
+from wai_font.fontio.types import MasterOutline, VaryingOutline
+
+SplitPlan = tuple[tuple[tuple[float, ...], ...], ...]
+"""Per contour, per original segment, the sorted start parameters of its pieces (the first is 0.0)."""
+
+
+def blossom_weights(u: np.ndarray, v: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """Weights of the four control points in the blossom ``B(u, v, w)`` of a cubic.
+
+    Shape:
+        u, v, w: ``(m,)``; returns ``(m, 4)``.
+    """
+    nu, nv, nw = 1.0 - u, 1.0 - v, 1.0 - w
+    return np.stack(
+        [nu * nv * nw, u * nv * nw + nu * v * nw + nu * nv * w, u * v * nw + u * nv * w + nu * v * w, u * v * w],
+        axis=-1,
+    )
+
+
+def plan_matrix(segments: Sequence[int], plan: SplitPlan) -> tuple[np.ndarray, np.ndarray]:
+    """The plan as a gather-and-weigh: new point ``i`` is ``sum_j weights[i, j] * points[index[i, j]]``.
+
+    ``segments`` are the contours' segment counts before the split; ``points`` all contours' control
+    points stacked. Three rows per piece (its start point and two handles: its end is the next piece's
+    start), pieces in outline order.
+
+    Shape:
+        returns ``index`` ``(n, 4)`` int64 and ``weights`` ``(n, 4)`` float64, n the new point count.
+    """
+    if [len(contour) for contour in plan] != list(segments):
+        raise ValueError(f"the split plan covers {[len(c) for c in plan]} segments, the outline has {list(segments)}")
+    rows: list[np.ndarray] = []
+    weights: list[np.ndarray] = []
+    offset = 0
+    for k, contour_plan in zip(segments, plan):
+        starts = 3 * np.arange(k)[:, None]
+        local = (starts + np.arange(4)[None, :]) % (3 * k) + offset
+        for s, pieces in enumerate(contour_plan):
+            a = np.asarray(pieces, dtype=np.float64)
+            b = np.append(a[1:], 1.0)
+            piece = np.stack([blossom_weights(a, a, a), blossom_weights(a, a, b), blossom_weights(a, b, b)], axis=1)
+            weights.append(piece.reshape(-1, 4))
+            rows.append(np.repeat(local[s][None, :], 3 * len(a), axis=0))
+        offset += 3 * k
+    return np.concatenate(rows), np.concatenate(weights)
+
+
+def apply_split_plan(contours: Sequence[np.ndarray], plan: SplitPlan) -> list[np.ndarray]:
+    """The contours cut as ``plan`` says: the same curves, more segments."""
+    segments = [len(c) // 3 for c in contours]
+    index, weights = plan_matrix(segments, plan)
+    points = np.concatenate([np.asarray(c, dtype=np.float64) for c in contours])
+    new_points = (weights[..., None] * points[index]).sum(axis=1)
+    sizes = [3 * sum(len(pieces) for pieces in contour_plan) for contour_plan in plan]
+    return np.split(new_points, np.cumsum(sizes)[:-1])
+
+
+def plan_fits(contours: Sequence[np.ndarray], plan: SplitPlan) -> bool:
+    """Whether ``plan`` was made for an outline with these contours' structure."""
+    return [len(c) // 3 for c in contours] == [len(contour) for contour in plan]
+
+
+def planned_structure(plan: SplitPlan) -> list[int]:
+    """Segments per contour after the split: the structure an optimised outline made with ``plan`` has."""
+    return [sum(len(pieces) for pieces in contour_plan) for contour_plan in plan]
+
+
+def carry_displacement(base: VaryingOutline, located: Sequence[np.ndarray], optimised: Sequence[np.ndarray],
+                       plan: SplitPlan, glyph: str) -> VaryingOutline:
+    """The optimised outline at every master: ``plan(base_k) + (optimised - plan(located))``.
+
+    ``located`` is the base glyph where the optimiser looked at it (the default, or ``--location``),
+    ``optimised`` the optimiser's outline there, in the subdivided structure. Each master keeps the
+    base's advance at that master.
+
+    Raises:
+        GlyphError: ``optimised`` does not have the structure ``plan`` gives (an edited drawing).
+    """
+    subdivided = apply_split_plan(located, plan)
+    if [c.shape for c in subdivided] != [np.shape(c) for c in optimised]:
+        raise GlyphError(f"the outline of {glyph!r} does not have the points its split plan gives "
+                         f"({planned_structure(plan)} segments per contour); it cannot vary like the base")
+    displacement = [np.asarray(o, dtype=np.float64) - s for o, s in zip(optimised, subdivided)]
+    masters = tuple(
+        MasterOutline(location=m.location, advance=m.advance,
+                      contours=tuple(p + d for p, d in zip(apply_split_plan(m.contours, plan), displacement)))
+        for m in base.masters)
+    return VaryingOutline(masters=masters)
