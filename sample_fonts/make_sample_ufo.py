@@ -101,6 +101,28 @@ def _anchors(tt: TTFont) -> dict[str, list[tuple[str, int, int]]]:
     return {g: [(n, x, y) for n, (x, y) in sorted(a.items())] for g, a in found.items()}
 
 
+def copy_font_info(tt: TTFont, info) -> None:
+    """Copy the source font's metrics, copyright, licence, designer and vendor into a UFO's fontinfo."""
+    os2, hhea, head = tt["OS/2"], tt["hhea"], tt["head"]
+    info.unitsPerEm = head.unitsPerEm
+    info.ascender = hhea.ascent
+    info.descender = hhea.descent
+    info.capHeight = os2.sCapHeight
+    info.xHeight = os2.sxHeight
+    info.openTypeHheaAscender, info.openTypeHheaDescender, info.openTypeHheaLineGap = hhea.ascent, hhea.descent, hhea.lineGap
+    info.openTypeOS2TypoAscender, info.openTypeOS2TypoDescender = os2.sTypoAscender, os2.sTypoDescender
+    info.openTypeOS2TypoLineGap = os2.sTypoLineGap
+    info.openTypeOS2WinAscent, info.openTypeOS2WinDescent = os2.usWinAscent, os2.usWinDescent
+    info.copyright = tt["name"].getDebugName(0)
+    info.openTypeNameLicense = (
+        "This Font Software is licensed under the SIL Open Font License, Version 1.1. "
+        "This license is available with a FAQ at: http://scripts.sil.org/OFL"
+    )
+    info.openTypeNameLicenseURL = "http://scripts.sil.org/OFL"
+    info.openTypeNameDesigner = tt["name"].getDebugName(9)
+    info.openTypeOS2VendorID = os2.achVendID
+
+
 def make_sample_ufo(source: Path = SOURCE, output: Path = OUTPUT) -> Path:
     """Write the sample UFO from the Quicksand TTF and return its path (replacing an older one)."""
     tt = TTFont(source)
@@ -158,7 +180,6 @@ def make_sample_ufo(source: Path = SOURCE, output: Path = OUTPUT) -> Path:
     ufo.lib["public.openTypeCategories"] = categories
     ufo.features.text = FEATURES
 
-    os2, hhea, head = tt["OS/2"], tt["hhea"], tt["head"]
     info = ufo.info
     info.familyName = "Quicksand Sample"
     info.styleName = "Regular"
@@ -169,23 +190,7 @@ def make_sample_ufo(source: Path = SOURCE, output: Path = OUTPUT) -> Path:
     info.postscriptFontName = "QuicksandSample-Regular"
     info.postscriptFullName = "Quicksand Sample Regular"
     info.versionMajor, info.versionMinor = 3, 0
-    info.unitsPerEm = head.unitsPerEm
-    info.ascender = hhea.ascent
-    info.descender = hhea.descent
-    info.capHeight = os2.sCapHeight
-    info.xHeight = os2.sxHeight
-    info.openTypeHheaAscender, info.openTypeHheaDescender, info.openTypeHheaLineGap = hhea.ascent, hhea.descent, hhea.lineGap
-    info.openTypeOS2TypoAscender, info.openTypeOS2TypoDescender = os2.sTypoAscender, os2.sTypoDescender
-    info.openTypeOS2TypoLineGap = os2.sTypoLineGap
-    info.openTypeOS2WinAscent, info.openTypeOS2WinDescent = os2.usWinAscent, os2.usWinDescent
-    info.copyright = tt["name"].getDebugName(0)
-    info.openTypeNameLicense = (
-        "This Font Software is licensed under the SIL Open Font License, Version 1.1. "
-        "This license is available with a FAQ at: http://scripts.sil.org/OFL"
-    )
-    info.openTypeNameLicenseURL = "http://scripts.sil.org/OFL"
-    info.openTypeNameDesigner = tt["name"].getDebugName(9)
-    info.openTypeOS2VendorID = os2.achVendID
+    copy_font_info(tt, info)
 
     if output.exists():
         shutil.rmtree(output)

@@ -46,6 +46,7 @@ from fontTools.pens.reverseContourPen import ReverseContourPen
 from fontTools.pens.roundingPen import RoundingPen
 from fontTools.ttLib import TTFont
 from fontTools.varLib import instancer
+from make_sample_ufo import copy_font_info
 
 HERE = Path(__file__).resolve().parent
 SOURCE = HERE / "InterSubset-Roman.var.ttf"
@@ -167,8 +168,6 @@ def make_master(source: Path, style: str, wght: int) -> ufoLib2.Font:
     ufo.lib["public.openTypeCategories"] = {name: "base" for name in GLYPH_ORDER if name not in (".notdef", "space")}
     ufo.features.text = FEATURES
 
-    os2, hhea, head = tt["OS/2"], tt["hhea"], tt["head"]
-    names = tt["name"]
     info = ufo.info
     info.familyName = FAMILY
     info.styleName = style
@@ -178,23 +177,7 @@ def make_master(source: Path, style: str, wght: int) -> ufoLib2.Font:
     info.openTypeOS2WeightClass = wght
     info.versionMajor, info.versionMinor = 4, 0
     info.openTypeHeadCreated = "2025/12/15 00:00:00"
-    info.unitsPerEm = head.unitsPerEm
-    info.ascender = hhea.ascent
-    info.descender = hhea.descent
-    info.capHeight = os2.sCapHeight
-    info.xHeight = os2.sxHeight
-    info.openTypeHheaAscender, info.openTypeHheaDescender, info.openTypeHheaLineGap = hhea.ascent, hhea.descent, hhea.lineGap
-    info.openTypeOS2TypoAscender, info.openTypeOS2TypoDescender = os2.sTypoAscender, os2.sTypoDescender
-    info.openTypeOS2TypoLineGap = os2.sTypoLineGap
-    info.openTypeOS2WinAscent, info.openTypeOS2WinDescent = os2.usWinAscent, os2.usWinDescent
-    info.copyright = names.getDebugName(0)
-    info.openTypeNameLicense = (
-        "This Font Software is licensed under the SIL Open Font License, Version 1.1. "
-        "This license is available with a FAQ at: https://openfontlicense.org"
-    )
-    info.openTypeNameLicenseURL = "https://openfontlicense.org"
-    info.openTypeNameDesigner = names.getDebugName(9)
-    info.openTypeOS2VendorID = os2.achVendID
+    copy_font_info(tt, info)
     return ufo
 
 
