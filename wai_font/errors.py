@@ -4,15 +4,58 @@ Every failure a user can cause (a bad file, a missing glyph, an output that alre
 that are not there) is a :class:`WaiFontError`: one sentence that names the file, glyph or option and says
 what to do. The command line prints that sentence and exits with the class's ``exit_code``; it never shows
 a traceback for these. Anything else escaping the library is a bug.
+
+**Fields.** An error may carry what it is about: ``path`` (the file), ``glyph`` and ``option`` (the
+config field, ``lr``, ``tone_peak``). The library speaks of its config fields, not of command-line flags,
+which it does not know: a message writes a field as ``{field:tone_peak}``. ``str(error)`` shows the bare
+field name; a front end shows its own name for it with :meth:`WaiFontError.describe` (the command line's
+table maps ``tone_peak`` to ``--tone-weight`` for ``build`` and to the manifest key ``tone_weight`` for
+``batch``). Errors pickle with their class, message and fields, so one raised in a worker process (a
+Dask worker of ``wai-font batch``) arrives whole and still prints as one line.
 """
 
 from __future__ import annotations
+
+import re
+from collections.abc import Callable
+from pathlib import Path
+
+_FIELD = re.compile(r"\{field:([A-Za-z_][A-Za-z0-9_.]*)\}")
 
 
 class WaiFontError(Exception):
     """Base class: a one-line, user-facing message and a process exit code."""
 
     exit_code: int = 1
+
+    def __init__(self, message: str = "", *, path: str | Path | None = None, glyph: str | None = None,
+                 option: str | None = None) -> None:
+        super().__init__(message)
+        self.path = path
+        """The file the error is about, when there is one."""
+        self.glyph = glyph
+        """The glyph name or character, when the error is about one."""
+        self.option = option
+        """The config field (``BuildConfig``/``OptimizeConfig``/... name) whose value is wrong."""
+
+    def __str__(self) -> str:
+        return self.describe()
+
+    def describe(self, name: Callable[[str], str] | None = None) -> str:
+        """The message with each ``{field:NAME}`` written as ``name(NAME)`` (default: NAME itself)."""
+        text = str(self.args[0]) if self.args else ""
+        return _FIELD.sub(lambda match: (name or str)(match.group(1)), text)
+
+    def with_message(self, message: str) -> WaiFontError:
+        """The same class and fields with another message (to put where the error happened in front)."""
+        copy = type(self)(message)
+        copy.__dict__.update(self.__dict__)
+        return copy
+
+    @property
+    def template(self) -> str:
+        """The message as raised, ``{field:NAME}`` tokens kept (for :meth:`with_message`)."""
+        return str(self.args[0]) if self.args else ""
 
 
 class InputFontError(WaiFontError):
