@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 from dataclasses import replace
 
@@ -10,7 +11,7 @@ import torch
 
 from wai_font.fontio import open_font, read_glyph, resolve_glyph
 from wai_font.geometry import Outline, fit_frame, subdivide
-from wai_font.optimize import LoopState, OptimizeConfig, learning_rate, optimize
+from wai_font.optimize import LoopState, OptimizeConfig, StepReport, diagnostics_series, learning_rate, optimize
 from wai_font.render import rasterize_outlines
 
 SMALL = replace(OptimizeConfig(), steps=3)
@@ -185,3 +186,62 @@ def test_resume_after_interrupt_equals_an_uninterrupted_run(glyph_b, tiny_guidan
     resumed = optimize([glyph_b], tiny_guidance, config, generator(999), resume=saved[0])
     assert torch.equal(resumed.outlines[0].points, straight)
     assert [h.step for h in resumed.history] == [2, 3]
+
+
+# diagnostics
+
+
+def test_step_reports_point_gradient_norm_and_timesteps(glyph_b, tiny_guidance):
+    """The grad norm is that of the points' gradient after the whole backward; the timesteps are SDS's draws."""
+    config = replace(SMALL, steps=2, views=2)
+    seen = []
+
+    def recording(images, gen):
+        output = tiny_guidance(images, gen)
+        seen.append(output.timesteps.tolist())
+        return output
+
+    result = optimize([glyph_b], recording, config, generator(5))
+    assert [list(h.timesteps) for h in result.history] == seen
+    assert all(len(h.timesteps) == 2 and all(50 <= t <= 948 for t in h.timesteps) for h in result.history)
+    assert all(len(h.grad_norm) == 1 and h.grad_norm[0] > 0 for h in result.history)
+    assert not hasattr(result.history[0], "sds")
+
+
+def test_grad_norm_is_the_norm_of_the_gradient_adam_receives(glyph_b):
+    """A guidance of mean ink with ACAP and tone off: the gradient is that of images.mean() alone."""
+    def darker(images: torch.Tensor, gen: torch.Generator) -> torch.Tensor:
+        return images.mean()
+
+    config = replace(SMALL, steps=1, acap_weight=0.0, tone_peak=0.0, augment=replace(SMALL.augment, p=0.0,
+                                                                                      crop_size=600))
+    report = optimize([glyph_b], darker, config, generator()).history[0]
+    points = glyph_b.points.clone().requires_grad_(True)
+    coverage = rasterize_outlines([glyph_b.with_points(points)], 600, 600)
+    (1.0 - coverage)[:, None].expand(-1, 3, -1, -1).mean().backward()
+    assert report.timesteps == ()
+    assert report.grad_norm[0] == pytest.approx(float(points.grad.norm()), rel=1e-5)
+
+
+def test_skipped_steps_report_non_finite_grad_norms(glyph_b):
+    def broken(images: torch.Tensor, gen: torch.Generator) -> torch.Tensor:
+        return images.sum() * float("nan")
+
+    history = optimize([glyph_b], broken, replace(SMALL, steps=2), generator()).history
+    assert all(not math.isfinite(h.grad_norm[0]) for h in history)
+    series = diagnostics_series(history)
+    assert series == [{"steps": [0, 0], "grad_norm": None, "timestep": None, "skipped": 1},
+                      {"steps": [1, 1], "grad_norm": None, "timestep": None, "skipped": 1}]
+
+
+def test_diagnostics_series_is_ten_spreads_of_a_long_run():
+    reports = [StepReport(step=i, steps=500, lr=1.0, acap=(0.0, 0.0), tone=(0.0, 0.0), tone_weight=0.0,
+                          grad_norm=(float(i), float(i) + 0.5), timesteps=(100 + i,), skipped=False, seconds=0.0)
+               for i in range(500)]
+    series = diagnostics_series(reports)
+    assert len(series) == 10 and [s["steps"] for s in series][:2] == [[0, 49], [50, 99]]
+    assert series[0]["grad_norm"] == [0.0, 24.75, 49.5]
+    assert series[-1]["timestep"] == [550.0, 574.5, 599.0]
+    assert all(s["skipped"] == 0 for s in series)
+    assert len(json.dumps(series)) < 1500
+    assert len(diagnostics_series(reports[:3])) == 3 and diagnostics_series([]) == []

@@ -25,7 +25,7 @@ import platform
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Literal
 
@@ -39,7 +39,9 @@ from wai_font.fontio import (CubicGlyph, FontMetrics, FontSource, WriteReport, a
                              check_output_path, open_font, read_glyph, resolve_glyph, write_alternates)
 from wai_font.fontio.naming import alternate_glyph_name, check_family_options, concept_suffix, default_output_path
 from wai_font.fontio.proof import proof_image, save_png
+from wai_font.fontio.subdivision import SplitPlan, carry_displacement, interpolate_masters
 from wai_font.fontio.svg import glyph_svg
+from wai_font.fontio.types import AxisLocation, VaryingOutline
 from wai_font.model_source import DEFAULT_MODEL, ModelSource, check_model_source
 
 if TYPE_CHECKING:
@@ -52,6 +54,8 @@ if TYPE_CHECKING:
 log = logging.getLogger(__name__)
 
 Device = Literal["auto", "cpu", "cuda"]
+_CPU = "cpu"
+"""Where the split plan is worked out: it is numpy work on a handful of points."""
 
 @dataclass(frozen=True)
 class BuildConfig:
@@ -102,6 +106,9 @@ class BuildConfig:
     simplify_em: float = 0.001
     """How far (in em) the written glyph may move when runs of its curve segments are joined into one
     (:func:`wai_font.geometry.simplify_outline`); the SVG keeps the optimiser's points; 0: no joining."""
+    location: tuple[tuple[str, float], ...] = ()
+    """Where in a variable font's design space the optimiser looks at the glyphs, in design coordinates
+    (``(("wght", 700.0),)``); () is the default location. The alternate varies with the base either way."""
 
 
 @dataclass(frozen=True)
@@ -143,6 +150,10 @@ class BuildPlan:
     input_fingerprint: str
     checkpoint: Checkpoint | None
     """The checkpoint to resume from (``resume``), checked for integrity and for this input."""
+    masters: tuple[VaryingOutline, ...] | None = None
+    """Each base glyph at every master of a variable font or designspace; None for a static font."""
+    location: AxisLocation = ()
+    """``config.location`` normalised: where ``glyphs`` were drawn for the optimiser."""
 
 
 def check_build(config: BuildConfig) -> BuildPlan:
@@ -158,17 +169,27 @@ def check_build(config: BuildConfig) -> BuildPlan:
     names = tuple(dict.fromkeys(resolve_glyph(font, spec) for spec in config.glyphs))
     paths = _output_paths(font, config, names)
     glyphs = tuple(read_glyph(font, name) for name in names)
+    location, masters = (), None
+    if font.is_variable or config.location:
+        from wai_font.fontio.variation import normalize_location, read_glyph_masters
+
+        location = normalize_location(font, dict(config.location))
+        masters = tuple(read_glyph_masters(font, name) for name in names)
+        # The optimiser looks at each glyph where it was asked to; every master follows (carry_displacement).
+        glyphs = tuple(replace(g, contours=interpolate_masters(m, location).contours) for g, m in zip(glyphs, masters))
     needs_model = config.optimize is None or config.optimize.sds_weight != 0
     model = check_model_source(config.model, allow_pickle=config.allow_pickle) if needs_model else None
     fingerprint = content_fingerprint(font.path, config.face, names, config.concept)
     checkpoint = (read_checkpoint(paths.checkpoint, input_fingerprint=fingerprint, glyphs=len(names))
                   if config.resume else None)
     with _folders(paths.font.parent, paths.proof.parent):
-        trial = write_alternates(font, config.concept, {g.name: g.contours for g in glyphs}, paths.font,
+        outlines = dict(zip(names, masters)) if masters else {g.name: g.contours for g in glyphs}
+        trial = write_alternates(font, config.concept, outlines, paths.font,
                                  family_name=config.family_name, keep_family=config.keep_family, force=config.force,
                                  dry_run=True)
     return BuildPlan(font=font, names=names, glyphs=glyphs, paths=paths, alternates=dict(trial.alternates),
-                     model=model, input_fingerprint=fingerprint, checkpoint=checkpoint)
+                     model=model, input_fingerprint=fingerprint, checkpoint=checkpoint, masters=masters,
+                     location=location)
 
 
 def build(config: BuildConfig, on_step: Callable[[StepReport], None] | None = None, *,
@@ -203,17 +224,22 @@ def build(config: BuildConfig, on_step: Callable[[StepReport], None] | None = No
         if config.cache and keys:
             store_group(GlyphCache(config.cache), keys, entries, plan.names, config.concept)
     with _timed(timings, "write_s"):
-        # 4. The cleaned font-unit outlines, optimised now or taken from the cache.
+        # 4. The font-unit outlines, optimised now or taken from the cache; in a variable font each one
+        #    rides on every master of its base (cleaned only where static: cleanup is not compatible).
         contours_font = {name: list(entry.contours) for name, entry in zip(plan.names, entries)}
+        varying = varying_alternates(plan, loop, contours_font)
         # 5. The editable SVGs first: they survive a font that fails to write.
         for folder in {plan.paths.font.parent, plan.paths.proof.parent}:
             folder.mkdir(parents=True, exist_ok=True)
         for glyph, svg_path in zip(plan.glyphs, plan.paths.svgs):
+            record = ({"split_plan": varying[glyph.name][1], "location": [list(a) for a in plan.location]}
+                      if varying else None)
             svg = glyph_svg(contours_font[glyph.name], ascender=plan.font.metrics.ascender,
                             descender=plan.font.metrics.descender, advance=glyph.advance,
-                            name=plan.alternates[glyph.name])
+                            name=plan.alternates[glyph.name], record=record)
             atomic_write_bytes(svg_path, svg.encode())
-        written = _write_font(config, plan, contours_font)
+        written = _write_font(config, plan, {name: pair[0] for name, pair in varying.items()} if varying else
+                              outlines_to_write(config, plan.font, contours_font))
         # 6. A HarfBuzz + FreeType proof of what was written.
         features = {written.feature_tag: True} if written.feature_tag else {"salt": 1}
         text, unencoded = proof_text(config.concept, plan.glyphs)
@@ -237,10 +263,23 @@ def outlines_to_write(config: BuildConfig, font: FontSource,
     return {name: simplify_outline(outline, tolerance) for name, outline in contours.items()}
 
 
-def _write_font(config: BuildConfig, plan: BuildPlan, contours: dict[str, list[np.ndarray]]) -> WriteReport:
+def varying_alternates(plan: BuildPlan, loop: OptimizeConfig, contours_font: Mapping[str, Sequence[np.ndarray]],
+                       ) -> dict[str, tuple[VaryingOutline, SplitPlan]]:
+    """Each optimised outline at every master (:func:`~wai_font.fontio.subdivision.carry_displacement`), with
+    the split plan that relates it to the base; empty for a static font."""
+    if plan.masters is None:
+        return {}
+    frames = [_frame(g, plan.font.metrics, loop.canvas_size) for g in plan.glyphs]
+    return {glyph.name: (carry_displacement(masters, glyph.contours, contours_font[glyph.name], split, glyph.name), split)
+            for glyph, masters, frame in zip(plan.glyphs, plan.masters, frames)
+            for split in [glyph_split_plan(glyph, frame)]}
+
+
+def _write_font(config: BuildConfig, plan: BuildPlan, contours: Mapping[str, Sequence[np.ndarray] | VaryingOutline],
+                ) -> WriteReport:
     """The new font; when it still fails, the error says where the optimised outlines are kept."""
     try:
-        return write_alternates(plan.font, config.concept, outlines_to_write(config, plan.font, contours), plan.paths.font,
+        return write_alternates(plan.font, config.concept, contours, plan.paths.font,
                                 family_name=config.family_name, keep_family=config.keep_family, force=config.force)
     except WaiFontError as error:
         kept = ", ".join(str(path) for path in plan.paths.svgs)
@@ -285,9 +324,10 @@ def optimise_group(config: BuildConfig, plan: BuildPlan, loop: OptimizeConfig, g
             raise GlyphError(f"glyph {name!r} of {plan.font.path.name} ({config.concept}): the optimisation diverged "
                              f"({result.skipped_steps} of {loop.steps} steps were not finite); lower --lr or "
                              "--guidance-scale")
-        entries.append(GlyphEntry(contours=tuple(clean_outline([frame.canvas_to_font(c) for c in points])),
+        points_font = [frame.canvas_to_font(c) for c in points]
+        entries.append(GlyphEntry(contours=tuple(points_font if plan.masters is not None else clean_outline(points_font)),
                                   acap_final=last.acap[i] if last else None, tone_final=last.tone[i] if last else None,
-                                  sds_final=last.sds if last else None, steps=loop.steps,
+                                  sds_final=None, steps=loop.steps,
                                   skipped_steps=result.skipped_steps))
     return entries, result.history
 
@@ -303,6 +343,7 @@ def glyph_cache_keys(config: BuildConfig, loop: OptimizeConfig, plan: BuildPlan,
     settings = {"concept": config.concept, "prompt": format_prompt(config.prompt or DEFAULT_PROMPT, config.concept),
                 "negative_prompt": config.negative_prompt, "seed": config.seed, "loop": asdict(loop),
                 "sds": asdict(config.sds or SDSConfig()), "model": identity, "device": device.type,
+                "uncleaned": plan.masters is not None,
                 "precision": [str(dtype) for dtype in resolve_precision(config.precision, device)]}
     return glyph_keys(plan.glyphs, plan.font.metrics, settings)
 
@@ -348,6 +389,15 @@ def initial_outline(glyph: CubicGlyph, frame: CanvasFrame, device: torch.device)
     outline = Outline.from_contours([frame.font_to_canvas(c) for c in glyph.contours], device=device)
     char = chr(glyph.unicode) if glyph.unicode is not None else None
     return subdivide(outline, target_point_count(char, outline))
+
+
+def glyph_split_plan(glyph: CubicGlyph, frame: CanvasFrame) -> SplitPlan:
+    """Where :func:`initial_outline` cut the glyph's segments (the same cut serves every master)."""
+    from wai_font.geometry import Outline, split_plan, target_point_count
+
+    outline = Outline.from_contours([frame.font_to_canvas(c) for c in glyph.contours], device=_CPU)
+    char = chr(glyph.unicode) if glyph.unicode is not None else None
+    return split_plan(outline, target_point_count(char, outline))
 
 
 def _frame(glyph: CubicGlyph, metrics: FontMetrics, canvas_size: int) -> CanvasFrame:
@@ -458,12 +508,12 @@ def _resume_state(checkpoint: Checkpoint, settings: str, steps: int, outlines: S
 def _report(config: BuildConfig, loop: OptimizeConfig, plan: BuildPlan, written: WriteReport,
             entries: Sequence[GlyphEntry], history: Sequence[StepReport], cached: bool,
             timings: dict[str, float], device: torch.device) -> dict:
-    from dataclasses import replace
     from importlib.metadata import version
 
     import torch
 
     from wai_font.guidance import SDSConfig
+    from wai_font.optimize import diagnostics_series
 
     return {
         "wai_font": __version__,
@@ -474,7 +524,7 @@ def _report(config: BuildConfig, loop: OptimizeConfig, plan: BuildPlan, written:
                    "salt_index": written.salt_index, "warnings": list(written.warnings)},
         "glyphs": {name: {"alternate": written.alternates[name], "acap_final": entry.acap_final,
                           "tone_final": entry.tone_final} for name, entry in zip(plan.names, entries)},
-        "sds_final": entries[0].sds_final,
+        "diagnostics": diagnostics_series(history),
         "skipped_steps": entries[0].skipped_steps,
         "steps": len(history),
         "cached": cached,

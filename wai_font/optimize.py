@@ -22,6 +22,13 @@ reference angles and the blurred reference render are computed once from the ini
 
 A step whose loss or gradient is not finite is skipped and counted, never fatal (the official code
 aborts the whole run on one NaN).
+
+What a step reports (:class:`StepReport`) is what a person can read: the ACAP and tone losses (real
+distances, zero at the start), the norm of each glyph's point gradient after the whole backward pass
+(SDS, ACAP and tone together, before Adam's step) and the timesteps score distillation drew. The SDS
+surrogate's value is never reported: it is ``mean(residual.detach() * z)``, whose gradient is the SDS
+gradient but whose value depends on the latent's arbitrary offset and means nothing (docs/method.md).
+:func:`diagnostics_series` condenses a run's reports into a small series for the build report.
 """
 
 from __future__ import annotations
@@ -37,14 +44,20 @@ import torch
 
 from wai_font.augment import AugmentConfig, augment
 from wai_font.geometry import Outline, triangulate
+from wai_font.guidance.sds import SDSOutput
 from wai_font.losses import acap_losses, gaussian_blur, tone_loss, tone_weight, triangle_angles
 from wai_font.render import rasterize_outlines
 
 
 class Guidance(Protocol):
-    """Anything that maps a batch of RGB images in [0, 1] to a scalar whose gradient is the guidance."""
+    """Anything that maps a batch of RGB images in [0, 1] to a scalar whose gradient is the guidance.
 
-    def __call__(self, images: torch.Tensor, generator: torch.Generator) -> torch.Tensor: ...
+    :class:`~wai_font.guidance.ScoreDistillation` returns an :class:`~wai_font.guidance.SDSOutput` (the
+    surrogate and the timesteps it drew); a plain scalar tensor (a synthetic guidance in tests and
+    benchmarks) reports no timesteps.
+    """
+
+    def __call__(self, images: torch.Tensor, generator: torch.Generator) -> torch.Tensor | SDSOutput: ...
 
 
 @dataclass(frozen=True)
@@ -114,10 +127,17 @@ class StepReport:
     step: int
     steps: int
     lr: float
-    sds: float
     acap: tuple[float, ...]
+    """ACAP loss per glyph (unweighted): 0 while every triangle keeps its angles."""
     tone: tuple[float, ...]
+    """Tone loss per glyph (unweighted): 0 while the blurred render equals the original's."""
     tone_weight: float
+    grad_norm: tuple[float, ...]
+    """L2 norm of each glyph's control-point gradient (canvas pixels) after the SDS + ACAP + tone
+    backward pass, before the optimiser step; NaN or inf on a skipped step."""
+    timesteps: tuple[int, ...]
+    """The diffusion timesteps drawn this step, one per guidance batch element (glyph-major: the views
+    of glyph 0, then glyph 1, ...); empty when no diffusion model guides the run."""
     skipped: bool
     seconds: float
 
@@ -203,13 +223,15 @@ def optimize(outlines: Sequence[Outline], guidance: Guidance | None, config: Opt
         images = (1.0 - coverage)[:, None].expand(-1, 3, -1, -1)
         # 3. Score distillation on augmented views, one batched call for all glyphs.
         loss = coverage.new_zeros(())
-        sds = coverage.new_zeros(())
+        timesteps: tuple[int, ...] = ()
         if config.sds_weight != 0:
             views = augment(images.repeat_interleave(config.views, dim=0), generator,
                             distortion=config.augment.distortion, p=config.augment.p,
                             crop_size=config.augment.crop_size, fill=config.augment.fill)
-            sds = guidance(views, generator) * len(points)
-            loss = loss + config.sds_weight * sds
+            output = guidance(views, generator)
+            if isinstance(output, SDSOutput):
+                output, timesteps = output.loss, tuple(output.timesteps.tolist())
+            loss = loss + config.sds_weight * output * len(points)
         # 4. Regularisers, per glyph.
         unused = coverage.new_zeros(len(points))
         acap = acap_losses(points, triangles, reference_angles) if config.acap_weight else unused
@@ -218,6 +240,7 @@ def optimize(outlines: Sequence[Outline], guidance: Guidance | None, config: Opt
         # 5. Gradient step, skipped (and counted) when anything is not finite.
         adam.zero_grad(set_to_none=True)
         loss.backward()
+        grad_norm = tuple(0.0 if p.grad is None else float(p.grad.norm()) for p in points)
         ok = _finite(loss, points)
         if ok:
             adam.step()
@@ -227,9 +250,10 @@ def optimize(outlines: Sequence[Outline], guidance: Guidance | None, config: Opt
                         p[:, 1].clamp_(y_min, y_max)
         else:
             skipped += 1
-        report = StepReport(step=step, steps=config.steps, lr=lr, sds=float(sds.detach()), skipped=not ok,
+        report = StepReport(step=step, steps=config.steps, lr=lr, skipped=not ok,
                             acap=tuple(acap.detach().tolist()), tone=tuple(tone.detach().tolist()),
-                            tone_weight=beta, seconds=time.perf_counter() - started)
+                            tone_weight=beta, grad_norm=grad_norm, timesteps=timesteps,
+                            seconds=time.perf_counter() - started)
         history.append(report)
         if on_checkpoint is not None and checkpoint_every > 0 and (step + 1) % checkpoint_every == 0:
             on_checkpoint(_state(step + 1, points, adam, generator, skipped))
@@ -244,3 +268,35 @@ def _state(step: int, points: Sequence[torch.Tensor], adam: torch.optim.Adam, ge
            skipped: int) -> LoopState:
     return LoopState(step=step, points=[p.detach().clone() for p in points], adam=copy.deepcopy(adam.state_dict()["state"]),
                      generator=generator.get_state(), skipped=skipped)
+
+
+def _spread(values: Sequence[float]) -> list[float] | None:
+    """[min, median, max] of the finite ``values`` to 4 significant digits; None when there are none."""
+    finite = sorted(v for v in values if math.isfinite(v))
+    if not finite:
+        return None
+    middle = len(finite) // 2
+    median = finite[middle] if len(finite) % 2 else 0.5 * (finite[middle - 1] + finite[middle])
+    return [float(f"{v:.4g}") for v in (finite[0], median, finite[-1])]
+
+
+def diagnostics_series(history: Sequence[StepReport], bins: int = 10) -> list[dict]:
+    """A run's gradient norms and timesteps in at most ``bins`` consecutive runs of steps, for the report.
+
+    Each entry covers steps ``[first, last]`` (0-based, inclusive) and gives ``[min, median, max]`` of the
+    point-gradient norms of every glyph over those steps (finite ones only: skipped steps are counted in
+    ``skipped``) and of the timesteps drawn (None without a diffusion model). Ten entries describe a
+    500-step run in a few hundred bytes: whether the gradient grows or collapses, and where.
+    """
+    if not history:
+        return []
+    count = min(bins, len(history))
+    edges = [round(i * len(history) / count) for i in range(count + 1)]
+    series = []
+    for start, stop in zip(edges[:-1], edges[1:]):
+        part = history[start:stop]
+        series.append({"steps": [part[0].step, part[-1].step],
+                       "grad_norm": _spread([g for h in part for g in h.grad_norm]),
+                       "timestep": _spread([float(t) for h in part for t in h.timesteps]),
+                       "skipped": sum(h.skipped for h in part)})
+    return series

@@ -30,5 +30,5 @@ def test_full_size_bf16_step_on_cpu_is_finite() -> None:
         components, prompt="a bear", config=SDSConfig(), autocast_dtype=torch.bfloat16
     )
     images = torch.rand(1, 3, 256, 256, requires_grad=True)
-    sds(images, torch.Generator().manual_seed(0)).backward()
+    sds(images, torch.Generator().manual_seed(0)).loss.backward()
     assert images.grad is not None and torch.isfinite(images.grad).all() and images.grad.abs().sum() > 0

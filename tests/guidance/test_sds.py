@@ -135,7 +135,7 @@ def test_same_seed_same_result_other_seed_differs(components: SDComponents) -> N
     results = []
     for seed in (7, 7, 8):
         picture = images(2)
-        loss = sds(picture, seeded(seed))
+        loss = sds(picture, seeded(seed)).loss
         loss.backward()
         results.append((loss.detach(), picture.grad))
     assert torch.equal(results[0][0], results[1][0]) and torch.equal(results[0][1], results[1][1])
@@ -181,7 +181,7 @@ def test_text_encoder_and_vae_decoder_are_not_retained(tiny_model_dir: Path) -> 
     del components
     gc.collect()
     assert text_encoder() is None and decoder() is None
-    assert torch.isfinite(sds(images(1), seeded(0)))
+    assert torch.isfinite(sds(images(1), seeded(0)).loss)
 
 
 def test_encode_gradcheck(tiny_model_dir: Path) -> None:

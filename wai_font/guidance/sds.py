@@ -19,13 +19,15 @@ the SDS gradient is
     ∇_θ L_SDS = E_{t,ε} [ w(t) (ε̂_φ(z_t, t, y) − ε) ∂z/∂x ∂x/∂θ ]
 
 with no backpropagation through the UNet. It is delivered to autograd as a surrogate loss whose gradient with
-respect to z is exactly the bracket, averaged over the batch and latent pixels (DESIGN §2):
+respect to z is exactly the bracket, averaged over the batch and latent pixels (docs/method.md):
 
     loss = mean_{b,i,j} Σ_c ( w (eps_hat - eps) ).detach()[b,c,i,j] * z[b,c,i,j]
     ∂loss/∂z = w (eps_hat - eps) / (B h w)
 
 That normalisation fixes SDS's weight against the angle and tone losses, so it is part of the method. The
-loss *value* means nothing; :class:`SDSOutput` reports the timesteps and the per-element residual norm.
+loss *value* means nothing (shifting z by a constant changes it, not its gradient), so nothing shows it:
+:class:`SDSOutput` carries the timesteps and the per-element residual norm, which the loop reports
+instead (docs/method.md).
 
 Batches hold several glyphs or augmented views: each element draws its own t, and the UNet runs once on the
 classifier-free-guidance batch of 2B latents (B unconditional, then B conditional).
@@ -71,7 +73,7 @@ class SDSConfig:
     t_min: int = 50
     """Smallest timestep drawn (included)."""
     t_max: int = 948
-    """Largest timestep drawn (included): t ~ U{t_min, ..., t_max}, i.e. U{50..948} by default (DESIGN §2)."""
+    """Largest timestep drawn (included): t ~ U{t_min, ..., t_max}, i.e. U{50..948} by default (docs/method.md)."""
     weighting: Weighting = "sds"
     """w(t): ``sds`` sqrt(ᾱ_t)(1 - ᾱ_t) (Word-As-Image), ``uniform`` 1, ``one_minus_abar`` 1 - ᾱ_t
     (DreamFusion)."""
@@ -194,9 +196,9 @@ class ScoreDistillation:
             autocast_dtype=autocast_dtype,
         )
 
-    def __call__(self, images: torch.Tensor, generator: torch.Generator) -> torch.Tensor:
-        """The scalar surrogate loss of :meth:`step`."""
-        return self.step(images, generator).loss
+    def __call__(self, images: torch.Tensor, generator: torch.Generator) -> SDSOutput:
+        """:meth:`step`: the optimisation loop backpropagates ``loss`` and reports ``timesteps``."""
+        return self.step(images, generator)
 
     def step(self, images: torch.Tensor, generator: torch.Generator) -> SDSOutput:
         """Encode ``images`` and evaluate SDS on their latents.
