@@ -1,13 +1,15 @@
 """wai-font as a ufo2ft plugin: the feature writer and the filter, through fontmake and both UFO object models.
 
 A UFO written by ``wai-font add`` keeps the designer's features.fea byte for byte; fontmake compiles
-it into a font whose alternate shapes by the stylistic set and salt (HarfBuzz) and passes OTS. The
-filter path (the source UFO untouched, the alternates in a folder of build outputs) compiles to the
-same glyphs and GSUB features.
+it into a font whose alternate shapes by the stylistic set, salt and aalt (HarfBuzz) and passes OTS.
+The filter path (the source UFO untouched, the alternates in a folder of build outputs) compiles to the
+same font: the same glyph order and production names, the same outlines, the same GSUB, GPOS and GDEF,
+so the alternate kerns as its base does.
 """
 
 from __future__ import annotations
 
+import io
 import json
 import shutil
 import subprocess
@@ -30,7 +32,7 @@ from wai_font.fontio.ufo_writer import compile_ufo, write_ufo_alternates
 from wai_font.ufo2ft.alternates import AlternatesFilter
 from wai_font.ufo2ft.features import AlternatesFeatureWriter
 
-from tests.fontio.helpers import ots_passes, shape_names
+from tests.fontio.helpers import kerning_mismatches, ots_passes, shape, shape_names
 
 FONTMAKE = [sys.executable, "-m", "fontmake"]
 FILTER = "wai_font.ufo2ft.alternates::AlternatesFilter(alternates='alternates')"
@@ -43,6 +45,9 @@ def project(tmp_path_factory: pytest.TempPathFactory, sample_ufo: Path) -> Path:
     """A foundry folder: the source UFO, an alternates folder as build writes it, and the UFO add writes."""
     root = tmp_path_factory.mktemp("project")
     shutil.copytree(sample_ufo, root / "Sample.ufo")
+    # The designer's aalt: the alternates join it (wai_font.fontio.policy.aalt_takes_alternates).
+    with open(root / "Sample.ufo" / "features.fea", "a", encoding="utf-8") as fea:
+        fea.write("\nfeature aalt {\n    feature ss01;\n} aalt;\n")
     source = open_font(root / "Sample.ufo")
     glyph = read_glyph(source, "B")
     contours = [np.asarray(c) * [0.9, 1.0] + [25.0, 0.0] for c in glyph.contours]
@@ -71,11 +76,12 @@ def assert_alternate_reached(font: Path, tmp_path: Path, name: str = "uni0042.be
     assert shape_names(font, "Bear")[0] == base
     assert shape_names(font, "Bear", {"ss02": True})[0] == name
     assert shape_names(font, "Bear", {"salt": 1})[0] == name
+    assert shape_names(font, "Bear", {"aalt": 1})[0] == name
     assert shape_names(font, "fi0", {"ss01": True})[-1] == "zero.slash"  # the designer's set still works
 
 
-def test_written_ufo_keeps_features_fea_byte_identical(project: Path, sample_ufo: Path) -> None:
-    assert (project / "Bear.ufo" / "features.fea").read_bytes() == (sample_ufo / "features.fea").read_bytes()
+def test_written_ufo_keeps_features_fea_byte_identical(project: Path) -> None:
+    assert (project / "Bear.ufo" / "features.fea").read_bytes() == (project / "Sample.ufo" / "features.fea").read_bytes()
 
 
 def test_fontmake_compiles_the_written_ufo(project: Path, tmp_path: Path) -> None:
@@ -92,33 +98,81 @@ def test_both_object_models_compile_the_written_ufo(project: Path, tmp_path: Pat
     assert_alternate_reached(out, tmp_path)
 
 
-def test_fontmake_filter_path_builds_the_written_ufos_glyphs_and_features(project: Path, tmp_path: Path) -> None:
-    written, filtered = tmp_path / "written.ttf", tmp_path / "filtered.ttf"
-    fontmake(project, "-u", "Bear.ufo", "--output-path", str(written), "--no-production-names")
-    fontmake(project, "-u", "Sample.ufo", "--output-path", str(filtered), "--no-production-names",
+@pytest.fixture(scope="module")
+def both_paths(project: Path, tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
+    """fontmake's font from the UFO `add` wrote, and from the source UFO with the filter and the writer."""
+    out = tmp_path_factory.mktemp("both")
+    written, filtered = out / "written.ttf", out / "filtered.ttf"
+    fontmake(project, "-u", "Bear.ufo", "--output-path", str(written))
+    fontmake(project, "-u", "Sample.ufo", "--output-path", str(filtered),
              "--filter", FILTER, "--filter", "...", "--feature-writer", WRITER, "--feature-writer", "...")
-    assert_alternate_reached(filtered, tmp_path, name="B.bear", base="B")
-    assert_alternate_reached(written, tmp_path, name="B.bear", base="B")
-    a, b = TTFont(written), TTFont(filtered)
-    assert sorted(a.getGlyphOrder()) == sorted(b.getGlyphOrder())
-    a_glyph, b_glyph = a["glyf"]["B.bear"], b["glyf"]["B.bear"]
-    assert a_glyph.getCoordinates(a["glyf"])[0] == b_glyph.getCoordinates(b["glyf"])[0]
-    assert a["hmtx"]["B.bear"] == b["hmtx"]["B.bear"]
-    tags = [sorted(r.FeatureTag for r in f["GSUB"].table.FeatureList.FeatureRecord) for f in (a, b)]
-    assert tags[0] == tags[1] == ["liga", "salt", "ss01", "ss02"]
-    for font in (a, b):
-        ss02 = next(r for r in font["GSUB"].table.FeatureList.FeatureRecord if r.FeatureTag == "ss02")
-        assert font["name"].getDebugName(ss02.Feature.FeatureParams.UINameID) == "bear"
+    return written, filtered
+
+
+def table_xml(font: TTFont, tag: str) -> str:
+    text = io.StringIO()
+    font.saveXML(text, tables=[tag])
+    return text.getvalue()
+
+
+def feature_lookups(font: TTFont, tag: str) -> list[int]:
+    table = font["GSUB"].table
+    return sorted({i for r in table.FeatureList.FeatureRecord if r.FeatureTag == tag for i in r.Feature.LookupListIndex})
+
+
+def test_filter_path_compiles_to_the_written_ufos_font(both_paths: tuple[Path, Path], tmp_path: Path) -> None:
+    a, b = (TTFont(path) for path in both_paths)
+    for path in both_paths:
+        assert_alternate_reached(path, tmp_path)
+    order = b.getGlyphOrder()
+    assert order == a.getGlyphOrder()
+    assert order[order.index("uni0042") + 1] == "uni0042.bear"  # after its base, with the production name
+    a_glyph, b_glyph = a["glyf"]["uni0042.bear"], b["glyf"]["uni0042.bear"]
+    assert a_glyph.getCoordinates(a["glyf"]) == b_glyph.getCoordinates(b["glyf"])
+    assert a_glyph.numberOfContours == b_glyph.numberOfContours > 0
+    assert a["hmtx"]["uni0042.bear"] == b["hmtx"]["uni0042.bear"]
+    assert a["hmtx"]["uni0042.bear"][0] == a["hmtx"]["uni0042"][0]
+    for tag in ("GSUB", "GPOS", "GDEF", "cmap", "post"):
+        assert table_xml(a, tag) == table_xml(b, tag), tag
+    tags = sorted(r.FeatureTag for r in b["GSUB"].table.FeatureList.FeatureRecord)
+    assert tags == ["aalt", "liga", "salt", "ss01", "ss02"]
+    lookups = b["GSUB"].table.LookupList.Lookup
+    (salt,) = feature_lookups(b, "salt")
+    assert lookups[salt].SubTable[0].alternates["uni0042"] == ["uni0042.bear"]
+    (ss02,) = feature_lookups(b, "ss02")
+    assert lookups[ss02].SubTable[0].mapping == {"uni0042": "uni0042.bear"}
+    assert any(st.mapping.get("uni0042") == "uni0042.bear" for i in feature_lookups(b, "aalt") for st in lookups[i].SubTable)
+    ss02_record = next(r for r in b["GSUB"].table.FeatureList.FeatureRecord if r.FeatureTag == "ss02")
+    assert b["name"].getDebugName(ss02_record.Feature.FeatureParams.UINameID) == "bear"
+
+
+def test_the_filtered_alternate_kerns_like_its_base(both_paths: tuple[Path, Path]) -> None:
+    for path in both_paths:
+        # Every printable ASCII partner on either side, and the combining marks: the same positions.
+        assert kerning_mismatches(path, path, "B", {"ss02": True}) == []
+        advance = TTFont(path)["hmtx"]["uni0042.bear"][0]
+        # B A (glyph pair, -20) and B T (class pair, -15) kern the alternate as they kern B.
+        assert shape(path, "BA", {"ss02": True})[0] == ("uni0042.bear", advance - 20, 0, 0)
+        assert shape(path, "BT", {"ss02": True})[0] == ("uni0042.bear", advance - 15, 0, 0)
+        assert shape(path, "AB", {"ss02": True})[0][1] == TTFont(path)["hmtx"]["A"][0] - 20
 
 
 @pytest.mark.parametrize("model", [ufoLib2.Font.open, defcon.Font], ids=["ufoLib2", "defcon"])
 def test_filter_in_both_object_models(project: Path, tmp_path: Path, model) -> None:
     ufo = model(str(project / "Sample.ufo"))
-    out = tmp_path / "filtered.ttf"
-    ufo2ft.compileTTF(ufo, overlapsBackend="pathops", featureWriters=WRITERS,
-                      filters=[AlternatesFilter(alternates="alternates"), ...]).save(out)
-    assert_alternate_reached(out, tmp_path, name="B.bear")  # public.postscriptNames is the source's: no entry
+    compiled = []
+    for attempt in range(2):  # a second compile of the same font object gives the same font
+        out = tmp_path / f"filtered{attempt}.ttf"
+        ufo2ft.compileTTF(ufo, overlapsBackend="pathops", featureWriters=WRITERS,
+                          filters=[AlternatesFilter(alternates="alternates"), ...]).save(out)
+        assert_alternate_reached(out, tmp_path)
+        assert shape(out, "BT", {"ss02": True})[0][1] == shape(out, "BT")[0][1] != TTFont(out)["hmtx"]["uni0042"][0]
+        compiled.append(TTFont(out))
+    assert compiled[0].getGlyphOrder() == compiled[1].getGlyphOrder()
+    assert table_xml(compiled[0], "GPOS") == table_xml(compiled[1], "GPOS")
+    assert list(ufo.groups["public.kern1.B"]).count("B.bear") == 1
     assert "B.bear" not in model(str(project / "Sample.ufo")).keys()  # the source is untouched
+    assert "B.bear" not in model(str(project / "Sample.ufo")).groups["public.kern1.B"]
 
 
 def test_filter_in_the_ufo_lib_form(project: Path, tmp_path: Path) -> None:
@@ -129,7 +183,7 @@ def test_filter_in_the_ufo_lib_form(project: Path, tmp_path: Path) -> None:
                                     {"class": "KernFeatureWriter"}, {"class": "MarkFeatureWriter"}]
     ufo.save(project / "LibForm.ufo", overwrite=True)
     fontmake(project, "-u", "LibForm.ufo", "--output-path", str(tmp_path / "lib.ttf"))
-    assert_alternate_reached(tmp_path / "lib.ttf", tmp_path, name="B.bear")
+    assert_alternate_reached(tmp_path / "lib.ttf", tmp_path)
 
 
 def test_a_missing_alternate_names_the_glyph_and_the_command(project: Path, tmp_path: Path) -> None:

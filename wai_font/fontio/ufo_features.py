@@ -104,7 +104,7 @@ def alternate_feature_blocks(records: Sequence[Mapping[str, str]], existing: Col
         blocks.append(block)
     if records:
         salt = ast.FeatureBlock("salt")
-        salt.statements += [ast.AlternateSubstStatement([], ast.GlyphName(base), [], ast.GlyphClass([ast.GlyphName(n) for n in alts]))
+        salt.statements += [ast.AlternateSubstStatement([], ast.GlyphName(base), [], ast.GlyphClass(list(alts)))
                             for base, alts in salt_lists(records).items()]
         blocks.append(salt)
         if aalt_takes_alternates(existing):

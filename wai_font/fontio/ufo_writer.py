@@ -196,8 +196,7 @@ def ufo_with_alternates(
 
     for base, contours in alternates.items():
         _add_glyph(ufo, base, names[base], contours)
-        _inherit_kerning(ufo, base, names[base])
-        _inherit_lib(ufo, base, names[base], suffix)
+        inherit_from_base(ufo, base, names[base], suffix)
 
     records = previous + [
         {"base": base, "name": names[base], "concept": concept, "feature": tag or "", "version": __version__}
@@ -656,10 +655,21 @@ def _ufo_points(points_font: np.ndarray, glyph: str) -> list[Point]:
     return points[-1:] + points[:-1]
 
 
+def inherit_from_base(font, base: str, name: str, suffix: str) -> None:
+    """Give alternate ``name`` what the font records for ``base``: kerning, glyph order, production name, category.
+
+    Works on a ufoLib2 or defcon font and may run twice on one font object (the ufo2ft filter runs
+    on every compile of it): nothing is added twice.
+    """
+    _inherit_kerning(font, base, name)
+    _inherit_lib(font, base, name, suffix)
+
+
 def _inherit_kerning(ufo: ufoLib2.Font, base: str, name: str) -> None:
-    for group, members in ufo.groups.items():
-        if group.startswith(("public.kern1.", "public.kern2.")) and base in members:
-            members.append(name)
+    for group, members in list(ufo.groups.items()):
+        if group.startswith(("public.kern1.", "public.kern2.")) and base in members and name not in members:
+            # Assigned, not appended: a defcon font hears of the change only through assignment.
+            ufo.groups[group] = [*members, name]
     for (left, right), value in list(ufo.kerning.items()):
         if base not in (left, right):
             continue

@@ -5,7 +5,9 @@ alternates live in a folder of what ``wai-font build --preview-dir alternates/``
 ``<font>.report.json`` per build and its ``<font>.<B.bear>.svg`` files (commit them; they are small
 and editable). At compile time this filter reads them and adds each alternate to the glyph set
 ufo2ft compiles, exactly as ``wai-font add`` would have written it into the UFO (the SVG's outline
-cleaned as ``add`` cleans it, the base's advance and anchors, integer points), and leaves on each a
+cleaned as ``add`` cleans it, the base's advance and anchors, integer points, the base's kerning
+groups and pairs, its place in the glyph order, its production name plus the concept suffix
+(``uni0042.bear``) and its OpenType category), and leaves on each a
 glyph-lib note (``org.waifont.alternate``: base, concept, stylistic set) from which
 :class:`wai_font.ufo2ft.features.AlternatesFeatureWriter` writes the features. It never runs the
 optimiser: an alternate the folder lacks is an error naming the glyph and the command that makes it.
@@ -14,7 +16,14 @@ Which alternates: every build report in the folder (sorted by file name, which i
 order), and any alternate the UFO lib records (``org.waifont.alternates``) whose glyph the UFO lacks
 (its SVG is the folder's ``*.<name>.svg``). A relative ``alternates`` folder is relative to the folder
 holding the UFO, as ``include()`` paths are. The filter runs before ufo2ft's own (``pre``), so the
-alternates are converted to quadratics and have overlaps removed like every other glyph::
+alternates are converted to quadratics and have overlaps removed like every other glyph.
+
+ufo2ft reads kerning groups, pairs, glyph order and production names from the font object, not from
+the glyph set a filter may change, so the filter adds the alternate to those of the font object it is
+given, in memory (never on disk; adding again on a second compile of the same object changes nothing).
+fontmake opens the UFO afresh for each build; a script calling ``ufo2ft.compileTTF(font, ...)`` keeps
+a font object that now knows the alternates' kerning and names, though its layer never holds them.
+On the command line::
 
     fontmake -u Font.ufo -o ttf --filter "wai_font.ufo2ft.alternates::AlternatesFilter(alternates='alternates')" \\
         --feature-writer "wai_font.ufo2ft.features::AlternatesFeatureWriter" --feature-writer ...
@@ -31,9 +40,10 @@ from pathlib import Path
 from ufo2ft.filters import BaseFilter
 
 from wai_font.errors import OutlineFileError
+from wai_font.fontio.naming import concept_suffix
 from wai_font.fontio.policy import ALTERNATE_GLYPH_LIB_KEY
 from wai_font.fontio.svg import read_glyph_svg
-from wai_font.fontio.ufo_writer import fill_alternate, wai_records
+from wai_font.fontio.ufo_writer import fill_alternate, inherit_from_base, wai_records
 from wai_font.geometry import clean_outline
 
 REPORT_SUFFIX = ".report.json"
@@ -72,6 +82,10 @@ class AlternatesFilter(BaseFilter):
             fill_alternate(glyph, source, contours)
             glyph.lib[ALTERNATE_GLYPH_LIB_KEY] = {"base": base, "concept": concept, "feature": feature}
             glyphSet[name] = glyph
+            # ufo2ft's kern writer reads the font's groups and kerning, its post-processor the font's
+            # production names, its outline compiler the font's glyph order: the compiled font object
+            # learns of the alternate exactly as the UFO `wai-font add` writes records it.
+            inherit_from_base(font, base, name, concept_suffix(concept))
             context.modified.add(name)
         return context.modified
 
