@@ -6,6 +6,10 @@ the hhea ascender). Several ``--glyph``/``--outline`` pairs may be given; they p
 land in one stylistic set named after the concept. The outline is cleaned as a build's is
 (:func:`wai_font.geometry.clean_outline`: collapsed segments dropped, straight runs merged into
 lines, on-curve points added at extrema).
+
+In a variable font (or designspace) the alternate varies like its base when the SVG still has the points
+``wai-font build`` wrote (its metadata keeps the split plan: :mod:`wai_font.fontio.varying`), or when
+``--outline-master`` gives a drawing per location; any other outline stays static, with a warning.
 """
 
 from __future__ import annotations
@@ -29,6 +33,9 @@ from wai_font.errors import ConfigError, OutlineFileError
 @click.option("--face", type=click.IntRange(min=0), default=None, help="Which font of a .ttc/.otc collection (0-based); the output is that one font.")
 @click.option("--simplify", "simplify_em", type=click.FloatRange(min=0), default=0.0, show_default=True,
               help="Join runs of curve segments within this many em (0: keep the SVG's points).")
+@click.option("--outline-master", "outline_masters", multiple=True, metavar="AXIS=VALUE[,...]=SVG",
+              help="The alternate drawn at another location of a variable font, e.g. wght=900=B.bear.black.svg; "
+                   "point-compatible with --outline. Repeatable; with one --glyph.")
 @click.option("--strict", is_flag=True, help="Refuse an input font that OTS (the sanitizer browsers run) rejects, instead of warning.")
 def add(
     font: Path,
@@ -41,13 +48,15 @@ def add(
     force: bool,
     face: int | None,
     simplify_em: float,
+    outline_masters: tuple[str, ...],
     strict: bool,
 ) -> None:
     """Add the outline(s) to FONT as alternates reached by a new ssNN and salt."""
     from wai_font.fontio import default_output_path, inspect_font, open_font, read_glyph, resolve_glyph, write_alternates
     from wai_font.fontio.naming import check_family_options
     from wai_font.fontio.sanitize import check_input_with_ots
-    from wai_font.fontio.svg import read_glyph_svg
+    from wai_font.fontio.svg import read_glyph_svg, read_svg_record
+    from wai_font.fontio.varying import from_master_drawings, from_svg_record
     from wai_font.geometry import clean_outline, simplify_outline
 
     check_family_options(family_name, keep_family)
@@ -55,15 +64,31 @@ def add(
         raise ConfigError(
             f"Got {len(glyphs)} --glyph and {len(outlines)} --outline options; give one --outline per --glyph, in order."
         )
+    if outline_masters and len(glyphs) != 1:
+        raise ConfigError("--outline-master gives drawings of one alternate: use it with exactly one --glyph.")
     source = open_font(font, face)
+    if outline_masters and not source.is_variable:
+        raise ConfigError(f"--outline-master needs a variable font or designspace; {source.path.name} is static.")
     alternates = {}
     for spec, outline in zip(glyphs, outlines):
         base = resolve_glyph(source, spec)
         if base in alternates:
             raise ConfigError(f"Glyph {base!r} is given twice; pass each --glyph once.")
         read_glyph(source, base)  # refuses a base with no outline (space) before anything is written
+        drawn = read_glyph_svg(outline, source.metrics.ascender)
+        if source.is_variable:
+            from wai_font.fontio.variation import normalize_location, parse_location, read_glyph_masters
+
+            base_masters = read_glyph_masters(source, base)
+            drawings = [(normalize_location(source, parse_location(where)), read_glyph_svg(Path(path), source.metrics.ascender),
+                         path) for where, path in (_master_option(text) for text in outline_masters)]
+            varying = (from_master_drawings(base_masters, drawn, drawings, base) if drawings else
+                       from_svg_record(base_masters, drawn, read_svg_record(outline), base))
+            if varying is not None:  # compatible across masters as drawn: no clean-up, which is per drawing
+                alternates[base] = varying
+                continue
         # An editor's SVG may lack points at extrema or carry zero-length segments, as the optimiser's may.
-        cleaned = clean_outline(read_glyph_svg(outline, source.metrics.ascender))
+        cleaned = clean_outline(drawn)
         alternates[base] = simplify_outline(cleaned, simplify_em * source.metrics.units_per_em)
         if not alternates[base]:
             raise OutlineFileError(f"The outline file {outline} fills no visible ink (every contour is under half a "
@@ -96,3 +121,11 @@ def add(
         else:
             reach = "salt only" if found and found.salt_index else "not reached by any feature"
         click.echo(f"  {base} -> {name}  ({reach}, {salt})")
+
+
+def _master_option(text: str) -> tuple[str, str]:
+    """``wght=900=B.black.svg`` -> (``wght=900``, ``B.black.svg``)."""
+    where, _, path = text.rpartition("=")
+    if "=" not in where or not path:
+        raise ConfigError(f"--outline-master {text!r} is not AXIS=VALUE=SVG; write e.g. wght=900=B.bear.black.svg.")
+    return where, path

@@ -55,6 +55,9 @@ def deterministic_torch() -> None:
               help="Leave every name record and CFF name as in FONT: only glyphs and features are added (release builds).")
 @click.option("--face", type=click.IntRange(min=0), default=None,
               help="Which font of a .ttc/.otc collection (0-based); the output is that one font.")
+@click.option("--location", "location_text", metavar="AXIS=VALUE[,...]",
+              help="Variable font: where the optimiser looks at the glyphs, e.g. wght=700 [the default location]; "
+                   "the alternate varies with the base at every location.")
 @click.option("--model", help="Hub id or local diffusers folder [stable-diffusion-v1-5/stable-diffusion-v1-5].")
 @click.option("--allow-pickle", is_flag=True,
               help="Read .bin (pickle) weights of a model folder without safetensors; pickles can run code.")
@@ -84,7 +87,7 @@ def deterministic_torch() -> None:
 @click.option("--force", is_flag=True, help="Replace existing output files.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress output (batch use).")
 def build(font: Path, concept: str, glyphs: tuple[str, ...], output: Path | None, family_name: str | None,
-          keep_family: bool, face: int | None, model: str | None, allow_pickle: bool, steps: int, seed: int, device: str,
+          keep_family: bool, face: int | None, location_text: str | None, model: str | None, allow_pickle: bool, steps: int, seed: int, device: str,
           precision: str, preview_dir: Path | None, prompt: str | None, negative_prompt: str, guidance_scale: float,
           lr: float, acap_weight: float, tone_weight: float, augment_fill: float, views: int, simplify_em: float,
           checkpoint_every: int,
@@ -97,11 +100,16 @@ def build(font: Path, concept: str, glyphs: tuple[str, ...], output: Path | None
 
     if not quiet:
         _show_progress_lines()
+    location = ()
+    if location_text:
+        from wai_font.fontio.variation import parse_location
+
+        location = tuple(sorted(parse_location(location_text).items()))
     checked = BuildConfig(font=font, concept=concept, glyphs=glyphs, output=output, family_name=family_name,
                           keep_family=keep_family, preview_dir=preview_dir, face=face, model=model or DEFAULT_MODEL, allow_pickle=allow_pickle,
                           prompt=prompt, negative_prompt=negative_prompt, seed=seed, device=device,
                           precision=precision, force=force, checkpoint_every=checkpoint_every, resume=resume,
-                          simplify_em=simplify_em,
+                          simplify_em=simplify_em, location=location,
                           cache=None if no_cache else cache_dir or default_cache_dir())
     plan = check_build(checked)  # no torch yet: a mistake is one line in a second
     require_generate("wai-font build")  # `pip install wai-font` has no torch: after the checks, before it loads

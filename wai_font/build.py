@@ -39,7 +39,7 @@ from wai_font.fontio import (CubicGlyph, FontMetrics, FontSource, WriteReport, a
                              check_output_path, open_font, read_glyph, resolve_glyph, write_alternates)
 from wai_font.fontio.naming import alternate_glyph_name, check_family_options, concept_suffix, default_output_path
 from wai_font.fontio.proof import proof_image, save_png
-from wai_font.fontio.subdivision import SplitPlan, carry_displacement, interpolate_masters
+from wai_font.fontio.varying import SplitPlan, carry_displacement, interpolate_masters
 from wai_font.fontio.svg import glyph_svg
 from wai_font.fontio.types import AxisLocation, VaryingOutline
 from wai_font.model_source import DEFAULT_MODEL, ModelSource, check_model_source
@@ -265,7 +265,7 @@ def outlines_to_write(config: BuildConfig, font: FontSource,
 
 def varying_alternates(plan: BuildPlan, loop: OptimizeConfig, contours_font: Mapping[str, Sequence[np.ndarray]],
                        ) -> dict[str, tuple[VaryingOutline, SplitPlan]]:
-    """Each optimised outline at every master (:func:`~wai_font.fontio.subdivision.carry_displacement`), with
+    """Each optimised outline at every master (:func:`~wai_font.fontio.varying.carry_displacement`), with
     the split plan that relates it to the base; empty for a static font."""
     if plan.masters is None:
         return {}

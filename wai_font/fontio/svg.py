@@ -39,11 +39,13 @@ refused with a line that says which.
 
 from __future__ import annotations
 
+import json
 import math
 import re
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from xml.etree import ElementTree
+from xml.sax.saxutils import escape
 
 import numpy as np
 from fontTools.misc.transform import Identity, Transform
@@ -57,6 +59,8 @@ from wai_font.errors import OutlineFileError
 from wai_font.fontio.reader import CubicContourPen, OutlineTooLargeError
 
 SHAPES = {"path", "rect", "circle", "ellipse", "polygon", "polyline"}
+RECORD_NAMESPACE = "urn:wai-font:svg-record"
+"""The namespace of the record element a build's SVG keeps in its ``<metadata>``."""
 NOT_RENDERED = {"defs", "clipPath", "mask", "symbol", "pattern", "marker", "title", "desc", "metadata"}
 UNSUPPORTED = {
     "use": "unlink the clone into a copy of its shape",
@@ -299,13 +303,30 @@ def read_glyph_svg(path: Path, ascender: float) -> tuple[np.ndarray, ...]:
     return tuple(contours)
 
 
+def read_svg_record(path: Path) -> dict | None:
+    """The record :func:`glyph_svg` kept in the file, or None (another tool's SVG, or an editor dropped it)."""
+    try:
+        root = ElementTree.parse(path).getroot()
+    except (OSError, ElementTree.ParseError):
+        return None  # read_glyph_svg says what is wrong with the file
+    element = root.find(f".//{{{RECORD_NAMESPACE}}}record")
+    if element is None or not element.text:
+        return None
+    try:
+        record = json.loads(element.text)
+    except ValueError:
+        return None
+    return record if isinstance(record, dict) else None
+
+
 def _number(value: float) -> str:
     text = f"{value:.2f}".rstrip("0").rstrip(".")
     return "0" if text == "-0" else text
 
 
 def glyph_svg(
-    contours_font: Sequence[np.ndarray], *, ascender: float, descender: float, advance: float, name: str
+    contours_font: Sequence[np.ndarray], *, ascender: float, descender: float, advance: float, name: str,
+    record: Mapping[str, object] | None = None,
 ) -> str:
     """A standalone SVG of one glyph in the frame :func:`read_glyph_svg` reads.
 
@@ -315,6 +336,8 @@ def glyph_svg(
         descender: hhea descender, negative.
         advance: the glyph's advance width: the viewBox width.
         name: the glyph name, written as the path's id and the file's title.
+        record: what relates the points to the base glyph (a variable font's split plan and location,
+            :mod:`wai_font.fontio.varying`), kept as JSON in ``<metadata>`` (:func:`read_svg_record`).
 
     Shape:
         each contour: ``(3k, 2)``, k cubic segments closed implicitly.
@@ -335,6 +358,9 @@ def glyph_svg(
         f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 {_number(advance)} {height}" '
         f'width="{_number(advance)}" height="{height}">\n'
         f"  <title>{safe}</title>\n"
+        + (f'  <metadata><wai:record xmlns:wai="{RECORD_NAMESPACE}">{escape(json.dumps(record, separators=(",", ":")))}'
+           "</wai:record></metadata>\n" if record is not None else "")
+        +
         f'  <path id="{safe}" fill="black" fill-rule="nonzero" d="{" ".join(commands)}"/>\n'
         "</svg>\n"
     )

@@ -8,7 +8,7 @@ import torch
 
 from wai_font.errors import GlyphError
 from wai_font.fontio import open_font, read_glyph
-from wai_font.fontio.subdivision import apply_split_plan, carry_displacement, plan_fits, planned_structure
+from wai_font.fontio.varying import apply_split_plan, carry_displacement, plan_fits, planned_structure
 from wai_font.fontio.types import MasterOutline, VaryingOutline
 from wai_font.geometry import Outline, split_plan, subdivide
 

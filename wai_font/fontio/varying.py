@@ -1,4 +1,4 @@
-"""The split plan: where subdivision cut each segment, so every master of a font can be cut the same way.
+"""Alternates that vary: the split plan, the displacement carried onto every master, drawings per master.
 
 Before optimising, a glyph is subdivided (:func:`wai_font.geometry.subdivide`): the longest segments are
 split at ``t = 0.5`` until the glyph has its target number of points. Which segments are split depends
@@ -13,7 +13,10 @@ masters that are point-compatible too, and their differences are the base glyph'
 onto the subdivided structure. That is how an optimised alternate varies: the optimiser moves the
 subdivided drawing at one location by a displacement ``d``; the alternate at master ``k`` is
 ``plan(base_k) + d`` (:func:`carry_displacement`). Stroke weight, width and optical size follow the base,
-the concept's shape rides on top. This module is numpy only: ``wai-font add`` uses it without torch.
+the concept's shape rides on top. A build's SVG keeps the plan and the location in its metadata, so
+``wai-font add`` varies an SVG whose points still have the plan's structure (:func:`from_svg_record`);
+an editor's drawing per master (``--outline-master``) varies as drawn (:func:`from_master_drawings`).
+This module is numpy only: ``wai-font add`` uses it without torch.
 
 Shape:
     contours: each ``(3k, 2)``, k cubic segments ``[p0, c1, c2, p1, ...]`` closed implicitly.
@@ -22,11 +25,12 @@ Shape:
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 
 import numpy as np
 
-from wai_font.errors import GlyphError
-from wai_font.fontio.types import MasterOutline, VaryingOutline
+from wai_font.errors import GlyphError, OutlineFileError
+from wai_font.fontio.types import AxisLocation, MasterOutline, VaryingOutline
 
 SplitPlan = tuple[tuple[tuple[float, ...], ...], ...]
 """Per contour, per original segment, the sorted start parameters of its pieces (the first is 0.0)."""
@@ -114,3 +118,70 @@ def carry_displacement(base: VaryingOutline, located: Sequence[np.ndarray], opti
                       contours=tuple(p + d for p, d in zip(apply_split_plan(m.contours, plan), displacement)))
         for m in base.masters)
     return VaryingOutline(masters=masters)
+
+
+def interpolate_masters(varying: VaryingOutline, location: AxisLocation) -> MasterOutline:
+    """The outline and advance at ``location`` (normalised), interpolated from the masters as fonts do.
+
+    fontTools' :class:`~fontTools.varLib.models.VariationModel` over the masters' locations: exact at
+    every master, piecewise linear between them, as gvar, CFF2 and a designspace's instances are.
+    """
+    from fontTools.varLib.models import VariationModel
+
+    if len(varying.masters) == 1 or not location:
+        return varying.masters[0] if not location else replace(varying.masters[0], location=location)
+    model = VariationModel([dict(m.location) for m in varying.masters])
+    sizes = [len(c) for c in varying.default.contours]
+    values = [np.concatenate([*m.contours, [[m.advance, 0.0]]]) for m in varying.masters]
+    flat = model.interpolateFromMasters(dict(location), values)
+    contours = tuple(np.split(flat[:-1], np.cumsum(sizes)[:-1]))
+    return MasterOutline(location=location, contours=contours, advance=float(flat[-1, 0]))
+
+
+def from_svg_record(base: VaryingOutline, contours: Sequence[np.ndarray], record: dict | None,
+                    glyph: str) -> VaryingOutline | None:
+    """The SVG's outline at every master, when its record relates it to ``base``; else None (it stays static).
+
+    The record (:func:`wai_font.fontio.svg.read_svg_record`) holds the split plan and the normalised
+    location the build optimised at; it applies when the plan fits the base and the SVG still has the
+    plan's points, i.e. the drawing was not re-drawn with other points since.
+    """
+    if len(base.masters) < 2 or not record:
+        return None
+    try:
+        plan = tuple(tuple(tuple(float(t) for t in pieces) for pieces in contour) for contour in record["split_plan"])
+        location = tuple(sorted((str(tag), float(value)) for tag, value in record.get("location", [])))
+    except (KeyError, TypeError, ValueError):
+        return None
+    if not plan_fits(base.default.contours, plan) or [len(c) // 3 for c in contours] != planned_structure(plan):
+        return None
+    return carry_displacement(base, interpolate_masters(base, location).contours, contours, plan, glyph)
+
+
+def from_master_drawings(base: VaryingOutline, default: Sequence[np.ndarray],
+                         drawings: Sequence[tuple[AxisLocation, Sequence[np.ndarray], str]], glyph: str) -> VaryingOutline:
+    """An alternate drawn at several masters: the default drawing plus ``(location, contours, file)`` each.
+
+    Each master keeps the base's advance at its location. The drawings must be point-compatible with the
+    default one (same contours, same segments each), or the font could not interpolate them.
+
+    Raises:
+        OutlineFileError: a drawing has other contours or segments than the default drawing, or two
+            drawings are for the same location.
+    """
+    shapes = [np.shape(c) for c in default]
+    masters = [MasterOutline(location=(), contours=tuple(np.asarray(c, dtype=np.float64) for c in default),
+                             advance=base.default.advance)]
+    for location, contours, source in drawings:
+        if [np.shape(c) for c in contours] != shapes:
+            raise OutlineFileError(
+                f"The outline file {source} for {glyph!r} is not point-compatible with the "
+                f"default drawing ({[len(c) // 3 for c in contours]} vs {[s[0] // 3 for s in shapes]} segments per "
+                "contour); draw every master with the same points, in the same order")
+        if any(m.location == location for m in masters):
+            raise OutlineFileError(f"The outline file {source} for {glyph!r} is for a location another drawing "
+                                   "already has (the default, or an earlier --outline-master); give one per location.")
+        masters.append(MasterOutline(location=location, advance=interpolate_masters(base, location).advance,
+                                     contours=tuple(np.asarray(c, dtype=np.float64) for c in contours)))
+    return VaryingOutline(masters=tuple(masters))
+

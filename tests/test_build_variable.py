@@ -1,0 +1,157 @@
+"""`wai-font build` and `add` on variable fonts: the alternate varies like its base along every axis.
+
+What a user sees, at the min, default and max of wght: HarfBuzz reaches the alternate by its stylistic
+set, FreeType draws it with the base's weight (its ink relative to the base's stays within 10% of that
+ratio at the default), it is not the base's drawing, and ``fontTools.varLib.interpolatable`` finds
+nothing wrong between the alternate's and the base's masters.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import freetype
+import numpy as np
+import pytest
+import uharfbuzz as hb
+from click.testing import CliRunner
+from fontTools.ttLib import TTFont
+
+from wai_font.fontio.svg import read_svg_record
+from wai_font_cli.main import cli
+
+WEIGHTS = (100.0, 400.0, 900.0)
+
+
+def ink(font: Path, glyph: str, wght: float, size: int = 96) -> np.ndarray:
+    """FreeType's coverage bitmap of ``glyph`` at ``wght``, on a fixed canvas so bitmaps compare."""
+    face = freetype.Face(str(font))
+    face.set_char_size(size * 64)
+    face.set_var_design_coords((wght,))
+    face.load_glyph(TTFont(font).getGlyphID(glyph), freetype.FT_LOAD_NO_HINTING | freetype.FT_LOAD_RENDER)
+    bitmap = face.glyph.bitmap
+    canvas = np.zeros((3 * size, 3 * size), dtype=np.float64)
+    rows = np.asarray(bitmap.buffer, dtype=np.float64).reshape(bitmap.rows, bitmap.pitch)[:, :bitmap.width] / 255.0
+    top, left = size * 2 - face.glyph.bitmap_top, size // 2 + face.glyph.bitmap_left
+    canvas[top:top + bitmap.rows, left:left + bitmap.width] = rows
+    return canvas
+
+
+def shaped(font: Path, text: str, features: dict, wght: float) -> list[tuple[str, int]]:
+    blob = hb.Font(hb.Face(font.read_bytes()))
+    blob.set_variations({"wght": wght})
+    buf = hb.Buffer()
+    buf.add_str(text)
+    buf.guess_segment_properties()
+    hb.shape(blob, buf, features)
+    return [(blob.glyph_to_string(i.codepoint), p.x_advance) for i, p in zip(buf.glyph_infos, buf.glyph_positions)]
+
+
+def assert_varies_like_base(font: Path, base: str, alternate: str, tag: str) -> None:
+    ratios = {}
+    for wght in WEIGHTS:
+        (on, on_advance), = shaped(font, "B", {tag: True}, wght)
+        (off, off_advance), = shaped(font, "B", {}, wght)
+        assert (on, off) == (alternate, base) and on_advance == off_advance, wght
+        drawn, letter = ink(font, alternate, wght), ink(font, base, wght)
+        assert np.abs(drawn - letter).sum() > 0.01 * letter.sum(), f"the alternate is the base's drawing at {wght}"
+        ratios[wght] = drawn.sum() / letter.sum()
+    for wght in WEIGHTS:
+        assert abs(ratios[wght] / ratios[400.0] - 1.0) <= 0.10, ratios
+    assert ink(font, alternate, 900.0).sum() > 1.3 * ink(font, alternate, 100.0).sum()
+
+
+def assert_interpolatable(font: Path, base: str, alternate: str) -> None:
+    from fontTools.varLib.interpolatable import test as interpolatable
+
+    ttfont = TTFont(font)
+    glyphsets = [ttfont.getGlyphSet(location={"wght": w}) for w in WEIGHTS]
+    problems = interpolatable(glyphsets, glyphs=[base, alternate], names=[f"wght={w:g}" for w in WEIGHTS])
+    # The base's own report is the font's; the alternate must add nothing of its own.
+    assert not problems.get(alternate), problems.get(alternate)
+
+
+def write_outline_svg(path: Path, d: str) -> None:
+    """``d`` in font units, y up, put in the glyph frame of wai_font.fontio.svg (Inter: ascender 2728)."""
+    path.write_text(f'<svg xmlns="http://www.w3.org/2000/svg" viewBox="0 0 1700 3408" width="1700" height="3408">'
+                    f'<g transform="translate(0 2728) scale(1 -1)"><path d="{d}"/></g></svg>')
+
+
+def build_variable(font: Path, out: Path, model: Path, *extra: str):
+    args = ["build", str(font), "--concept", "bear", "--glyphs", "B", "--steps", "3", "--seed", "0",
+            "--model", str(model), "-o", str(out), "--quiet", "--lr", "4", *extra]
+    return CliRunner().invoke(cli, args, catch_exceptions=False)
+
+
+def test_variable_ttf_build_varies_with_the_base(inter_vf, tiny_model_dir, tmp_path):
+    import ots
+
+    out = tmp_path / "InterBear.ttf"
+    result = build_variable(inter_vf, out, tiny_model_dir)
+    assert result.exit_code == 0, result.output
+    assert "stay the same at every axis position" not in result.output
+    assert ots.sanitize(str(out), str(tmp_path / "sanitized"), capture_output=True).returncode == 0
+    report = json.loads((tmp_path / "InterBear.report.json").read_text())
+    alternate, tag = report["output"]["alternates"]["uni0042"], report["output"]["feature_tag"]
+    assert_varies_like_base(out, "uni0042", alternate, tag)
+    assert_interpolatable(out, "uni0042", alternate)
+    svg = tmp_path / f"InterBear.{alternate}.svg"
+    assert read_svg_record(svg)["split_plan"]
+
+    # The SVG goes back in with `add` and varies again, with the build's points.
+    added = tmp_path / "InterAdded.ttf"
+    result = CliRunner().invoke(cli, ["add", str(inter_vf), "--glyph", "B", "--concept", "bear", "--outline", str(svg),
+                                      "-o", str(added)], catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    assert "stay the same at every axis position" not in result.output
+    for wght in WEIGHTS:
+        assert np.abs(ink(added, alternate, wght) - ink(out, alternate, wght)).sum() < 0.01 * ink(out, alternate, wght).sum()
+
+
+def test_location_outside_the_axis_is_one_line(inter_vf, tiny_model_dir, tmp_path):
+    result = build_variable(inter_vf, tmp_path / "x.ttf", tiny_model_dir, "--location", "wght=1000")
+    assert result.exit_code != 0
+    line, = [line for line in result.output.splitlines() if line]
+    assert "--location" in line and "wght" in line and "900" in line
+    assert not list(tmp_path.iterdir())
+
+
+def test_unknown_axis_tag_is_one_line(inter_vf, tiny_model_dir, tmp_path):
+    result = build_variable(inter_vf, tmp_path / "x.ttf", tiny_model_dir, "--location", "opsz=12")
+    assert result.exit_code != 0
+    line, = [line for line in result.output.splitlines() if line]
+    assert "opsz" in line and "wght" in line
+    assert not list(tmp_path.iterdir())
+
+
+def test_optimised_at_a_location_still_varies(inter_vf, tiny_model_dir, tmp_path):
+    out = tmp_path / "InterBear.ttf"
+    result = build_variable(inter_vf, out, tiny_model_dir, "--location", "wght=700")
+    assert result.exit_code == 0, result.output
+    report = json.loads((tmp_path / "InterBear.report.json").read_text())
+    assert_varies_like_base(out, "uni0042", report["output"]["alternates"]["uni0042"], report["output"]["feature_tag"])
+
+
+def test_incompatible_master_drawing_is_refused(inter_vf, tmp_path):
+    square, triangle = tmp_path / "square.svg", tmp_path / "triangle.svg"
+    write_outline_svg(square, "M200 2000 L1500 2000 L1500 0 L200 0 Z")
+    write_outline_svg(triangle, "M200 2000 L1500 2000 L850 0 Z")
+    result = CliRunner().invoke(cli, ["add", str(inter_vf), "--glyph", "B", "--concept", "bear", "--outline", str(square),
+                                      "--outline-master", f"wght=900={triangle}", "-o", str(tmp_path / "o.ttf")])
+    assert result.exit_code != 0
+    assert "not point-compatible" in result.output and "triangle.svg" in result.output
+    assert not (tmp_path / "o.ttf").exists()
+
+
+def test_master_drawings_vary_as_drawn(inter_vf, tmp_path):
+    thin, black = tmp_path / "thin.svg", tmp_path / "black.svg"
+    write_outline_svg(thin, "M600 2000 L900 2000 L900 0 L600 0 Z")
+    write_outline_svg(black, "M200 2000 L1500 2000 L1500 0 L200 0 Z")
+    out = tmp_path / "o.ttf"
+    result = CliRunner().invoke(cli, ["add", str(inter_vf), "--glyph", "B", "--concept", "bear", "--outline", str(thin),
+                                      "--outline-master", f"wght=900={black}", "-o", str(out)], catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    name = next(n for n in TTFont(out).getGlyphOrder() if n.endswith(".bear"))
+    assert ink(out, name, 900.0).sum() > 3.0 * ink(out, name, 400.0).sum()
+    assert ink(out, name, 100.0).sum() == pytest.approx(ink(out, name, 400.0).sum(), rel=0.02)
