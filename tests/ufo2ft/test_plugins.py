@@ -212,3 +212,48 @@ def test_ufo_output_written_by_add_compiles_through_wai_font(project: Path, tmp_
     contours = [np.asarray(c) + [10.0, 0.0] for c in read_glyph(source, "B").contours]
     write_ufo_alternates(source, "bear", {"B": contours}, tmp_path / "Bear.ttf")
     assert_alternate_reached(tmp_path / "Bear.ttf", tmp_path)
+
+
+# fontmake run where wai_font cannot be imported (as on a build machine without it installed).
+_FONTMAKE_WITHOUT_WAI_FONT = r'''
+import runpy, sys
+
+class Blocker:
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] == "wai_font":
+            raise ModuleNotFoundError(f"No module named {name!r}", name=name)
+        return None
+
+sys.meta_path.insert(0, Blocker())
+sys.argv = ["fontmake", *sys.argv[1:]]
+runpy.run_module("fontmake", run_name="__main__")
+'''
+
+
+def fontmake_without_wai_font(root: Path, *args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", _FONTMAKE_WITHOUT_WAI_FONT, "-o", "ttf", "--overlaps-backend", "pathops",
+                           *args], cwd=root, capture_output=True, text=True, timeout=120)
+
+
+def test_without_wai_font_plain_fontmake_drops_the_features_and_the_command_line_writer_fails_loudly(
+        project: Path, tmp_path: Path) -> None:
+    # The hazard docs/toolchain.md describes: ufo2ft logs the lib's writer it cannot import, and compiles.
+    plain = fontmake_without_wai_font(project, "-u", "Bear.ufo", "--output-path", str(tmp_path / "plain.ttf"))
+    assert plain.returncode == 0, plain.stderr[-2000:]
+    assert "wai_font" in plain.stderr
+    features = {r.FeatureTag for r in TTFont(tmp_path / "plain.ttf")["GSUB"].table.FeatureList.FeatureRecord}
+    assert "ss02" not in features and "salt" not in features
+    # The workaround: name the writer on fontmake's command line, which refuses what it cannot import.
+    loud = fontmake_without_wai_font(project, "-u", "Bear.ufo", "--output-path", str(tmp_path / "loud.ttf"),
+                                     "--feature-writer", WRITER, "--feature-writer", "...")
+    assert loud.returncode != 0
+    assert "Failed to load --feature-writer" in loud.stderr and "wai_font" in loud.stderr
+    assert not (tmp_path / "loud.ttf").exists()
+
+
+def test_the_writer_named_in_the_lib_and_on_the_command_line_writes_once(project: Path, tmp_path: Path) -> None:
+    fontmake(project, "-u", "Bear.ufo", "--output-path", str(tmp_path / "twice.ttf"),
+             "--feature-writer", WRITER, "--feature-writer", "...")
+    assert_alternate_reached(tmp_path / "twice.ttf", tmp_path)
+    gsub = TTFont(tmp_path / "twice.ttf")["GSUB"].table
+    assert sorted(r.FeatureTag for r in gsub.FeatureList.FeatureRecord) == ["aalt", "liga", "salt", "ss01", "ss02"]

@@ -4,10 +4,18 @@ Which alternates: those the UFO lib records (``org.waifont.alternates``) and tho
 :class:`wai_font.ufo2ft.alternates.AlternatesFilter` added to the glyph set (each carries its record
 in its glyph lib), the lib's first; an alternate or base the compiled glyph set lacks (a skipped
 export glyph) is left out. For a designspace (``fontmake -m``) the default source's record counts.
+
+The writer runs once per compile even when it is declared twice: in the UFO lib and again on the
+command line (``fontmake --feature-writer wai_font.ufo2ft.features::AlternatesFeatureWriter
+--feature-writer ...``, where ``...`` brings in the lib's list). Naming it on the command line is what
+makes a compile without wai-font installed fail loudly: fontmake refuses a ``--feature-writer`` it
+cannot import, while ufo2ft only logs one the UFO lib declares and compiles without it
+(docs/toolchain.md).
 """
 
 from __future__ import annotations
 
+import weakref
 from pathlib import Path
 
 from ufo2ft.featureWriters import BaseFeatureWriter
@@ -15,6 +23,9 @@ from ufo2ft.featureWriters import BaseFeatureWriter
 from wai_font.fontio.policy import ALTERNATE_GLYPH_LIB_KEY, STYLISTIC_SETS
 from wai_font.fontio.ufo_features import alternate_feature_blocks, feature_file_tags
 from wai_font.fontio.ufo_writer import wai_records
+
+# The feature files this writer already added to: one compile's features are written once.
+_WRITTEN: weakref.WeakSet = weakref.WeakSet()
 
 
 class AlternatesFeatureWriter(BaseFeatureWriter):
@@ -27,6 +38,8 @@ class AlternatesFeatureWriter(BaseFeatureWriter):
     _SUPPORTED_MODES = frozenset(["append"])
 
     def _write(self) -> bool:
+        if self.context.feaFile in _WRITTEN:
+            return False
         font = self.context.font
         if self.context.isVariable:
             font = font.findDefault().font
@@ -44,4 +57,5 @@ class AlternatesFeatureWriter(BaseFeatureWriter):
             return False
         blocks = alternate_feature_blocks(records, feature_file_tags(self.context.feaFile), path.name)
         self._insert(feaFile=self.context.feaFile, features=blocks)
+        _WRITTEN.add(self.context.feaFile)
         return True
