@@ -78,7 +78,15 @@ from wai_font.fontio.naming import alternate_glyph_name, concept_suffix, output_
 from wai_font.fontio.output import atomic_write_bytes, check_output_kind, check_output_path
 from wai_font.fontio.reader import FontSource, decompile_tables
 from wai_font.fontio.segments import cubic_segments, flatten_contour, is_line, orient_contours
-from wai_font.fontio.types import WriteReport
+from wai_font.fontio.types import VaryingOutline, WriteReport
+from wai_font.fontio.variation import (
+    WrittenMasters,
+    check_varying_outline,
+    glyf_variations,
+    side_bearing_indices,
+    varying_cff2_charstring,
+    varying_glyf_glyph,
+)
 
 log = logging.getLogger(__name__)
 
@@ -193,6 +201,11 @@ def _add_glyf_glyph(ttfont: TTFont, name: str, path: pathops.Path) -> tuple[int,
     if glyph.numberOfContours > 0 and len(glyph.coordinates) > MAX_TRUETYPE_POINTS:
         raise GlyphError(f"{name} needs {len(glyph.coordinates)} TrueType points once its curves are quadratic, and a "
                          f"glyph holds at most {MAX_TRUETYPE_POINTS}; simplify the outline (e.g. --simplify 0.002).")
+    return _store_glyf_glyph(ttfont, name, glyph)
+
+
+def _store_glyf_glyph(ttfont: TTFont, name: str, glyph: Glyph) -> tuple[int, int, int, int]:
+    """Put the new glyph in glyf and widen maxp; returns its stored box, the control box of its points."""
     glyf = ttfont["glyf"]
     glyf[name] = glyph
     glyph.recalcBounds(glyf)
@@ -212,15 +225,20 @@ def _free_cids(charset: Sequence[str], count: int) -> list[int]:
     return fresh
 
 
-def _add_cff_glyph(ttfont: TTFont, base: str, name: str, path: pathops.Path) -> tuple[int, int, int, int]:
-    """Add the charstring in the base's font dict; returns its bounds (CFF's convention: the curves')."""
-    is_cff2 = "CFF2" in ttfont
-    cff = ttfont["CFF2" if is_cff2 else "CFF "].cff
+def _cff_private(ttfont: TTFont, base: str):
+    """The CFF (or CFF2) object, its top dict, the base's font dict index and that font dict's private dict."""
+    cff = ttfont["CFF2" if "CFF2" in ttfont else "CFF "].cff
     top = cff.topDictIndex[0]
-    char_strings = top.CharStrings
     fd_select = getattr(top, "FDSelect", None)
     fd_index = fd_select[ttfont.getGlyphID(base)] if fd_select is not None else 0
     private = top.FDArray[fd_index].Private if hasattr(top, "FDArray") else top.Private
+    return cff, top, fd_index, private
+
+
+def _add_cff_glyph(ttfont: TTFont, base: str, name: str, path: pathops.Path) -> tuple[int, int, int, int]:
+    """Add the charstring in the base's font dict; returns its bounds (CFF's convention: the curves')."""
+    is_cff2 = "CFF2" in ttfont
+    cff, top, fd_index, private = _cff_private(ttfont, base)
     if is_cff2:
         width = None
     else:
@@ -229,6 +247,14 @@ def _add_cff_glyph(ttfont: TTFont, base: str, name: str, path: pathops.Path) -> 
     pen = T2CharStringPen(width, None, CFF2=is_cff2)
     path.draw(pen)
     char_string = pen.getCharString(private=private, globalSubrs=cff.GlobalSubrs)
+    return _store_charstring(ttfont, top, fd_index, name, char_string)
+
+
+def _store_charstring(ttfont: TTFont, top, fd_index: int, name: str, char_string) -> tuple[int, int, int, int]:
+    """Append the charstring in font dict ``fd_index``; returns its bounds at the default location."""
+    is_cff2 = "CFF2" in ttfont
+    char_strings = top.CharStrings
+    fd_select = getattr(top, "FDSelect", None)
     if char_strings.charStringsAreIndexed:
         char_strings.charStringsIndex.append(char_string)
         char_strings.charStrings[name] = len(char_strings.charStringsIndex) - 1
@@ -332,12 +358,24 @@ def _explicit_map(ttfont: TTFont, var_map: ot.VarIdxMap | None, existing: list[s
     return fresh
 
 
-def _follow_base_metrics(ttfont: TTFont, pairs: Mapping[str, str], existing: list[str]) -> None:
-    """Variable font: each alternate's advance varies like its base's; its outline stays static."""
+def _follow_base_metrics(
+    ttfont: TTFont, pairs: Mapping[str, str], existing: list[str], varying: Mapping[str, WrittenMasters]
+) -> None:
+    """Variable font: each alternate's advance varies like its base's.
+
+    A static alternate (not in ``varying``, keyed by alternate name) keeps one outline: gvar moves
+    only its phantom points, as the base's do. A varying one gets gvar tuples from its masters
+    (:func:`wai_font.fontio.variation.glyf_variations`) and, where HVAR has side-bearing maps, rows
+    of its masters' own side bearings (:func:`wai_font.fontio.variation.side_bearing_indices`).
+    """
+    axis_tags = [axis.axisTag for axis in ttfont["fvar"].axes]
     if "gvar" in ttfont:
         variations = ttfont["gvar"].variations
         glyf = ttfont["glyf"]
         for base, alt in pairs.items():
+            if alt in varying:
+                variations[alt] = glyf_variations(axis_tags, varying[alt])
+                continue
             point_count = len(glyf[alt].getCoordinates(glyf)[0])
             variations[alt] = [
                 TupleVariation(
@@ -352,12 +390,19 @@ def _follow_base_metrics(ttfont: TTFont, pairs: Mapping[str, str], existing: lis
         table = ttfont[tag].table
         mapping = _explicit_map(ttfont, getattr(table, advance_map, None), existing)
         setattr(table, advance_map, mapping)
+        has_sides = any(getattr(table, side, None) is not None for side in side_maps)
+        bearings = ({alt: side_bearing_indices(table.VarStore, axis_tags, written) for alt, written in varying.items()}
+                    if tag == "HVAR" and has_sides else {})
         for side in side_maps:
             side_map = getattr(table, side, None)
             if side_map is not None:
-                # The leading side never moves (static outline); the trailing one moves with the advance.
                 for base, alt in pairs.items():
-                    side_map.mapping[alt] = 0xFFFFFFFF if side in ("LsbMap", "TsbMap") else mapping.mapping[base]
+                    if alt in bearings:
+                        side_map.mapping[alt] = bearings[alt][0 if side == "LsbMap" else 1]
+                    else:
+                        # The leading side never moves (static outline, or vertical metrics of a
+                        # varying one); the trailing one moves with the advance.
+                        side_map.mapping[alt] = 0xFFFFFFFF if side in ("LsbMap", "TsbMap") else mapping.mapping[base]
         for base, alt in pairs.items():
             mapping.mapping[alt] = mapping.mapping[base]
 
@@ -401,6 +446,21 @@ def _check_metrics(ttfont: TTFont, name: str, box: tuple[int, int, int, int], wa
         )
 
 
+def _add_static_glyph(
+    ttfont: TTFont, base: str, name: str, contours: list[np.ndarray], outer_clockwise: bool, warnings: list[str]
+) -> tuple[int, int, int, int]:
+    """Add the alternate with one outline: oriented, its overlaps removed; returns its stored box."""
+    path = _skia_path(orient_contours(contours, outer_clockwise))
+    if _crossings_exceed(contours, MAX_SELF_CROSSINGS):
+        warnings.append(f"{name} crosses itself more than {MAX_SELF_CROSSINGS} times; its overlaps are kept "
+                        "(fonts draw them filled), not removed.")
+    else:
+        path = _without_overlaps(path, name, warnings)
+    if "glyf" in ttfont:
+        return _add_glyf_glyph(ttfont, name, path)
+    return _add_cff_glyph(ttfont, base, name, path)
+
+
 def _alternate_names(font: FontSource, ttfont: TTFont, bases: Sequence[str], concept: str, known: set[str]) -> dict[str, str]:
     if "CFF " in ttfont and hasattr(ttfont["CFF "].cff.topDictIndex[0], "ROS"):
         cids = _free_cids(ttfont.getGlyphOrder(), len(bases))
@@ -415,10 +475,46 @@ def _alternate_names(font: FontSource, ttfont: TTFont, bases: Sequence[str], con
     return names
 
 
+def _static_or_varying(
+    font: FontSource, alternates: Mapping[str, Sequence[np.ndarray] | VaryingOutline]
+) -> dict[str, Sequence[np.ndarray] | VaryingOutline]:
+    """A one-master :class:`VaryingOutline` is a static outline; one of several masters needs a variable font."""
+    plain: dict[str, Sequence[np.ndarray] | VaryingOutline] = {}
+    for base, outline in alternates.items():
+        if isinstance(outline, VaryingOutline) and len(outline.masters) == 1:
+            plain[base] = outline.masters[0].contours
+        elif isinstance(outline, VaryingOutline) and not font.is_variable:
+            raise GlyphError(
+                f"The new outline for {base!r} varies over {len(outline.masters)} masters, but {font.path.name} is not "
+                "a variable font; give one outline (its default master)."
+            )
+        else:
+            plain[base] = outline
+    return plain
+
+
+def _add_varying_glyph(
+    ttfont: TTFont, base: str, name: str, outline: VaryingOutline
+) -> tuple[tuple[int, int, int, int], WrittenMasters]:
+    """Add the alternate that varies (glyf points or CFF2 blends); returns its default box and its masters."""
+    if "glyf" in ttfont:
+        max_error = CU2QU_MAX_ERR_EM * ttfont["head"].unitsPerEm
+        glyph, written = varying_glyf_glyph(outline, max_error, name, MAX_TRUETYPE_POINTS)
+        return _store_glyf_glyph(ttfont, name, glyph), written
+    cff, top, fd_index, private = _cff_private(ttfont, base)
+    store = getattr(top, "VarStore", None)
+    if store is None:
+        raise GlyphError(f"The CFF2 outlines of this font have no variation store, so {name} cannot vary; "
+                         "give one outline (its default master).")
+    axis_tags = [axis.axisTag for axis in ttfont["fvar"].axes]
+    char_string, written = varying_cff2_charstring(outline, axis_tags, store.otVarStore, private, cff.GlobalSubrs)
+    return _store_charstring(ttfont, top, fd_index, name, char_string), written
+
+
 def write_alternates(
     font: FontSource,
     concept: str,
-    alternates: Mapping[str, Sequence[np.ndarray]],
+    alternates: Mapping[str, Sequence[np.ndarray] | VaryingOutline],
     output: str | Path,
     *,
     family_name: str | None = None,
@@ -429,7 +525,10 @@ def write_alternates(
     """Write a new font holding one alternate per base glyph, reached by a free ssNN and salt.
 
     ``alternates`` maps base glyph names to closed cubic contours in font units (y up, any
-    direction), each of shape (3k, 2). TTF and OTF inputs (also one face of a collection, or a
+    direction), each of shape (3k, 2), or, in a variable font, to a
+    :class:`~wai_font.fontio.types.VaryingOutline` (the outline at each master, point-compatible):
+    that alternate varies along the axes like the rest of the font (:mod:`wai_font.fontio.variation`);
+    one of one master is a static outline. TTF and OTF inputs (also one face of a collection, or a
     WOFF/WOFF2) give a binary font with the same outline format, as ``.ttf``/``.otf`` or as
     ``.woff``/``.woff2``; a UFO input is handed to
     :func:`wai_font.fontio.ufo_writer.write_ufo_alternates` (``.ufo``, or ``.ttf``/``.otf`` compiled).
@@ -443,11 +542,13 @@ def write_alternates(
     Raises:
         OutputError: the output's extension does not fit the input (:func:`check_output_kind`), it is
             the input, or it exists without ``force``; checked before anything is read or written.
-        GlyphError: a base glyph is missing, an alternate's name is taken, or an outline is not closed
-            cubic contours of coordinates a font can store.
+        GlyphError: a base glyph is missing, an alternate's name is taken, an outline is not closed
+            cubic contours of coordinates a font can store, or a varying outline is given for a static
+            font or does not fit the font's masters (:func:`wai_font.fontio.variation.check_varying_outline`).
     """
     output = Path(output)
     kind = check_output_kind(font, output)
+    alternates = _static_or_varying(font, alternates)
     if font.format == "ufo":
         from wai_font.fontio.ufo_writer import write_ufo_alternates
 
@@ -460,19 +561,25 @@ def write_alternates(
                                written_by_wai_font=font.ttfont is not None and written_by_wai_font(font.ttfont))
     if not alternates:
         raise GlyphError("No alternates were given; name at least one glyph.")
-    contours = {base: _validated(base, outline) for base, outline in alternates.items()}
+    varying = {base: outline for base, outline in alternates.items() if isinstance(outline, VaryingOutline)}
+    contours = {base: _validated(base, outline) for base, outline in alternates.items() if base not in varying}
     ttfont, glyf_bytes = _load_copy(font)
     existing = list(ttfont.getGlyphOrder())
     known = set(existing)
-    for base in contours:
+    axis_tags = [axis.axisTag for axis in ttfont["fvar"].axes] if "fvar" in ttfont else []
+    for base, outline in varying.items():
+        for master in outline.masters:
+            _validated(base, master.contours)
+        check_varying_outline(font.path.name, base, outline, axis_tags)
+    for base in alternates:
         if base not in known:
             raise GlyphError(f"{font.path.name} has no glyph {base!r}; run `wai-font inspect {font.path}` to see the font.")
-    if len(existing) + len(contours) > MAX_GLYPHS:
+    if len(existing) + len(alternates) > MAX_GLYPHS:
         raise InputFontError(
             f"{font.path.name} has {len(existing)} glyphs and OpenType allows {MAX_GLYPHS}; "
             "no alternate fits, use a subset of the font."
         )
-    names = _alternate_names(font, ttfont, list(contours), concept, known)
+    names = _alternate_names(font, ttfont, list(alternates), concept, known)
 
     warnings: list[str] = []
     # CFF keeps names in its charset (and OTS rejects post 2 beside it); glyf and CFF2 need post 2.
@@ -486,28 +593,30 @@ def write_alternates(
         post.mapping = {}
     ttfont.setGlyphOrder(existing + list(names.values()))
     outer_clockwise = "glyf" in ttfont
+    written: dict[str, WrittenMasters] = {}
     for base, name in names.items():
-        path = _skia_path(orient_contours(contours[base], outer_clockwise))
-        if _crossings_exceed(contours[base], MAX_SELF_CROSSINGS):
-            warnings.append(f"{name} crosses itself more than {MAX_SELF_CROSSINGS} times; its overlaps are kept "
-                            "(fonts draw them filled), not removed.")
+        if base in varying:
+            box, written[name] = _add_varying_glyph(ttfont, base, name, varying[base])
         else:
-            path = _without_overlaps(path, name, warnings)
-        if "glyf" in ttfont:
-            box = _add_glyf_glyph(ttfont, name, path)
-        else:
-            box = _add_cff_glyph(ttfont, base, name, path)
+            box = _add_static_glyph(ttfont, base, name, contours[base], outer_clockwise, warnings)
         advance = ttfont["hmtx"][base][0]
         ttfont["hmtx"][name] = (advance, box[0])
         _widen_aggregates(ttfont, advance, box)
         _fill_other_metrics(ttfont, font, base, name, box)
         _check_metrics(ttfont, name, box, warnings)
     if font.is_variable:
-        _follow_base_metrics(ttfont, names, existing)
-        warnings.append(
-            f"{font.path.name} is a variable font: the alternates' outlines stay the same at every axis position; "
-            "only their advances follow the base glyphs."
-        )
+        _follow_base_metrics(ttfont, names, existing, written)
+        static = [name for name in names.values() if name not in written]
+        if len(static) == len(names):
+            warnings.append(
+                f"{font.path.name} is a variable font: the alternates' outlines stay the same at every axis position; "
+                "only their advances follow the base glyphs."
+            )
+        elif static:
+            warnings.append(
+                f"{font.path.name} is a variable font: {', '.join(static)} stay the same at every axis position; "
+                "only their advances follow the base glyphs."
+            )
     # A zero-length table holds nothing, and OTS (every browser) rejects the whole font for it (Nanum
     # Gothic's empty VTT source table TSI3): dropping it loses nothing and makes the font load.
     # On the bytes as read; loca is skipped, as a WOFF2 stores it inside glyf (its directory says length 0).
