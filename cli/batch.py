@@ -50,7 +50,7 @@ class _Progress:
               help="Put every output in this folder [next to each font].")
 @click.option("--cache", "cache_dir", type=click.Path(path_type=Path, file_okay=False),
               help="Glyph cache folder [$WAI_FONT_CACHE, else the user cache folder].")
-@click.option("--executor", default="local", show_default=True, help="local, or dask-local:N (pip install \"wai-font[dask]\").")
+@click.option("--executor", default="local", show_default=True, help="local, dask-local:N, or dask://HOST:PORT (a running scheduler; docs/batch.md).")
 @click.option("--dry-run", is_flag=True, help="Print the expanded job list with cache hits and an estimate; run nothing.")
 @click.option("--force", is_flag=True, help="Replace existing outputs (a rerun).")
 @click.option("--progress", type=click.Choice(["text", "jsonl"]), default="text", show_default=True,

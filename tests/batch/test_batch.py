@@ -80,8 +80,9 @@ def test_two_fonts_two_concepts_then_a_rerun_and_a_build_take_the_cache(tiny_mod
     assert json.loads((tmp_path / "c" / "QB-Regular.report.json").read_text())["cached"] is True
 
 
-def test_a_diverging_entry_fails_alone(tiny_model_dir, tmp_path):
-    body = f"""
+def quicksand_bear_cantarell_cat(cantarell_options: str = "") -> str:
+    """Two one-glyph groups: Quicksand B as a bear, Cantarell c as a cat (with its own options)."""
+    return f"""
 [[fonts]]
 path = "{SAMPLES / 'Quicksand-Regular.ttf'}"
 [fonts.concepts]
@@ -89,10 +90,14 @@ bear = "B"
 
 [[fonts]]
 path = "{SAMPLES / 'Cantarell-Regular.otf'}"
-lr = 1e30
+{cantarell_options}
 [fonts.concepts]
 cat = "c"
 """
+
+
+def test_a_diverging_entry_fails_alone(tiny_model_dir, tmp_path):
+    body = quicksand_bear_cantarell_cat("lr = 1e30")
     result = batch(manifest(tmp_path, tiny_model_dir, body), tmp_path / "out", tmp_path / "cache")
     assert result.exit_code == 1
     errors = [line for line in result.stderr.splitlines() if line.startswith("error:")]

@@ -13,9 +13,13 @@ therefore the SHA-256 of the canonical JSON (sorted keys, no spaces, no NaN) of:
     loop, sds   every field of OptimizeConfig (augmentation included) and SDSConfig
     model       hub id and snapshot revision, or a digest of a local folder's files
     device, precision   the device type and the resolved dtypes: CPU and CUDA give different floats
+    versions    the installed torch and diffusers (their kernels and schedulers decide the last bits)
 
 Glyph names, the font's other glyphs, its file name and its family are not in the key: the same
 letters of a renamed or extended font hit the same entries.
+
+A group that is still running keeps its checkpoint in ``checkpoints/<digest of its keys>.safetensors``
+(:mod:`wai_font.checkpoint`), so a worker that takes it over from a dead one continues where it stopped.
 
 An entry is one JSON file ``entries/<k[:2]>/<k>.json`` holding the cleaned contours in font units
 (float64, exact through JSON) and the run's final losses. Entries are immutable: they appear through a
@@ -28,6 +32,7 @@ torch nor anything above :mod:`wai_font.fontio`, so :mod:`wai_font.build` can us
 from __future__ import annotations
 
 import hashlib
+import importlib.metadata
 import json
 import logging
 import os
@@ -93,7 +98,7 @@ def glyph_keys(group: Sequence[CubicGlyph], metrics: FontMetrics, settings: Mapp
     ``settings`` holds everything else in the module docstring's list (concept, prompts, seed, loop, sds,
     model, device, precision) as JSON-able values.
     """
-    shared = {"algorithm": ALGORITHM, **settings,
+    shared = {"algorithm": ALGORITHM, "versions": library_versions(), **settings,
               "group": [{"contours": [np.asarray(c, dtype=np.float64).tolist() for c in g.contours],
                          "unicode": g.unicode} for g in group],
               "metrics": {"units_per_em": metrics.units_per_em, "cap_height": metrics.cap_height,
@@ -103,6 +108,17 @@ def glyph_keys(group: Sequence[CubicGlyph], metrics: FontMetrics, settings: Mapp
         return tuple(hashlib.sha256(canonical_json({**shared, "index": i})).hexdigest() for i in range(len(group)))
     except ValueError as error:  # a NaN or infinite setting
         raise ConfigError(f"a setting is not a finite number ({error}); give finite values") from None
+
+
+def library_versions() -> dict[str, str | None]:
+    """The installed torch and diffusers versions, read from their metadata (neither is imported)."""
+    found: dict[str, str | None] = {}
+    for name in ("torch", "diffusers"):
+        try:
+            found[name] = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
+            found[name] = None
+    return found
 
 
 class GlyphCache:
@@ -151,6 +167,10 @@ class GlyphCache:
                 "steps": entry.steps, "skipped_steps": entry.skipped_steps}
         atomic_write_bytes(path, json.dumps(data, sort_keys=True).encode() + b"\n")
 
+    def checkpoint_path(self, keys: Sequence[str]) -> Path:
+        """Where the group of these glyph keys keeps its checkpoint while it runs."""
+        return self.folder / "checkpoints" / f"{hashlib.sha256(':'.join(keys).encode()).hexdigest()}.safetensors"
+
     def entries(self) -> list[Path]:
         return sorted((self.folder / "entries").glob("*/*.json")) if (self.folder / "entries").is_dir() else []
 
@@ -167,7 +187,8 @@ class GlyphCache:
         now = time.time()
         removed = freed = 0
         temporaries = (self.folder / "entries").glob("*/.*.tmp") if (self.folder / "entries").is_dir() else ()
-        for path in [*self.entries(), *temporaries]:
+        checkpoints = sorted((self.folder / "checkpoints").glob("*")) if (self.folder / "checkpoints").is_dir() else []
+        for path in [*self.entries(), *temporaries, *checkpoints]:
             stat = path.stat()
             stale = path.name.endswith(".tmp") and now - stat.st_mtime > 3600
             if older_than_s is None or now - stat.st_mtime > older_than_s or stale:

@@ -1,19 +1,28 @@
 """Where a batch's groups run: this process, or the workers of a Dask cluster.
 
-An executor is a function ``execute(tasks, plans)`` that yields ``(task index, entries or error,
+An executor is a function ``execute(tasks, plans)`` that yields ``(task index, result or error,
 seconds)`` as groups finish (:func:`wai_font.batch.jobs.run_batch` consumes it):
 
 - ``local`` (the default): one group after the other in this process, on the device the build finds;
   nothing beyond the ``[generate]`` dependencies.
-- ``dask-local:N``: a ``distributed.LocalCluster`` of N worker processes (``pip install "wai-font[dask]"``).
-  Each worker loads the model once and keeps it between groups (:func:`wai_font.batch.jobs.run_group`).
-  When CUDA is available every worker declares one ``GPU`` resource and every group asks for one, so no
-  two groups share a GPU; on a CPU-only machine neither does. A group whose worker dies is retried on
-  another worker (``retries``); the groups it already finished are in the cache, and a retried group
-  starts from its beginning, so the result is the same bytes.
+- ``dask-local:N``: a ``distributed.LocalCluster`` of N worker processes on this machine
+  (``pip install "wai-font[dask]"``). When CUDA is available every worker declares one ``GPU`` resource
+  and every group asks for one, so no two groups share a GPU; on a CPU-only machine neither does.
+- ``dask://HOST:PORT``: the workers of a running Dask scheduler (docs/batch.md): each started with
+  ``--resources GPU=1 --nthreads 1``, one per GPU, and every group asks for ``{"GPU": 1}``. The fonts,
+  the model folder, the cache folder and the outputs' folders must be at the same paths on every worker
+  (a network disk): a group is sent as its config, and the worker reads the font and writes the cache.
 
-A :class:`~wai_font.errors.WaiFontError` raised on a worker comes back as the same class with the same
-message (it pickles as its message), so it still prints as one line. A numeric or runtime failure
+Each worker loads the model once and keeps it between groups (:func:`wai_font.batch.jobs.run_group`).
+When a worker dies mid-group (killed, out of memory, its machine gone) the scheduler gives the group to
+another worker; the dead worker loses only that group's unfinished steps. The new worker continues
+from the group's last checkpoint in the shared cache folder (``checkpoint_every``), so the result is the
+same bytes as an uninterrupted run. A group is given up after :data:`ALLOWED_FAILURES` deaths of its
+worker (Dask's ``distributed.scheduler.allowed-failures``, which the scheduler reads at its start), and
+an exception that escapes a group is tried :data:`RETRIES` more times (``retries``).
+
+A :class:`~wai_font.errors.WaiFontError` raised on a worker comes back as the same class with its
+message and fields (:mod:`wai_font.errors`), so it still prints as one line. A numeric or runtime failure
 inside torch (``RuntimeError``, ``ArithmeticError``, ``ValueError``) fails its group only, as one line
 naming the exception; anything else is a bug and propagates with its traceback.
 """
@@ -25,22 +34,26 @@ import os
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 
-from wai_font.batch.cache import GlyphEntry
-from wai_font.batch.jobs import GroupTask, run_group
+from wai_font.batch.jobs import GroupResult, GroupTask, run_group
 from wai_font.build import BuildPlan
 from wai_font.errors import ConfigError, WaiFontError
 
 log = logging.getLogger(__name__)
 
-Outcome = tuple[int, "list[GlyphEntry] | WaiFontError", float]
+Outcome = tuple[int, "GroupResult | WaiFontError", float]
 Executor = Callable[[Sequence[GroupTask], Mapping[int, BuildPlan]], Iterator[Outcome]]
 
 RETRIES = 2
-"""How often a group is tried again on another worker after its worker died."""
+"""How often a group whose run raised an unexpected exception is tried again."""
+ALLOWED_FAILURES = 3
+"""How many of a group's workers may die before the group is given up (``dask-local``)."""
+GPU = {"GPU": 1}
+"""What every group asks of a ``dask://`` worker (started with ``--resources GPU=1``)."""
+CONNECT_TIMEOUT_S = 10
 
 
 def _timed_group(task: GroupTask, plan: BuildPlan | None = None,
-                 setup: Callable[[], None] | None = None) -> tuple[list[GlyphEntry] | WaiFontError, float]:
+                 setup: Callable[[], None] | None = None) -> tuple[GroupResult | WaiFontError, float]:
     started = time.perf_counter()
     if setup is not None:
         setup()
@@ -69,34 +82,89 @@ def local_executor(setup: Callable[[], None] | None = None) -> Executor:
     return execute
 
 
+def _distributed():
+    try:
+        import distributed
+    except ImportError:
+        raise ConfigError("--executor dask needs Dask: pip install \"wai-font[dask]\"") from None
+    return distributed
+
+
+def _on_client(client, tasks: Sequence[GroupTask], setup: Callable[[], None] | None,
+               resources: dict[str, int] | None) -> Iterator[Outcome]:
+    """Submit every group to ``client``'s cluster and yield each as it finishes."""
+    from distributed import as_completed
+    from distributed.scheduler import KilledWorker
+
+    futures = {client.submit(_timed_group, task, None, setup, key=f"wai-font-group-{task.index}-{os.getpid()}",
+                             pure=False, retries=RETRIES, resources=resources): task.index for task in tasks}
+    try:
+        for future in as_completed(futures):
+            try:
+                outcome, seconds = future.result()
+            except KilledWorker as error:  # every worker that took this group died
+                outcome, seconds = WaiFontError(f"every worker that ran this group died ({error}); look at the "
+                                                "workers' logs (out of memory?)"), 0.0
+            yield futures[future], outcome, seconds
+    finally:
+        client.cancel(list(futures))
+
+
 def dask_local_executor(workers: int, setup: Callable[[], None] | None = None) -> Executor:
     """A LocalCluster of ``workers`` single-threaded processes; see the module docstring."""
-    try:
-        from distributed import Client, LocalCluster, as_completed
-    except ImportError:
-        raise ConfigError("--executor dask-local needs Dask: pip install \"wai-font[dask]\"") from None
+    distributed = _distributed()
 
     def execute(tasks: Sequence[GroupTask], plans: Mapping[int, BuildPlan]) -> Iterator[Outcome]:
         if not tasks:
             return
+        import dask
         import torch
 
-        gpu = torch.cuda.is_available()
-        resources = {"GPU": 1} if gpu else None
+        resources = dict(GPU) if torch.cuda.is_available() else None
         # Each worker one thread: the model's ops parallelise inside; N workers share the machine.
-        with LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
-                          resources=resources, silence_logs=logging.ERROR) as cluster, Client(cluster) as client:
-            futures = {client.submit(_timed_group, task, None, setup, key=f"group-{task.index}", pure=False,
-                                     retries=RETRIES, resources=resources): task.index for task in tasks}
-            for future in as_completed(futures):
-                outcome, seconds = future.result()
-                yield futures[future], outcome, seconds
+        with dask.config.set({"distributed.scheduler.allowed-failures": ALLOWED_FAILURES}), \
+                distributed.LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                                         dashboard_address=None, resources=resources,
+                                         silence_logs=logging.ERROR) as cluster, \
+                distributed.Client(cluster) as client:
+            yield from _on_client(client, tasks, setup, resources)
 
     return execute
 
 
+def dask_executor(address: str, setup: Callable[[], None] | None = None) -> Executor:
+    """The workers of the scheduler at ``address`` (``tcp://HOST:PORT``); every group asks for one GPU."""
+    distributed = _distributed()
+
+    def execute(tasks: Sequence[GroupTask], plans: Mapping[int, BuildPlan]) -> Iterator[Outcome]:
+        if not tasks:
+            return
+        with connect(distributed, address) as client:
+            yield from _on_client(client, tasks, setup, dict(GPU))
+
+    return execute
+
+
+def connect(distributed, address: str):
+    """A client of the scheduler at ``address`` that has at least one worker offering a ``GPU`` resource."""
+    try:
+        client = distributed.Client(address, timeout=CONNECT_TIMEOUT_S)
+    except (OSError, TimeoutError) as error:
+        raise ConfigError(f"--executor dask://{address.removeprefix('tcp://')}: no Dask scheduler answers at "
+                          f"{address} ({type(error).__name__}); start one with `dask scheduler` "
+                          "(docs/batch.md)") from None
+    workers = client.scheduler_info(n_workers=-1).get("workers", {})
+    if not any(w.get("resources", {}).get("GPU", 0) >= 1 for w in workers.values()):
+        client.close()
+        found = f"{len(workers)} workers, none" if workers else "no worker"
+        raise ConfigError(f"--executor dask://{address.removeprefix('tcp://')}: the scheduler has {found} offering "
+                          f"a GPU resource; start one per GPU with `dask worker {address} --resources GPU=1 "
+                          "--nthreads 1`")
+    return client
+
+
 def executor_for(spec: str, setup: Callable[[], None] | None = None) -> Executor:
-    """``local`` or ``dask-local:N``."""
+    """``local``, ``dask-local:N`` or ``dask://HOST:PORT``."""
     if spec == "local":
         return local_executor(setup)
     if spec.startswith("dask-local:"):
@@ -104,4 +172,9 @@ def executor_for(spec: str, setup: Callable[[], None] | None = None) -> Executor
         if not count.isdigit() or not 1 <= int(count) <= (os.cpu_count() or 1) * 8:
             raise ConfigError(f"--executor {spec}: N must be a number of workers from 1, e.g. dask-local:2")
         return dask_local_executor(int(count), setup)
-    raise ConfigError(f"--executor {spec!r} is not local or dask-local:N")
+    if spec.startswith("dask://"):
+        host, _, port = spec.removeprefix("dask://").rpartition(":")
+        if not host or not port.isdigit() or not 0 < int(port) < 65536:
+            raise ConfigError(f"--executor {spec}: give the scheduler as dask://HOST:PORT, e.g. dask://gpu-box:8786")
+        return dask_executor(f"tcp://{host}:{port}", setup)
+    raise ConfigError(f"--executor {spec!r} is not local, dask-local:N or dask://HOST:PORT")

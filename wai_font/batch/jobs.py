@@ -16,6 +16,12 @@ write's output (temporary files, the last one the real output): the writer adds 
 font wai-font wrote, renaming the family once. The same sequence runs as a dry run, with each glyph's
 own outline, before anything is optimised, so a font that could not be written fails first.
 
+**Checkpoints.** With a cache folder, a group saves a checkpoint there every ``checkpoint_every`` steps
+(:data:`CHECKPOINT_EVERY` unless the manifest says otherwise; 0: never), named after its cache keys. A
+worker that takes a group over from a dead one, or a rerun after a crash, continues from it: the loop's
+whole state is in it (:mod:`wai_font.checkpoint`), so the result is the same bytes. A checkpoint that does
+not fit is ignored with a warning and the group starts again; it is removed once the group is cached.
+
 **Failures.** A mistake in the manifest or the fonts stops the run before it starts. A group that fails
 while running (a diverged optimisation, a model that cannot load) is reported with its table and key;
 its font is not written, every other group and font goes on, and :attr:`BatchSummary.failed` says so.
@@ -34,10 +40,12 @@ from pathlib import Path
 import numpy as np
 
 from wai_font.batch.cache import GlyphCache, GlyphEntry, store_group
-from wai_font.batch.manifest import FONT_LEVEL, FontEntry, Manifest
-from wai_font.build import (BuildConfig, BuildPlan, check_build, glyph_cache_keys, load_guidance, optimise_group,
-                            outlines_to_write, proof_text, resolve_device)
-from wai_font.errors import WaiFontError
+from wai_font.batch.manifest import FIELDS, FontEntry, Manifest, manifest_key
+from wai_font.build import (BuildConfig, BuildPlan, _resume_state, _save_checkpoint, _settings_fingerprint, canvas_outlines,
+                            check_build, glyph_cache_keys, load_guidance, optimise_group, outlines_to_write, proof_text,
+                            resolve_device)
+from wai_font.checkpoint import read_checkpoint
+from wai_font.errors import OutputError, WaiFontError
 from wai_font.fontio import FontSource, WriteReport, atomic_write_bytes, open_font, write_alternates
 from wai_font.fontio.naming import default_output_path
 from wai_font.fontio.proof import proof_image, save_png
@@ -46,6 +54,9 @@ from wai_font.fontio.svg import glyph_svg
 log = logging.getLogger(__name__)
 
 Event = dict[str, object]
+
+CHECKPOINT_EVERY = 50
+"""Steps between a group's checkpoints in the cache folder, unless the manifest sets ``checkpoint_every``."""
 
 
 @dataclass(frozen=True)
@@ -57,6 +68,15 @@ class GroupTask:
     """With ``optimize`` and ``sds`` set; ``cache`` is the batch's cache folder."""
     keys: tuple[str, ...] | None
     """The glyphs' cache keys; None when the model cannot be identified yet (nothing is stored)."""
+
+
+@dataclass(frozen=True)
+class GroupResult:
+    """A finished group, as a worker sends it back."""
+
+    entries: tuple[GlyphEntry, ...]
+    resumed_from: int = 0
+    """The step its checkpoint let it start from (0: from the beginning)."""
 
 
 @dataclass
@@ -73,6 +93,7 @@ class GroupPlan:
     error: WaiFontError | None = None
     cached: bool = False
     seconds: float = 0.0
+    resumed_from: int = 0
 
 
 @dataclass
@@ -105,7 +126,7 @@ class BatchSummary:
     cached: int
     optimised: int
     failed: tuple[tuple[str, str], ...]
-    """(table and key, one-line reason) per failed group."""
+    """(table and key, one-line reason naming manifest keys) per failed group."""
     fonts: tuple[Path, ...]
     """The fonts written."""
     summary: Path | None
@@ -122,7 +143,8 @@ def plan_batch(manifest: Manifest, *, out: Path | None, cache: GlyphCache | None
         try:
             fonts.append(_plan_font(entry, out, cache, force))
         except WaiFontError as error:
-            raise type(error)(f"{manifest.path.name}: {entry.where} ({entry.font.name}): {error}") from None
+            raise error.with_message(f"{manifest.path.name}: {entry.where} ({entry.font.name}): "
+                                     f"{error.describe(manifest_key)}") from None
     outputs: dict[Path, str] = {}
     for font in fonts:
         if font.output.resolve() in outputs:
@@ -153,6 +175,7 @@ def _plan_font(entry: FontEntry, out: Path | None, cache: GlyphCache | None, for
             keep_family=bool(options.get("keep_family", False)), preview_dir=options.get("preview_dir"),  # type: ignore[arg-type]
             face=options.get("face"), force=force or bool(options.get("force", False)),  # type: ignore[arg-type]
             cache=cache.folder if cache else None,
+            checkpoint_every=options.get("checkpoint_every", CHECKPOINT_EVERY),  # type: ignore[arg-type]
             **{k: v for k, v in options.items() if k in _BUILD_FIELDS})  # type: ignore[arg-type]
         groups.append(GroupPlan(where=f"{entry.where}.concepts.{concept}", config=config, plan=check_build(config)))
     plan = FontPlan(entry=entry, output=output, groups=groups)
@@ -171,8 +194,8 @@ def loop_configs(options: Mapping[str, object]):
     from wai_font.guidance import SDSConfig
     from wai_font.optimize import OptimizeConfig
 
-    names = {"steps": "steps", "lr": "lr", "acap_weight": "acap_weight", "tone_weight": "tone_peak", "views": "views"}
-    loop = OptimizeConfig(**{field: options[key] for key, field in names.items() if key in options})
+    loop = OptimizeConfig(**{FIELDS.get(key, key): options[key] for key in ("steps", "lr", "acap_weight", "tone_weight",
+                                                                           "views") if key in options})
     if "augment_fill" in options:
         loop = replace(loop, augment=AugmentConfig(fill=options["augment_fill"]))  # type: ignore[arg-type]
     sds = SDSConfig(**({"guidance_scale": options["guidance_scale"]} if "guidance_scale" in options else {}))
@@ -211,25 +234,52 @@ def _load_once(model: str, *, device, dtype, allow_pickle: bool):
     return _LOADED[key]
 
 
-def run_group(task: GroupTask, plan: BuildPlan | None = None) -> list[GlyphEntry]:
+def run_group(task: GroupTask, plan: BuildPlan | None = None) -> GroupResult:
     """Optimise one group and store each glyph in the cache at once; runs on whichever worker got it.
 
     ``plan``: the group's checked plan when it is at hand (the local executor); a worker checks again.
+    The group continues from its checkpoint in the cache folder when an earlier attempt left one.
     """
     config = task.config
     plan = plan or check_build(config)
     loop = config.optimize
     assert loop is not None, "look_up() sets the loop settings"
     device = resolve_device(config.device)
+    cache = GlyphCache(config.cache) if config.cache and task.keys else None
+    checkpoint = cache.checkpoint_path(task.keys) if cache and task.keys and config.checkpoint_every else None
+    settings = _settings_fingerprint(config, loop)
+    resume = _resume(checkpoint, plan, settings, loop, device) if checkpoint else None
     guidance = load_guidance(config, device, load=_load_once) if loop.sds_weight != 0 else None
-    entries, _ = optimise_group(config, plan, loop, guidance, device)
-    if config.cache and task.keys:
-        store_group(GlyphCache(config.cache), task.keys, entries, plan.names, config.concept)
-    return entries
+
+    def save(state) -> None:
+        checkpoint.parent.mkdir(parents=True, exist_ok=True)  # type: ignore[union-attr]
+        _save_checkpoint(checkpoint, plan.input_fingerprint, settings, loop.steps, state)  # type: ignore[arg-type]
+
+    entries, _ = optimise_group(config, plan, loop, guidance, device, resume=resume,
+                                on_checkpoint=save if checkpoint else None)
+    if cache and task.keys:
+        store_group(cache, task.keys, entries, plan.names, config.concept)
+        if checkpoint:
+            checkpoint.unlink(missing_ok=True)
+    return GroupResult(entries=tuple(entries), resumed_from=resume.step if resume else 0)
+
+
+def _resume(path: Path, plan: BuildPlan, settings: str, loop, device):
+    """The loop state of the group's checkpoint at ``path``; None when there is none or it does not fit."""
+    if not path.is_file():
+        return None
+    try:
+        checkpoint = read_checkpoint(path, input_fingerprint=plan.input_fingerprint, glyphs=len(plan.names))
+        state = _resume_state(checkpoint, settings, loop.steps, canvas_outlines(plan, loop, device)[1], device)
+    except OutputError as error:
+        log.warning("%s; the group starts again", error)
+        return None
+    log.info("continuing %s from step %d of its checkpoint %s", ", ".join(plan.names), state.step, path)
+    return state
 
 
 def run_batch(batch: BatchPlan, execute: Callable[[Sequence[GroupTask], Mapping[int, BuildPlan]],
-                                               Iterator[tuple[int, list[GlyphEntry] | WaiFontError, float]]],
+                                               Iterator[tuple[int, GroupResult | WaiFontError, float]]],
               *, on_event: Callable[[Event], None] | None = None) -> BatchSummary:
     """Run the batch's missing groups with ``execute`` and write each font as soon as its groups are done.
 
@@ -252,7 +302,7 @@ def run_batch(batch: BatchPlan, execute: Callable[[Sequence[GroupTask], Mapping[
         if isinstance(outcome, WaiFontError):
             group.error = outcome
         else:
-            group.entries = list(outcome)
+            group.entries, group.resumed_from = list(outcome.entries), outcome.resumed_from
         _group_events(group, owner[id(group)], emit)
         _finish_font_if_done(owner[id(group)], emit)
     return _summary(batch, groups, time.perf_counter() - started, emit)
@@ -263,8 +313,11 @@ def _group_events(group: GroupPlan, font: FontPlan, emit: Callable[[Event], None
         event: Event = {"event": "job", "font": str(font.entry.font), "concept": group.config.concept,
                         "glyph": name, "cached": group.cached, "status": "failed" if group.error else "ok",
                         "seconds": round(group.seconds, 3)}
+        if group.resumed_from:
+            event["resumed_from_step"] = group.resumed_from
         if group.error:
-            event["error"] = f"{group.where}: {group.error}"
+            event["error"] = f"{group.where}: {group.error.describe(manifest_key)}"
+            event["error_type"] = type(group.error).__name__
         emit(event)
 
 
@@ -285,7 +338,7 @@ def _finish_font_if_done(font: FontPlan, emit: Callable[[Event], None]) -> None:
     except WaiFontError as error:
         font.error = error
         emit({"event": "font", "font": str(font.entry.font), "status": "failed", "output": None,
-              "error": f"{font.entry.where}: {error}"})
+              "error": f"{font.entry.where}: {error.describe(manifest_key)}"})
 
 
 def write_font(font: FontPlan, contours: Mapping[str, Sequence[np.ndarray]], *, dry_run: bool = False) -> list[WriteReport]:
@@ -348,8 +401,9 @@ def _summary(batch: BatchPlan, groups: Sequence[GroupPlan], seconds: float,
              emit: Callable[[Event], None]) -> BatchSummary:
     jobs = sum(len(g.plan.names) for g in groups)
     cached = sum(len(g.plan.names) for g in groups if g.cached)
-    failed = tuple((f"{g.where} ({f.entry.font.name})", str(g.error)) for f in batch.fonts for g in f.groups if g.error)
-    failed += tuple((f"{f.entry.where} ({f.entry.font.name})", str(f.error)) for f in batch.fonts
+    failed = tuple((f"{g.where} ({f.entry.font.name})", g.error.describe(manifest_key))
+                   for f in batch.fonts for g in f.groups if g.error)
+    failed += tuple((f"{f.entry.where} ({f.entry.font.name})", f.error.describe(manifest_key)) for f in batch.fonts
                     if f.error and not any(g.error for g in f.groups))
     optimised = sum(len(g.plan.names) for g in groups if not g.cached and not g.error)
     written = tuple(f.written for f in batch.fonts if f.written)

@@ -14,8 +14,9 @@
     cat = ["C", "a"]                # ... or a list
 
 Option keys are ``wai-font build``'s long option names with ``_`` for ``-`` (:data:`OPTIONS`). The
-options that name one output (``output``), resume one run (``resume``, ``checkpoint_every``) or
-concern the terminal (``quiet``) are not batch options. Everything is checked when the manifest is
+options that name one output (``output``), resume one run (``resume``) or concern the terminal
+(``quiet``) are not batch options; ``checkpoint_every`` sets how often a group saves its checkpoint in
+the cache folder (:mod:`wai_font.batch.jobs`). Everything is checked when the manifest is
 read, before anything runs: each mistake is one :class:`~wai_font.errors.ConfigError` naming the file,
 the table and the key (``JOBS.toml: fonts[2].steps: ...``). What needs the fonts themselves (a glyph a
 font lacks, outputs that exist) is checked next, by :func:`wai_font.batch.jobs.plan_batch`.
@@ -86,14 +87,20 @@ OPTIONS: dict[str, Check] = {
     "precision": _choice("auto", "fp32", "fp16", "bf16"), "preview_dir": _text, "prompt": _text,
     "negative_prompt": _text, "guidance_scale": _number(), "lr": _number(), "acap_weight": _number(),
     "tone_weight": _number(), "augment_fill": _number(0.0, 1.0), "views": _integer(1), "force": _flag,
+    "checkpoint_every": _integer(0),
 }
 """The build options a manifest may set, by key, with their checks (build's own ranges)."""
 NOT_BATCH = {"output": "each font's output is named as build names it (use --out DIR for one folder)",
-             "resume": "a batch resumes from its cache by itself", "checkpoint_every": "a batch keeps finished glyphs "
-             "in its cache", "quiet": "use `wai-font batch --quiet`", "concept": "concepts go in [fonts.concepts]",
+             "resume": "a batch resumes from its cache by itself", "quiet": "use `wai-font batch --quiet`", "concept": "concepts go in [fonts.concepts]",
              "glyphs": "glyphs go in [fonts.concepts], as concept = \"B,e\""}
-FONT_LEVEL = ("family", "keep_family", "face", "preview_dir", "force")
-"""Options of the written font itself: one value per font, whatever its concepts."""
+FIELDS = {"family": "family_name", "tone_weight": "tone_peak", "augment_fill": "fill"}
+"""Manifest keys whose config field (BuildConfig, OptimizeConfig, AugmentConfig) has another name."""
+_KEYS = {field: key for key, field in FIELDS.items()}
+
+
+def manifest_key(field: str) -> str:
+    """The manifest key of a config field, for messages (:meth:`~wai_font.errors.WaiFontError.describe`)."""
+    return _KEYS.get(field, field)
 
 
 @dataclass(frozen=True)
