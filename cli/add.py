@@ -37,6 +37,7 @@ from wai_font.errors import ConfigError, OutlineFileError
               help="The alternate drawn at another location of a variable font, e.g. wght=900=B.bear.black.svg; "
                    "point-compatible with --outline. Repeatable; with one --glyph.")
 @click.option("--strict", is_flag=True, help="Refuse an input font that OTS (the sanitizer browsers run) rejects, instead of warning.")
+@click.option("--specimen", is_flag=True, help="Also write OUTPUT_STEM.specimen.html beside the output: the alternates in a browser page.")
 def add(
     font: Path,
     glyphs: tuple[str, ...],
@@ -50,9 +51,11 @@ def add(
     simplify_em: float,
     outline_masters: tuple[str, ...],
     strict: bool,
+    specimen: bool,
 ) -> None:
     """Add the outline(s) to FONT as alternates reached by a new ssNN and salt."""
-    from wai_font.fontio import default_output_path, inspect_font, open_font, read_glyph, resolve_glyph, write_alternates
+    from wai_font.fontio import (check_output_path, default_output_path, inspect_font, open_font, read_glyph,
+                                 resolve_glyph, write_alternates)
     from wai_font.fontio.naming import check_family_options
     from wai_font.fontio.sanitize import check_input_with_ots
     from wai_font.fontio.svg import read_glyph_svg, read_svg_record
@@ -97,6 +100,9 @@ def add(
     if (ots_warning := check_input_with_ots(source, strict=strict)) is not None:
         click.echo(f"warning: {ots_warning}", err=True)
     output = output or default_output_path(source, concept, family_name)
+    specimen_path = Path(output).with_name(f"{Path(output).stem}.specimen.html")
+    if specimen:
+        check_output_path(source.path, specimen_path, force)
     report = write_alternates(source, concept, alternates, output, family_name=family_name, keep_family=keep_family,
                               force=force)
     for message in report.warnings:
@@ -121,6 +127,10 @@ def add(
         else:
             reach = "salt only" if found and found.salt_index else "not reached by any feature"
         click.echo(f"  {base} -> {name}  ({reach}, {salt})")
+    if specimen:
+        from wai_font.fontio.specimen import write_specimen
+
+        click.echo(f"wrote {write_specimen(Path(report.output), specimen_path, concept)}")
 
 
 def _master_option(text: str) -> tuple[str, str]:

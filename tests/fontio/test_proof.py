@@ -202,3 +202,25 @@ def test_label_extends_the_second_caption_only_when_the_font_can_set_it(quicksan
     unsettable = proof_image(quicksand, "Bear", {"ss01": True}, label="\u718a")
     assert labelled.tobytes() != plain.tobytes()
     assert unsettable.tobytes() == plain.tobytes()
+
+
+def test_notes_are_caption_lines_of_the_second_block_only(font_with_alternate: Path) -> None:
+    """Scores go under the second caption; the halves stay the same size and the text lines still align."""
+    plain = proof_image(font_with_alternate, "HBH", {"ss01": True}, label="test")
+    noted = proof_image(font_with_alternate, "HBH", {"ss01": True}, label="test",
+                        notes=["B.test: legibility 0.97, 4-way 0.99, style 0.62", "\u718a not settable"])
+    one = proof_image(font_with_alternate, "HBH", {"ss01": True}, label="test",
+                      notes=["B.test: legibility 0.97, 4-way 0.99, style 0.62"])
+    assert noted.tobytes() == one.tobytes()  # a note the font cannot set is left out
+    assert noted.height > plain.height
+    top, bottom = _halves(noted)
+    plain_top, plain_bottom = _halves(plain)
+    # Below the captions each half is the plain proof's half: the words are where they were.
+    words = int(0.6 * plain_top.shape[0])
+    assert np.array_equal(top[-words:, : plain.width], plain_top[-words:])
+    assert np.array_equal(bottom[-words:, : plain.width], plain_bottom[-words:])
+    # The notes are ink in the second half's caption area only.
+    note_rows = (bottom < 255).any(axis=1) & ~(top < 255).any(axis=1)
+    assert note_rows.sum() > 10
+    without_captions = proof_image(font_with_alternate, "HBH", {"ss01": True}, caption=False, notes=["B.test: 0.97"])
+    assert without_captions.tobytes() == proof_image(font_with_alternate, "HBH", {"ss01": True}, caption=False).tobytes()

@@ -7,9 +7,14 @@ FreeType rasterizes each shaped glyph by its index. The image has two blocks of 
 the other::
 
     default            <- caption, shaped with the same font and no features (left out if the font
-    Bear                  cannot render it, or when ``caption=False``)
-    ss01               <- the features in hb-shape syntax: ``ss01``, ``-liga``, ``salt=2``
+                          cannot render it, or when ``caption=False``)
+    Bear
+    ss01 bear          <- the features in hb-shape syntax: ``ss01``, ``-liga``, ``salt=2``, and a label
+    B.bear: legibil... <- optional notes, one caption line each (a build's classifier scores)
     Bear                  the same text with the features: here B is the alternate B.bear
+
+The caption area has the same height in both blocks (the first block's is blank where the second has
+notes), so the two halves still differ only where the features change the rendering and in the captions.
 
 Glyphs that no character reaches (a designer's ``a.sc``) cannot be typed, so they are drawn by name after
 the text, each line with its own glyph of a pair: the base in the first, its alternate in the second.
@@ -38,7 +43,7 @@ from PIL import Image
 from wai_font.errors import ConfigError, InputFontError
 from wai_font.fontio.output import atomic_write_bytes
 
-__all__ = ["proof_image", "save_png"]
+__all__ = ["compile_ufo_for_preview", "proof_image", "save_png"]
 
 
 @dataclass(frozen=True)
@@ -62,8 +67,12 @@ class _Line:
     has_missing_glyphs: bool
 
 
-def _compile_ufo(ufo_path: Path) -> bytes:
-    """A UFO is proofed as the TTF the UFO writer compiles from it (ufo2ft, as fontmake would), in memory."""
+def compile_ufo_for_preview(ufo_path: Path) -> bytes:
+    """A UFO is proofed as the TTF the UFO writer compiles from it (ufo2ft, as fontmake would), in memory.
+
+    Raises:
+        InputFontError: the UFO does not compile.
+    """
     import ufoLib2
 
     from wai_font.fontio.ufo_writer import compile_ufo
@@ -90,7 +99,7 @@ def _unpacked(data: bytes) -> bytes:
 
 def _open_font(font_path: Path) -> tuple[hb.Font, freetype.Face]:
     try:
-        data = _compile_ufo(font_path) if Path(font_path).is_dir() else _unpacked(Path(font_path).read_bytes())
+        data = compile_ufo_for_preview(font_path) if Path(font_path).is_dir() else _unpacked(Path(font_path).read_bytes())
     except OSError as error:
         raise InputFontError(f"Cannot read the font {font_path} for the proof: {error.strerror or error}.") from error
     try:
@@ -225,6 +234,7 @@ def proof_image(
     caption: bool = True,
     label: str | None = None,
     glyphs: Sequence[tuple[str, str]] = (),
+    notes: Sequence[str] = (),
 ) -> Image.Image:
     """Render ``text`` from the font file twice: with no features, then with ``features``.
 
@@ -243,6 +253,8 @@ def proof_image(
             out when the font cannot render them.
         glyphs: glyphs no character reaches, as pairs of names (first line, second line), e.g.
             ``[("a.sc", "a.sc.bear")]``; drawn after the text, one space apart.
+        notes: more caption lines under the second caption, e.g. a build's legibility scores; each is
+            set in the font too and left out when the font cannot render it (or without captions).
 
     Returns:
         An 8-bit gray (``"L"``) image, black text on white.
@@ -273,25 +285,48 @@ def proof_image(
             captions[1] = labelled
     if any(line.has_missing_glyphs for line in captions):
         caption = False
-    shown_captions = captions if caption else []
+    note_px = max(10, caption_px * 3 // 4)
+    note_lines = [line for line in (_render_line(hb_font, ft_face, note, {}, note_px) for note in notes)
+                  if not line.has_missing_glyphs]
+    stacks: list[list[_Line]] = [[captions[0]], [captions[1], *note_lines]] if caption else [[], []]
 
     margin = max(4, size_px // 4)
     caption_gap = max(2, size_px // 10)
+    offsets, caption_height = _caption_layout(stacks, note_gap=max(1, note_px // 4))
+    if caption_height:
+        caption_height += caption_gap
     line_top = min(line.top for line in lines)
     line_height = max(line.bottom for line in lines) - line_top
-    left = min(line.left for line in lines + shown_captions)
-    width = max(line.right for line in lines + shown_captions) - left + 2 * margin
-    caption_top = min([0, *(c.top for c in shown_captions)])
-    caption_height = max(c.bottom for c in shown_captions) - caption_top + caption_gap if shown_captions else 0
+    shown = lines + [line for stack in stacks for line in stack]
+    left = min(line.left for line in shown)
+    width = max(line.right for line in shown) - left + 2 * margin
     block_height = 2 * margin + caption_height + line_height
 
     ink = np.zeros((2 * block_height, width), dtype=np.uint8)
     for block, line in enumerate(lines):
         block_top = block * block_height + margin
-        if shown_captions:
-            _stamp(ink, shown_captions[block], margin - left, block_top - caption_top)
+        for caption_line, offset in zip(stacks[block], offsets[block]):
+            _stamp(ink, caption_line, margin - left, block_top + offset)
         _stamp(ink, line, margin - left, block_top + caption_height - line_top)
     return Image.fromarray(255 - ink, mode="L")
+
+
+def _caption_layout(stacks: Sequence[Sequence[_Line]], note_gap: int) -> tuple[list[list[int]], int]:
+    """Each caption line's origin row below its block's top, and the tallest stack's height.
+
+    The first lines of the stacks share one baseline (as the two captions always did); the lines below
+    follow ``note_gap`` pixels apart.
+    """
+    first_top = min([0, *(stack[0].top for stack in stacks if stack)])
+    offsets, height = [], 0
+    for stack in stacks:
+        rows, bottom = [], 0
+        for index, line in enumerate(stack):
+            rows.append(-first_top if index == 0 else bottom + note_gap - line.top)
+            bottom = rows[-1] + line.bottom
+        offsets.append(rows)
+        height = max(height, bottom)
+    return offsets, height
 
 
 def save_png(image: Image.Image, path: Path) -> None:

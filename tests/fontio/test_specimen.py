@@ -1,0 +1,166 @@
+"""The HTML specimen (wai_font.fontio.specimen): self-contained page, drawn by headless Chromium.
+
+In a screenshot the default cell and the stylistic-set cell of the word row must differ where the
+alternate's letter is and be pixel-identical everywhere else; a font Chromium rejects falls back to a
+system font in both cells, which gives no difference, so a broken page or font fails. For the sample
+variable font the page's slider location (``#wght=100`` / ``#wght=900`` in the address) must change the
+ink of the letters.
+"""
+
+from __future__ import annotations
+
+import base64
+import os
+import re
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from fontTools.ttLib import TTFont
+from PIL import Image
+
+from tests.cli import write_outline_svg
+from wai_font.errors import ConfigError
+from wai_font.fontio.specimen import CELL_PX, PAD_PX, WORD_SIZES, sample_pangram, sample_word, specimen_html
+from wai_font_cli.main import cli
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+needs_chromium = pytest.mark.skipif(not Path(CHROMIUM).exists(),
+                                    reason="Debian chromium is not installed (apt-get install chromium)")
+BODY_MARGIN_PX = 24  # the page's body margin: the left cell starts here, the right cell CELL_PX later
+DARK = 96  # samples are black; labels and headings are gray (#777, #999), never this dark
+
+
+def add_bear(font: Path, out: Path, tmp_path: Path) -> Path:
+    svg = write_outline_svg(font, "B", tmp_path / f"{out.stem}.B.svg", amplitude=0.06)
+    result = CliRunner().invoke(cli, ["add", str(font), "--glyph", "B", "--concept", "bear", "--outline", str(svg),
+                                      "-o", str(out), "--specimen"])
+    assert result.exit_code == 0, result.output
+    return out
+
+
+@pytest.fixture(scope="module")
+def quicksand_bear(quicksand: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    folder = tmp_path_factory.mktemp("specimen")
+    return add_bear(quicksand, folder / "QuicksandBear-Regular.ttf", folder)
+
+
+@pytest.fixture(scope="module")
+def inter_bear(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    folder = tmp_path_factory.mktemp("specimen_vf")
+    source = Path(__file__).resolve().parents[2] / "sample_fonts" / "InterSubset-Roman.var.ttf"
+    return add_bear(source, folder / "InterBear.ttf", folder)
+
+
+def screenshot(page: Path, tmp_path: Path, fragment: str = "", name: str = "shot.png") -> np.ndarray:
+    shot = tmp_path / name
+    subprocess.run([CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+                    "--disable-component-update", "--no-first-run", f"--user-data-dir={tmp_path / 'profile'}",
+                    "--hide-scrollbars", "--force-device-scale-factor=1", "--window-size=1500,900",
+                    "--virtual-time-budget=3000", f"--screenshot={shot}", page.as_uri() + fragment],
+                   capture_output=True, timeout=120, check=False, env={**os.environ, "HOME": str(tmp_path)})
+    assert shot.exists(), "chromium wrote no screenshot"
+    return np.asarray(Image.open(shot).convert("L"), dtype=np.int16)
+
+
+def cells(pixels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    left = pixels[:, BODY_MARGIN_PX : BODY_MARGIN_PX + CELL_PX]
+    right = pixels[:, BODY_MARGIN_PX + CELL_PX : BODY_MARGIN_PX + 2 * CELL_PX]
+    return left, right
+
+
+def bands(dark: np.ndarray) -> list[slice]:
+    """Runs of pixel rows holding dark (sample) ink, top to bottom."""
+    rows = np.flatnonzero(dark.any(axis=1))
+    breaks = np.flatnonzero(np.diff(rows) > 1)
+    starts, stops = np.r_[rows[0], rows[breaks + 1]], np.r_[rows[breaks], rows[-1]] + 1
+    return [slice(int(a), int(b)) for a, b in zip(starts, stops)]
+
+
+def b_end_px(font: Path, size: int) -> float:
+    ttfont = TTFont(font)
+    base = ttfont.getBestCmap()[ord("B")]
+    return PAD_PX + ttfont["hmtx"][base][0] * size / ttfont["head"].unitsPerEm
+
+
+# smoke
+
+
+def test_page_embeds_the_font_and_needs_nothing_else(quicksand_bear: Path) -> None:
+    page = quicksand_bear.with_name("QuicksandBear-Regular.specimen.html")
+    text = page.read_text(encoding="utf-8")
+    assert text == specimen_html(quicksand_bear, "bear")
+    embedded = re.search(r'url\("data:font/ttf;base64,([A-Za-z0-9+/=]+)"\) format\("truetype"\)', text)
+    assert embedded and base64.b64decode(embedded.group(1)) == quicksand_bear.read_bytes()
+    assert not re.search(r"https?:|<link|<script src|@import", text)
+    assert text.count('font-feature-settings: &quot;ss01&quot; 1') == len(WORD_SIZES) + 3
+    assert 'type="range"' not in text  # a static font has no axes
+    for size in WORD_SIZES:
+        assert f"font-size: {size}px" in text
+
+
+def test_variable_font_gets_a_slider_per_axis(inter_bear: Path) -> None:
+    text = inter_bear.with_name("InterBear.specimen.html").read_text(encoding="utf-8")
+    sliders = re.findall(r'<input type="range" data-axis="(\w+)" min="([\d.]+)" max="([\d.]+)" value="([\d.]+)"', text)
+    assert sliders == [("wght", "100", "900", "400")]
+    assert "font-variation-settings: var(--wai-variations, normal)" in text
+
+
+# bad input
+
+
+def test_font_without_alternates_is_one_line(quicksand: Path, quicksand_bear: Path) -> None:
+    with pytest.raises(ConfigError, match="Quicksand-Regular.ttf has no wai-font alternates to show"):
+        specimen_html(quicksand)
+    with pytest.raises(ConfigError, match="no wai-font alternates of the concept 'cat'"):
+        specimen_html(quicksand_bear, "cat")
+
+
+# behaviour
+
+
+def test_sample_texts_hold_the_letter() -> None:
+    assert sample_word("bear", "B") == "Bear" and sample_word("bear", "X") == "X bear"
+    assert "B" in sample_pangram("B") and "g" in sample_pangram("g") and sample_pangram("7").startswith("7 ")
+    assert set("abcdefghijklmnopqrstuvwxyz") <= set(sample_pangram("t"))
+
+
+@needs_chromium
+def test_chromium_draws_the_alternate_only_where_b_is(quicksand_bear: Path, tmp_path: Path) -> None:
+    pixels = screenshot(quicksand_bear.with_name("QuicksandBear-Regular.specimen.html"), tmp_path)
+    left, right = cells(pixels)
+    found = bands(left < DARK)
+    assert len(found) >= len(WORD_SIZES) + 3, "the page shows fewer sample rows than it has"
+    word = found[0]  # the concept word at the largest size
+    assert (left[word] < DARK).sum() > 1000, "the default cell has no text"
+    changed = np.flatnonzero(np.abs(left[word] - right[word]).max(axis=0) > 32)
+    b_end = b_end_px(quicksand_bear, WORD_SIZES[0])
+    assert len(changed) > 10, "the ss01 cell looks like the default cell: the alternate was not drawn"
+    assert changed.min() >= PAD_PX - 4 and changed.max() < b_end + 4, "pixels differ beyond the B"
+    assert np.array_equal(left[word, int(np.ceil(b_end)) + 4 :], right[word, int(np.ceil(b_end)) + 4 :])
+    pangram = found[len(WORD_SIZES)]  # SPHINX OF BLACK ...: the B is inside the line
+    assert not np.array_equal(left[pangram], right[pangram])
+
+
+@needs_chromium
+def test_chromium_varies_the_letters_with_the_weight_slider(inter_bear: Path, tmp_path: Path) -> None:
+    """issue 7: the base letters follow wght; the alternate `wai-font add` writes is static for now."""
+    page = inter_bear.with_name("InterBear.specimen.html")
+    thin_left, thin_right = cells(screenshot(page, tmp_path, "#wght=100", "thin.png"))
+    black_left, black_right = cells(screenshot(page, tmp_path, "#wght=900", "black.png"))
+    word_thin, word_black = bands(thin_left < DARK)[0], bands(black_left < DARK)[0]
+    b_end = int(np.ceil(b_end_px(inter_bear, WORD_SIZES[0])))
+    ink = {name: (255 - cell[band]).sum() for name, cell, band in
+           (("thin", thin_left, word_thin), ("black", black_left, word_black))}
+    assert ink["black"] > 2 * ink["thin"], "wght 900 does not draw darker letters than wght 100"
+    ear_thin = (255 - thin_right[word_thin, b_end + 4 :]).sum()
+    ear_black = (255 - black_right[word_black, b_end + 4 :]).sum()
+    assert ear_black > 2 * ear_thin, "the ss cell's base letters do not follow wght"
+    # The alternate itself: `wai-font add` writes one static outline into a variable font (it warns so),
+    # so its ink is the same at both ends of the axis. When alternates vary (issue 7), this becomes `>`.
+    alt_thin = (255 - thin_right[:, PAD_PX - 4 : b_end][word_thin]).sum()
+    alt_black = (255 - black_right[:, PAD_PX - 4 : b_end][word_black]).sum()
+    assert alt_black == pytest.approx(alt_thin, rel=0.02)
