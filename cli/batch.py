@@ -3,45 +3,16 @@
 The manifest and every font are checked first, without torch (:func:`wai_font.batch.jobs.plan_batch`):
 a mistake is one ``error:`` line naming the table and key, and nothing is written. Then the cache is
 consulted, the missing groups run on the executor, and each font is written once all its concepts are
-done. Progress is one line per finished glyph job (``--progress jsonl``: one JSON object per event on
-stderr, for pipelines), a line per font written, and a summary; a failed job is an ``error:`` line, the
-others go on, and the exit code is 1 when any failed.
+done. Progress is one overall line, redrawn on a terminal (:mod:`wai_font_cli.batch_progress`;
+``--progress jsonl``: one JSON object per event on stderr, for pipelines), a line per font written, and a
+summary; a failed job is an ``error:`` line, the others go on, and the exit code is 1 when any failed.
 """
 
 from __future__ import annotations
 
-import json
-import time
 from pathlib import Path
 
 import click
-
-
-class _Progress:
-    """The events of a run as text lines (done / total, cache hits, failures, time left) or JSON lines."""
-
-    def __init__(self, total: int, mode: str, quiet: bool) -> None:
-        self.total, self.mode, self.quiet = total, mode, quiet
-        self.done = self.hits = self.failed = 0
-        self.started = time.monotonic()
-
-    def __call__(self, event: dict) -> None:
-        if self.mode == "jsonl":
-            click.echo(json.dumps(event, sort_keys=True), err=True)
-            return
-        if event["event"] == "job":
-            self.done += 1
-            self.hits += bool(event["cached"])
-            self.failed += event["status"] == "failed"
-            if self.quiet:
-                return
-            ran = self.done - self.hits
-            left = (time.monotonic() - self.started) / ran * (self.total - self.done) if ran else 0.0
-            click.echo(f"[{self.done}/{self.total}] {Path(str(event['font'])).name} {event['concept']} {event['glyph']}: "
-                       f"{'cached' if event['cached'] else event['status']}  ({self.hits} cached, {self.failed} failed,"
-                       f" {left:.0f} s left)", err=True)
-        elif event["event"] == "font" and event["status"] == "ok" and not self.quiet:
-            click.echo(f"wrote {event['output']}")
 
 
 @click.command("batch")
@@ -65,6 +36,7 @@ def batch(manifest: Path, out: Path | None, cache_dir: Path | None, executor: st
     from wai_font.batch.manifest import read_manifest
     from wai_font.errors import WaiFontError
     from wai_font.extras import require_generate
+    from wai_font_cli.batch_progress import BatchProgress
     from wai_font_cli.build import deterministic_torch
 
     require_generate("wai-font batch")
@@ -79,7 +51,11 @@ def batch(manifest: Path, out: Path | None, cache_dir: Path | None, executor: st
     if dry_run:
         _print_dry_run(plan, groups, total)
         return
-    summary = run_batch(plan, run, on_event=_Progress(total, progress, quiet))
+    shown = BatchProgress(total, mode=progress, quiet=quiet)
+    try:
+        summary = run_batch(plan, run, on_event=shown)
+    finally:
+        shown.close()
     for where, message in summary.failed:
         click.echo(f"error: {where}: {message}", err=True)
     if progress == "text":
