@@ -128,7 +128,7 @@ def build(font: Path, concept: str, glyphs: tuple[str, ...], output: Path | None
         click.echo(f"warning: {result.skipped_steps} steps skipped (non-finite loss or gradient)", err=True)
     if not quiet:
         click.echo(f"wrote {result.font}")
-        for path in (*result.svgs, result.proof, result.report):
+        for path in (*result.svgs, result.proof, result.specimen, result.report):
             click.echo(f"      {path}")
 
 

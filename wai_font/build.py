@@ -39,6 +39,7 @@ from wai_font.fontio import (CubicGlyph, FontMetrics, FontSource, WriteReport, a
                              check_output_path, open_font, read_glyph, resolve_glyph, write_alternates)
 from wai_font.fontio.naming import alternate_glyph_name, check_family_options, concept_suffix, default_output_path
 from wai_font.fontio.proof import proof_image, save_png
+from wai_font.fontio.specimen import write_specimen
 from wai_font.fontio.varying import SplitPlan, carry_displacement, interpolate_masters
 from wai_font.fontio.svg import glyph_svg
 from wai_font.fontio.types import AxisLocation, VaryingOutline
@@ -47,6 +48,7 @@ from wai_font.model_source import DEFAULT_MODEL, ModelSource, check_model_source
 if TYPE_CHECKING:
     import torch
 
+    from wai_font.evaluate import GlyphScore
     from wai_font.geometry import CanvasFrame, Outline
     from wai_font.guidance import Precision, ScoreDistillation, SDComponents, SDSConfig
     from wai_font.optimize import LoopState, OptimizeConfig, StepReport
@@ -121,6 +123,8 @@ class BuildResult:
     report: Path
     warnings: tuple[str, ...]
     skipped_steps: int
+    specimen: Path
+    """The HTML specimen page (:mod:`wai_font.fontio.specimen`)."""
 
 
 @dataclass(frozen=True)
@@ -132,6 +136,7 @@ class OutputPaths:
     proof: Path
     report: Path
     checkpoint: Path
+    specimen: Path
 
 
 @dataclass(frozen=True)
@@ -195,6 +200,7 @@ def check_build(config: BuildConfig) -> BuildPlan:
 def build(config: BuildConfig, on_step: Callable[[StepReport], None] | None = None, *,
           plan: BuildPlan | None = None) -> BuildResult:
     """Run the whole job; see the module docstring. ``plan``: :func:`check_build` of this config, if run."""
+    from wai_font.evaluate import score_caption
     from wai_font.optimize import OptimizeConfig
 
     timings: dict[str, float] = {}
@@ -240,18 +246,30 @@ def build(config: BuildConfig, on_step: Callable[[StepReport], None] | None = No
             atomic_write_bytes(svg_path, svg.encode())
         written = _write_font(config, plan, {name: pair[0] for name, pair in varying.items()} if varying else
                               outlines_to_write(config, plan.font, contours_font))
-        # 6. A HarfBuzz + FreeType proof of what was written.
+        # 6. What was written, measured (never optimised) by the letter classifier, a HarfBuzz + FreeType
+        #    proof captioned with the scores, and the browser specimen page.
+        scores = _scores(written, plan.font.family)
         features = {written.feature_tag: True} if written.feature_tag else {"salt": 1}
         text, unencoded = proof_text(config.concept, plan.glyphs)
         proof = proof_image(Path(written.output), text, features, label=config.concept,
-                            glyphs=[(name, written.alternates[name]) for name in unencoded])
+                            glyphs=[(name, written.alternates[name]) for name in unencoded],
+                            notes=[score_caption(score) for score in scores.values() if score])
         save_png(proof, plan.paths.proof)
+        write_specimen(Path(written.output), plan.paths.specimen, config.concept)
     # 7. The report, last: it holds every timing.
-    report = _report(config, loop, plan, written, entries, history, cached, timings, device)
+    report = _report(config, loop, plan, written, entries, history, cached, timings, device, scores)
     atomic_write_bytes(plan.paths.report, (json.dumps(report, indent=2, default=str) + "\n").encode())
     plan.paths.checkpoint.unlink(missing_ok=True)
     return BuildResult(font=Path(written.output), svgs=plan.paths.svgs, proof=plan.paths.proof,
-                       report=plan.paths.report, warnings=written.warnings, skipped_steps=entries[0].skipped_steps)
+                       report=plan.paths.report, warnings=written.warnings, skipped_steps=entries[0].skipped_steps,
+                       specimen=plan.paths.specimen)
+
+
+def _scores(written: WriteReport, family: str) -> dict[str, GlyphScore | None]:
+    """Legibility and style of each written alternate, by base glyph (None outside A-Z a-z)."""
+    from wai_font.evaluate import score_alternates
+
+    return score_alternates(open_font(written.output), written.alternates, family)
 
 
 def outlines_to_write(config: BuildConfig, font: FontSource,
@@ -358,9 +376,10 @@ def _output_paths(font: FontSource, config: BuildConfig, names: tuple[str, ...])
     paths = OutputPaths(font=out,
                         svgs=tuple(previews / f"{out.stem}.{alternate_glyph_name(n, suffix)}.svg" for n in names),
                         proof=previews / f"{out.stem}.proof.png", report=previews / f"{out.stem}.report.json",
+                        specimen=previews / f"{out.stem}.specimen.html",
                         checkpoint=out.with_name(out.name + CHECKPOINT_SUFFIX))
     check_output_kind(font, out)
-    for path in (paths.font, *paths.svgs, paths.proof, paths.report):
+    for path in (paths.font, *paths.svgs, paths.proof, paths.report, paths.specimen):
         check_output_path(font.path, path, config.force, parent_may_be_missing=True)
     return paths
 
@@ -505,9 +524,17 @@ def _resume_state(checkpoint: Checkpoint, settings: str, steps: int, outlines: S
                      adam=adam, generator=torch.from_numpy(checkpoint.generator.copy()), skipped=checkpoint.skipped)
 
 
+def _score_fields(score: GlyphScore | None) -> dict | None:
+    """The report's scores of one alternate (the JSON of `wai-font evaluate`, less the names)."""
+    if score is None:
+        return None
+    return {"top1": score.top1, "legibility": score.legibility, "legibility_4way": score.legibility_4way,
+            "style_4way": score.style_4way}
+
+
 def _report(config: BuildConfig, loop: OptimizeConfig, plan: BuildPlan, written: WriteReport,
             entries: Sequence[GlyphEntry], history: Sequence[StepReport], cached: bool,
-            timings: dict[str, float], device: torch.device) -> dict:
+            timings: dict[str, float], device: torch.device, scores: Mapping[str, GlyphScore | None]) -> dict:
     from importlib.metadata import version
 
     import torch
@@ -520,10 +547,12 @@ def _report(config: BuildConfig, loop: OptimizeConfig, plan: BuildPlan, written:
         "inputs": {"font": str(plan.font.path), "face": config.face, "concept": config.concept,
                    "glyphs": list(plan.names), "model": config.model, "seed": config.seed, "device": str(device)},
         "config": asdict(replace(config, optimize=loop, sds=config.sds or SDSConfig())),
-        "output": {"font": written.output, "feature_tag": written.feature_tag, "alternates": written.alternates,
+        "output": {"font": written.output, "specimen": str(plan.paths.specimen), "feature_tag": written.feature_tag,
+                   "alternates": written.alternates,
                    "salt_index": written.salt_index, "warnings": list(written.warnings)},
         "glyphs": {name: {"alternate": written.alternates[name], "acap_final": entry.acap_final,
-                          "tone_final": entry.tone_final} for name, entry in zip(plan.names, entries)},
+                          "tone_final": entry.tone_final, "scores": _score_fields(scores[name])}
+                   for name, entry in zip(plan.names, entries)},
         "diagnostics": diagnostics_series(history),
         "skipped_steps": entries[0].skipped_steps,
         "steps": len(history),
