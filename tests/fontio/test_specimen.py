@@ -164,3 +164,29 @@ def test_chromium_varies_the_letters_with_the_weight_slider(inter_bear: Path, tm
     alt_thin = (255 - thin_right[:, PAD_PX - 4 : b_end][word_thin]).sum()
     alt_black = (255 - black_right[:, PAD_PX - 4 : b_end][word_black]).sum()
     assert alt_black == pytest.approx(alt_thin, rel=0.02)
+
+
+def test_build_writes_the_specimen_and_scores_into_report_and_proof(quicksand: Path, tmp_path: Path) -> None:
+    """A build with the regularisers alone (no model): B stays B, so it scores as the font's own B."""
+    import json
+
+    from wai_font.build import BuildConfig, build
+    from wai_font.fontio.proof import proof_image
+    from wai_font.optimize import OptimizeConfig
+
+    out = tmp_path / "QB-Regular.ttf"
+    config = BuildConfig(font=quicksand, concept="bear", glyphs=("B", "zero"), output=out,
+                         optimize=OptimizeConfig(steps=2, sds_weight=0.0))
+    result = build(config)
+    assert result.specimen == tmp_path / "QB-Regular.specimen.html"
+    assert result.specimen.read_text(encoding="utf-8") == specimen_html(out, "bear")
+    report = json.loads(result.report.read_text())
+    assert report["output"]["specimen"] == str(result.specimen)
+    scores = report["glyphs"]["B"]["scores"]
+    assert scores["top1"] == "B" and scores["legibility"] > 0.9 and scores["style_4way"] == 1.0
+    assert report["glyphs"]["zero"]["scores"] is None  # not a letter: no score, no failure
+    caption = (f"B.bear: legibility {scores['legibility']:.2f}, 4-way {scores['legibility_4way']:.2f}, "
+               f"style {scores['style_4way']:.2f}")
+    expected = proof_image(out, "Bear 0", {report["output"]["feature_tag"]: True}, label="bear", notes=[caption])
+    shown = Image.open(result.proof)
+    assert shown.size == expected.size and shown.tobytes() == expected.tobytes()
