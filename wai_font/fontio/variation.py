@@ -16,7 +16,8 @@ master to master, so the choice is made once, on the default master, and applied
 
 Locations (:func:`parse_location`, :func:`normalize_location`): ``--location wght=700`` is given in
 the font's user coordinates; it is normalised against ``fvar`` (min, default, max become -1, 0, 1,
-linear in between), then mapped through ``avar``, then rounded to F2Dot14 as renderers do.
+linear in between), then mapped through ``avar``, then rounded to F2Dot14 as the specification and
+renderers do.
 
 Writing (:func:`varying_glyf_glyph`, :func:`glyf_variations`, :func:`varying_cff2_charstring`,
 :func:`side_bearing_indices`): every decision the static writer takes from geometry is taken once, on
@@ -134,11 +135,16 @@ def _location_text(user: Mapping[str, float]) -> str:
     return ",".join(f"{tag}={value:g}" for tag, value in user.items())
 
 
+def _to_16_16(value: float) -> int:
+    return int(math.floor(value * 65536 + 0.5))
+
+
 def normalize_location(font: FontSource, user: Mapping[str, float]) -> AxisLocation:
     """User coordinates (``{"wght": 700}``) -> the normalised :data:`AxisLocation` renderers use.
 
     Each value is normalised against its ``fvar`` axis (min..default -> -1..0, default..max -> 0..1),
-    mapped through ``avar``, and rounded to F2Dot14; axes not named stay at their default. An empty
+    mapped through ``avar``, and rounded to F2Dot14 the way the OpenType specification says (16.16
+    first), so the location is the one HarfBuzz and FreeType draw; axes not named stay at their default. An empty
     mapping is the default location ``()``.
 
     Raises:
@@ -167,10 +173,12 @@ def normalize_location(font: FontSource, user: Mapping[str, float]) -> AxisLocat
                 f"--location {tag}={value:g} is outside the {tag} axis of {font.path.name} ({low:g}..{high:g}); "
                 "give a value in that range."
             )
-        normalised = normalizeValue(value, (low, default, high))
+        normalised = _to_16_16(normalizeValue(value, (low, default, high)))
         if tag in maps:
-            normalised = piecewiseLinearMap(normalised, maps[tag])
-        normalised = floatToFixedToFloat(normalised, 14)
+            normalised = _to_16_16(piecewiseLinearMap(normalised / 65536, maps[tag]))
+        # The OpenType spec's rounding from 16.16 to F2Dot14 (add 2, shift right by 2), as HarfBuzz and
+        # FreeType do: rounding the float directly can land one step away from what they draw.
+        normalised = ((normalised + 2) >> 2) / 16384
         if normalised != 0.0:
             location.append((tag, normalised))
     return tuple(sorted(location))
