@@ -30,9 +30,14 @@ side bearings, ``maxp`` point and contour maxima. Everything else of the font is
    height and the top bearing that puts the alternate's top where the base's vertical origin is
    (``VORG`` gets the base's origin). ``hdmx`` gets the alternate's linear device advance at each size
    (it has no instructions, so rasterizers round its scaled advance), ``LTSH`` 1 (linear from the first
-   pixel size), ``VDMX`` each size's extremes widened to the alternate's scaled extent. A variable TTF
-   gets the base's phantom-point deltas in gvar and the base's HVAR mapping, so the advance follows the
-   base along every axis while the outline stays static.
+   pixel size), ``VDMX`` each size's extremes widened to the alternate's scaled extent. In a variable
+   font every alternate takes the base's HVAR advance mapping, so its advance follows the base along
+   every axis. A static alternate (plain contours) also gets the base's phantom-point deltas in gvar
+   and keeps one outline, with a warning. A varying one (a
+   :class:`~wai_font.fontio.types.VaryingOutline`, the outline at each master) is written by
+   :mod:`wai_font.fontio.variation` instead of steps 1 to 3: direction decided on the default master
+   for all, overlaps kept, quadratics compatible across masters, gvar deltas (variable TTF) or CFF2
+   blends, and rows of its own side bearings where HVAR maps them.
 5. GSUB (:mod:`wai_font.fontio.features`), GPOS/GDEF/kern (:mod:`wai_font.fontio.kerning`),
    the family name (:mod:`wai_font.fontio.naming`); ``post`` format 3 becomes 2 so shapers see the
    glyph names; DSIG, invalid after any edit, is dropped.
@@ -549,6 +554,11 @@ def write_alternates(
     output = Path(output)
     kind = check_output_kind(font, output)
     alternates = _static_or_varying(font, alternates)
+    if font.format == "designspace":
+        from wai_font.fontio.designspace import write_designspace_alternates
+
+        return write_designspace_alternates(font, concept, alternates, output, family_name=family_name,
+                                            keep_family=keep_family, force=force, dry_run=dry_run)
     if font.format == "ufo":
         from wai_font.fontio.ufo_writer import write_ufo_alternates
 
