@@ -98,3 +98,27 @@ class MissingExtraError(WaiFontError):
     """A command needs packages of an optional extra that is not installed (``wai-font[generate]``)."""
 
     exit_code = 8
+
+
+def check_number(field: str, value: object, *, low: float | None = None, high: float | None = None,
+                 above: float | None = None, below: float | None = None, integer: bool = False,
+                 hint: str = "") -> None:
+    """Refuse ``value`` of the config field ``field`` unless it is a finite number in the range.
+
+    ``low``/``high`` are included, ``above``/``below`` excluded; ``integer`` also refuses 2.5. The
+    :class:`ConfigError` names the field (``{field:NAME}``) and carries it as ``option``.
+    """
+    kind = "an integer" if integer else "a number"
+    if low is not None and high is not None:
+        wanted = f"{kind} from {low:g} to {high:g}"
+    else:
+        bounds = [f">= {low:g}" if low is not None else "", f"> {above:g}" if above is not None else "",
+                  f"<= {high:g}" if high is not None else "", f"< {below:g}" if below is not None else ""]
+        wanted = f"{kind} {' and '.join(b for b in bounds if b)}".strip()
+    number = not isinstance(value, bool) and isinstance(value, int if integer else int | float)
+    finite = number and abs(float(value)) != float("inf") and value == value  # type: ignore[arg-type]
+    fits = finite and not ((low is not None and value < low) or (high is not None and value > high)  # type: ignore[operator]
+                           or (above is not None and value <= above) or (below is not None and value >= below))  # type: ignore[operator]
+    if not fits:
+        raise ConfigError(f"{{field:{field}}} must be {wanted}, got {value!r}" + (f" ({hint})" if hint else ""),
+                          option=field)
