@@ -10,21 +10,19 @@ test's environment; nothing needs the network.
 
 from __future__ import annotations
 
-import json
 import re
 import shutil
 import subprocess
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 from fontTools.ttLib import TTFont
 
-from wai_font.fontio import open_font, read_glyph
-from wai_font.fontio.svg import glyph_svg
+from wai_font.fontio import open_font
 
 from tests.fontio.helpers import ots_passes, shape, shape_names
+from tests.ufo2ft.alternates_folder import write_alternates_folder
 
 pytest.importorskip("gftools.builder", reason="gftools is in the test extra: pip install -e '.[test]'")
 
@@ -40,20 +38,17 @@ def doc_config(name: str) -> str:
     return found.group(1)
 
 
-def foundry_folder(root: Path, sample_ufo: Path) -> Path:
-    """The designer's UFO and, in alternates/, the SVG and report of a (moved) B for the concept bear."""
+def built(tmp_path: Path, sample_ufo: Path, config: str) -> tuple[Path, str]:
+    """Run ``gftools builder`` with the doc's ``config`` in a foundry folder: the font it built, its log.
+
+    The folder holds the designer's UFO and, in alternates/, what build writes for B.bear (concept bear).
+    """
+    root = tmp_path / "project"
     shutil.copytree(sample_ufo, root / "QuicksandSample-Regular.ufo")
-    source = open_font(root / "QuicksandSample-Regular.ufo")
-    glyph = read_glyph(source, "B")
-    contours = [np.asarray(c) * [0.9, 1.0] + [25.0, 0.0] for c in glyph.contours]
-    svg = glyph_svg(contours, ascender=source.metrics.ascender, descender=source.metrics.descender,
-                    advance=glyph.advance, name="B.bear")
-    (root / "alternates").mkdir()
-    (root / "alternates" / "B.bear.svg").write_text(svg)
-    # The keys of build's report that the filter reads (a real report holds more).
-    report = {"inputs": {"concept": "bear"}, "output": {"feature_tag": "ss02", "alternates": {"B": "B.bear"}}}
-    (root / "alternates" / "QuicksandSample-Regular.report.json").write_text(json.dumps(report))
-    return root
+    write_alternates_folder(root / "alternates", root / "QuicksandSample-Regular.ufo", "QuicksandSample-Regular")
+    done = gftools_builder(root, doc_config(config))
+    assert done.returncode == 0, (done.stdout + done.stderr)[-3000:]
+    return root / BUILT, done.stdout
 
 
 def gftools_builder(root: Path, config: str) -> subprocess.CompletedProcess:
@@ -82,20 +77,16 @@ def assert_built_font_reaches_the_alternate(font: Path, tmp_path: Path) -> None:
 
 
 def test_gftools_builder_with_wai_font_add_as_a_post_compile_step(tmp_path: Path, sample_ufo: Path) -> None:
-    root = foundry_folder(tmp_path / "project", sample_ufo)
-    done = gftools_builder(root, doc_config("postCompile"))
-    assert done.returncode == 0, (done.stdout + done.stderr)[-3000:]
-    assert "wai-font add build/QuicksandSample-Regular.ttf" in done.stdout
-    assert_built_font_reaches_the_alternate(root / BUILT, tmp_path)
-    assert "B.bear" not in open_font(root / "QuicksandSample-Regular.ufo").ufo  # the source is untouched
+    font, log = built(tmp_path, sample_ufo, "postCompile")
+    assert "wai-font add build/QuicksandSample-Regular.ttf" in log
+    assert_built_font_reaches_the_alternate(font, tmp_path)
+    assert "B.bear" not in open_font(tmp_path / "project" / "QuicksandSample-Regular.ufo").ufo  # source untouched
 
 
 def test_gftools_builder_with_the_filter_and_the_feature_writer(tmp_path: Path, sample_ufo: Path) -> None:
-    root = foundry_folder(tmp_path / "project", sample_ufo)
-    done = gftools_builder(root, doc_config("filter"))
-    assert done.returncode == 0, (done.stdout + done.stderr)[-3000:]
-    assert "AlternatesFilter" in done.stdout
-    assert_built_font_reaches_the_alternate(root / BUILT, tmp_path)
+    font, log = built(tmp_path, sample_ufo, "filter")
+    assert "AlternatesFilter" in log
+    assert_built_font_reaches_the_alternate(font, tmp_path)
     # The alternate kerns as its base: B T is a class pair of the sample UFO (-15).
-    advance = TTFont(root / BUILT)["hmtx"]["uni0042.bear"][0]
-    assert shape(root / BUILT, "BT", {"ss02": True})[0][1] == shape(root / BUILT, "BT")[0][1] == advance - 15
+    advance = TTFont(font)["hmtx"]["uni0042.bear"][0]
+    assert shape(font, "BT", {"ss02": True})[0][1] == shape(font, "BT")[0][1] == advance - 15

@@ -10,7 +10,6 @@ so the alternate kerns as its base does.
 from __future__ import annotations
 
 import io
-import json
 import shutil
 import subprocess
 import sys
@@ -27,12 +26,12 @@ from ufo2ft.featureWriters import CursFeatureWriter, GdefFeatureWriter, KernFeat
 from wai_font.errors import OutlineFileError, OutputError
 from wai_font.fontio import open_font, read_glyph
 from wai_font.fontio.policy import FEATURE_WRITERS_KEY
-from wai_font.fontio.svg import glyph_svg
 from wai_font.fontio.ufo_writer import compile_ufo, write_ufo_alternates
 from wai_font.ufo2ft.alternates import AlternatesFilter
 from wai_font.ufo2ft.features import AlternatesFeatureWriter
 
 from tests.fontio.helpers import kerning_mismatches, ots_passes, shape, shape_names
+from tests.ufo2ft.alternates_folder import write_alternates_folder
 
 FONTMAKE = [sys.executable, "-m", "fontmake"]
 FILTER = "wai_font.ufo2ft.alternates::AlternatesFilter(alternates='alternates')"
@@ -48,16 +47,7 @@ def project(tmp_path_factory: pytest.TempPathFactory, sample_ufo: Path) -> Path:
     # The designer's aalt: the alternates join it (wai_font.fontio.policy.aalt_takes_alternates).
     with open(root / "Sample.ufo" / "features.fea", "a", encoding="utf-8") as fea:
         fea.write("\nfeature aalt {\n    feature ss01;\n} aalt;\n")
-    source = open_font(root / "Sample.ufo")
-    glyph = read_glyph(source, "B")
-    contours = [np.asarray(c) * [0.9, 1.0] + [25.0, 0.0] for c in glyph.contours]
-    svg = glyph_svg(contours, ascender=source.metrics.ascender, descender=source.metrics.descender,
-                    advance=glyph.advance, name="B.bear")
-    (root / "alternates").mkdir()
-    (root / "alternates" / "SampleBear-Regular.B.bear.svg").write_text(svg)
-    # The keys of build's report that the filter reads (a real report holds more).
-    report = {"inputs": {"concept": "bear"}, "output": {"feature_tag": "ss02", "alternates": {"B": "B.bear"}}}
-    (root / "alternates" / "SampleBear-Regular.report.json").write_text(json.dumps(report))
+    write_alternates_folder(root / "alternates", root / "Sample.ufo", "SampleBear-Regular")
     done = subprocess.run([sys.executable, "-m", "wai_font", "add", "Sample.ufo", "--glyph", "B", "--concept", "bear",
                            "--outline", "alternates/SampleBear-Regular.B.bear.svg", "-o", "Bear.ufo"],
                           cwd=root, capture_output=True, text=True, timeout=120)
