@@ -15,8 +15,8 @@ How a master is made: ``fontTools.varLib.instancer`` pins the Inter variable fon
 never add or remove any), then each glyph of a small set (A-Z, a-z, 0-9, space and a few punctuation
 glyphs, plus the two open digits) is drawn into a UFO glyph. The TrueType quadratics are raised to their
 exact cubics (handles rounded to whole units) and the contours reversed to the PostScript direction, as
-cubic UFO sources store them; the conversion depends only on the on/off-curve flags, which gvar never changes, so the masters stay
-point-compatible. Composite glyphs are decomposed. Kerning pairs are measured from Inter's GPOS with
+cubic UFO sources store them; the conversion depends only on the on/off-curve flags, which gvar never
+changes, so the masters stay point-compatible. Composite glyphs are decomposed. Kerning pairs are measured from Inter's GPOS with
 HarfBuzz at each master's weight, the same pairs in every master.
 
 Run from anywhere: ``python sample_fonts/make_sample_variable.py``. The outputs are deterministic
@@ -27,6 +27,7 @@ Inter-COPYRIGHT.txt); so are these derivatives, renamed "Inter Sample".
 from __future__ import annotations
 
 import os
+import runpy
 import shutil
 import string
 from pathlib import Path
@@ -46,12 +47,13 @@ from fontTools.pens.reverseContourPen import ReverseContourPen
 from fontTools.pens.roundingPen import RoundingPen
 from fontTools.ttLib import TTFont
 from fontTools.varLib import instancer
-from make_sample_ufo import copy_font_info
 
 HERE = Path(__file__).resolve().parent
 SOURCE = HERE / "InterSubset-Roman.var.ttf"
 VARIABLE_OUTPUT = HERE / "InterSampleVF.otf"
 DESIGNSPACE_OUTPUT = HERE / "InterSample.designspace"
+# The sibling script's fontinfo copier (metrics, copyright, licence), shared rather than written twice.
+copy_font_info = runpy.run_path(str(HERE / "make_sample_ufo.py"))["copy_font_info"]
 
 FAMILY = "Inter Sample"
 SOURCE_DATE_EPOCH = "1765756800"
@@ -181,7 +183,9 @@ def make_master(source: Path, style: str, wght: int) -> ufoLib2.Font:
     return ufo
 
 
-def _document(masters: list[tuple[str, int, ufoLib2.Font, str | None]], instances: list[tuple[str, int]]) -> DesignSpaceDocument:
+def _document(
+    masters: list[tuple[str, int, ufoLib2.Font, str | None]], instances: list[tuple[str, int]]
+) -> DesignSpaceDocument:
     """A wght designspace over the given masters; the axis labels give STAT its entries."""
     document = DesignSpaceDocument()
     weights = [wght for _, wght, _, _ in masters]

@@ -120,6 +120,10 @@ def wai_alternates(font: FontSource) -> tuple[WaiAlternate, ...]:
 
 def inspect_font(font: FontSource) -> FontInfo:
     """Format, names, glyph count, features, free stylistic sets and earlier wai-font alternates."""
+    if font.format == "designspace":
+        from wai_font.fontio.designspace import inspect_designspace
+
+        return inspect_designspace(font)
     if font.format == "ufo":
         from wai_font.fontio.ufo_writer import inspect_ufo
 

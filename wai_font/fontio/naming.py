@@ -148,10 +148,13 @@ def default_output_path(font: FontSource, concept: str, family_name: str | None 
     """Where the output goes when the user names no path: next to the input font.
 
     ``QuicksandBear-Regular.ttf`` for a static font; variable fonts follow the Google Fonts
-    convention ``InterBear[wght].ttf``, so tools that read the style from the file name see a VF.
+    convention ``InterBear[wght].ttf``, so tools that read the style from the file name see a VF; a
+    designspace gives ``InterBear.designspace`` (its UFOs are named after it).
     """
     family = family_name or family_with_concept(font.family, concept)
     stem = postscript_family(family, font.family)
+    if font.format == "designspace":
+        return font.path.with_name(f"{stem}.designspace")
     extension = {"ttf": ".ttf", "otf": ".otf", "ufo": ".ufo"}[font.format]
     if font.is_variable and font.ttfont is not None and "fvar" in font.ttfont:
         axes = ",".join(axis.axisTag for axis in font.ttfont["fvar"].axes)

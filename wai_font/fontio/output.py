@@ -11,7 +11,8 @@ What kind of file is written follows from the output's extension, checked agains
 :func:`check_output_kind` before anything else happens (the build command calls it before an hour of
 optimisation). wai-font keeps a binary font's outline format: glyf input gives ``.ttf``, CFF or CFF2
 input gives ``.otf``, and either can also be written as a web font of the same outlines (``.woff``,
-``.woff2``). A UFO source gives a UFO, or a ``.ttf``/``.otf`` compiled from it as fontmake would.
+``.woff2``). A UFO source gives a UFO, or a ``.ttf``/``.otf`` compiled from it as fontmake would; a
+``.designspace`` gives a ``.designspace`` beside its new master UFOs (:mod:`wai_font.fontio.designspace`).
 """
 
 from __future__ import annotations
@@ -28,13 +29,14 @@ from wai_font.errors import OutputError
 if TYPE_CHECKING:
     from wai_font.fontio.reader import FontSource
 
-OutputKind = Literal["ttf", "otf", "ufo", "woff", "woff2"]
-"""What a writer produces: a binary font, a UFO directory, or a WOFF/WOFF2 web font."""
+OutputKind = Literal["ttf", "otf", "ufo", "woff", "woff2", "designspace"]
+"""What a writer produces: a binary font, a UFO directory, a WOFF/WOFF2 web font, or a designspace with its UFOs."""
 
 _OUTPUT_KINDS: dict[str, dict[str, OutputKind]] = {
     "ttf": {".ttf": "ttf", ".woff": "woff", ".woff2": "woff2"},
     "otf": {".otf": "otf", ".woff": "woff", ".woff2": "woff2"},
     "ufo": {".ufo": "ufo", ".ttf": "ttf", ".otf": "otf"},
+    "designspace": {".designspace": "designspace"},
 }
 """Input format -> output extension -> kind. Binary outlines are never converted (glyf <-> CFF)."""
 
@@ -87,6 +89,11 @@ def check_output_kind(font: FontSource, output: Path) -> OutputKind:
         raise OutputError(
             f"Output {output}: wai-font writes one font, not a collection (a face of a .ttc/.otc input is written "
             f"on its own); name the output {extensions}."
+        )
+    if kind is None and font.format == "designspace":
+        raise OutputError(
+            f"Output {output}: a designspace is written as a new .designspace with its master UFOs; name the "
+            "output .designspace (fontmake -m builds the variable font from it)."
         )
     if kind is None and font.format != "ufo" and extension in (".ttf", ".otf", ".ufo"):
         outlines = "TrueType (glyf)" if font.format == "ttf" else font.flavor

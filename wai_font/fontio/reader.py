@@ -39,11 +39,13 @@ from wai_font.fontio.types import CubicGlyph, FontFormat, FontMetrics
 if TYPE_CHECKING:
     import ufoLib2
 
+    from wai_font.fontio.designspace import DesignspaceMasters
+
 log = logging.getLogger(__name__)
 
 BINARY_EXTENSIONS = (".ttf", ".otf", ".woff", ".woff2")
 COLLECTION_EXTENSIONS = (".ttc", ".otc")
-SUPPORTED_EXTENSIONS = (".ttf", ".otf", ".ttc", ".otc", ".woff", ".woff2", ".ufo")
+SUPPORTED_EXTENSIONS = (".ttf", ".otf", ".ttc", ".otc", ".woff", ".woff2", ".ufo", ".designspace")
 
 
 @dataclass(frozen=True)
@@ -57,9 +59,9 @@ class FontSource:
     path: Path
     """The font file or UFO directory as given."""
     format: FontFormat
-    """``ttf``, ``otf`` or ``ufo``, from the outline data (a .ttf holding CFF is ``otf``)."""
+    """``ttf``, ``otf``, ``ufo`` or ``designspace``, from the outline data (a .ttf holding CFF is ``otf``)."""
     flavor: str
-    """``glyf``, ``CFF``, ``CFF2`` or ``UFO``."""
+    """``glyf``, ``CFF``, ``CFF2``, ``UFO`` or ``designspace``."""
     is_variable: bool
     """True for a font with an ``fvar`` table."""
     family: str
@@ -75,6 +77,8 @@ class FontSource:
     face: int | None = None
     """The face's index in a ``.ttc``/``.otc`` collection, or None for a single font. Writers load this
     face again and write it as a single font."""
+    designspace: DesignspaceMasters | None = None
+    """A ``.designspace`` input's document and master UFOs (``ufo`` is then its default master), else None."""
 
     @property
     def glyph_names(self) -> list[str]:
@@ -403,6 +407,12 @@ def open_font(path: str | Path, face: int | None = None) -> FontSource:
     if not path.exists():
         raise InputFontError(f"{path} does not exist; give the path to a .ttf, .otf or .ufo font.")
     extension = path.suffix.lower()
+    if extension == ".designspace":
+        from wai_font.fontio.designspace import open_designspace
+
+        if face is not None:
+            raise InputFontError(f"{path} is a designspace, not a collection; leave out --face.")
+        return open_designspace(path)
     if extension == ".ufo":
         if face is not None:
             raise InputFontError(f"{path} is a UFO, not a collection; leave out --face.")

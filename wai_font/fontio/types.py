@@ -18,8 +18,9 @@ from typing import Literal
 
 import numpy as np
 
-FontFormat = Literal["ttf", "otf", "ufo"]
-"""``ttf``: glyf outlines; ``otf``: CFF or CFF2 outlines; ``ufo``: a UFO source directory."""
+FontFormat = Literal["ttf", "otf", "ufo", "designspace"]
+"""``ttf``: glyf outlines; ``otf``: CFF or CFF2 outlines; ``ufo``: a UFO source directory; ``designspace``: a
+``.designspace`` document with its UFO masters."""
 
 
 @dataclass(frozen=True)
