@@ -43,6 +43,7 @@ from typing import Protocol
 import torch
 
 from wai_font.augment import AugmentConfig, augment
+from wai_font.errors import ConfigError, check_number
 from wai_font.geometry import Outline, triangulate
 from wai_font.guidance.sds import SDSOutput
 from wai_font.losses import acap_losses, gaussian_blur, tone_loss, tone_weight, triangle_angles
@@ -100,6 +101,25 @@ class OptimizeConfig:
     average the score over more crops and timesteps: less noisy steps for more UNet work."""
     augment: AugmentConfig = field(default_factory=AugmentConfig)
     """Random perspective and crop applied before guidance."""
+
+    def __post_init__(self) -> None:
+        # Each wrong value is one ConfigError naming its field (a front end shows its own flag for it).
+        for name in ("steps", "views"):
+            check_number(name, getattr(self, name), low=1, integer=True)
+        check_number("lr", self.lr, above=0, hint="the paper's peak is 1 canvas pixel")
+        for name in ("lr_warmup_fraction", "lr_warmup_start"):
+            check_number(name, getattr(self, name), low=0, high=1)
+        for name in ("lr_final_ratio", "sds_weight", "acap_weight", "tone_peak", "tone_center"):
+            check_number(name, getattr(self, name), low=0)
+        for beta in self.adam_betas:
+            check_number("adam_betas", beta, low=0, below=1)
+        for name in ("adam_eps", "tone_width", "tone_sigma"):
+            check_number(name, getattr(self, name), above=0)
+        check_number("canvas_size", self.canvas_size, low=self.augment.crop_size, integer=True,
+                     hint="the canvas must hold the augmentation's crop")
+        check_number("tone_kernel", self.tone_kernel, low=1, integer=True)
+        if self.tone_kernel % 2 == 0:
+            raise ConfigError(f"{{field:tone_kernel}} must be odd, got {self.tone_kernel}", option="tone_kernel")
 
 
 @dataclass
