@@ -81,15 +81,20 @@ class SDSConfig:
     """Factor from VAE posterior sample to latent z; None reads ``vae.config.scaling_factor`` (0.18215 for SD-1.5)."""
 
     def __post_init__(self) -> None:
-        if not 0 <= self.t_min <= self.t_max:
+        # Messages name the fields as {field:NAME} (wai_font.errors): a front end shows its own flag.
+        if isinstance(self.t_min, bool) or not isinstance(self.t_min, int) or not isinstance(self.t_max, int) \
+                or not 0 <= self.t_min <= self.t_max:
             raise ConfigError(
-                f"SDS timestep range t_min={self.t_min}, t_max={self.t_max} is empty or negative; "
-                f"choose 0 <= t_min <= t_max."
+                f"SDS timestep range {{field:t_min}}={self.t_min}, {{field:t_max}}={self.t_max} is empty or negative; "
+                f"choose integers 0 <= t_min <= t_max.", option="t_min"
             )
-        if not self.guidance_scale >= 0:
-            raise ConfigError(f"Guidance scale {self.guidance_scale} must be >= 0 (the paper uses 100).")
-        if self.latent_scale is not None and not self.latent_scale > 0:
-            raise ConfigError(f"Latent scale {self.latent_scale} must be > 0 (SD-1.5 uses 0.18215).")
+        if isinstance(self.guidance_scale, bool) or not isinstance(self.guidance_scale, int | float) \
+                or not 0 <= self.guidance_scale < float("inf"):
+            raise ConfigError(f"Guidance scale ({{field:guidance_scale}}) {self.guidance_scale} must be a finite "
+                              "number >= 0 (the paper uses 100).", option="guidance_scale")
+        if self.latent_scale is not None and not 0 < self.latent_scale < float("inf"):
+            raise ConfigError(f"Latent scale ({{field:latent_scale}}) {self.latent_scale} must be a finite number > 0 "
+                              "(SD-1.5 uses 0.18215).", option="latent_scale")
         sds_weight(torch.zeros(1), self.weighting)
 
 
