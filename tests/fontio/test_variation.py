@@ -346,3 +346,44 @@ def test_varying_outline_for_a_static_font_is_refused(quicksand, tmp_path):
     with pytest.raises(GlyphError, match="not a variable font"):
         write_alternates(font, "bear", {"B": varying}, output)
     assert not output.exists()
+
+
+def test_two_axes_vary_at_every_corner(tmp_path):
+    # Debian's Inter (wght 100..900, slnt -10..0 with its default at the end): the B has corner masters
+    # (wght and slnt together), and the composite Aring varies through its components.
+    from fontTools import subset
+
+    from tests.conftest import system_font
+
+    full = TTFont(system_font("/usr/share/fonts/truetype/inter-vf/Inter.var.ttf"))
+    options = subset.Options()
+    options.layout_features = ["*"]
+    options.name_IDs = ["*"]
+    subsetter = subset.Subsetter(options)
+    # "a" keeps a latn feature (with only B and Å the subset's latn script has no language system at all).
+    subsetter.populate(text="BÅa")
+    subsetter.subset(full)
+    path = tmp_path / "InterTwoAxes.ttf"
+    full.save(path)
+    font = open_font(path)
+    base = font.character_map()[ord("B")]
+    outline = read_glyph_masters(font, base)
+    locations = [master.location for master in outline.masters]
+    assert (("slnt", -1.0), ("wght", 1.0)) in locations and (("wght", -1.0),) in locations
+    aring = read_glyph_masters(font, font.character_map()[ord("Å")])
+    assert len(aring.masters) > 1
+    output = tmp_path / "out.ttf"
+    report = write_alternates(font, "bear", {base: displaced(outline)}, output)
+    alt = report.alternates[base]
+    ratios = {}
+    for weight in WEIGHTS:
+        for slant in (-10.0, -5.0, 0.0):
+            variations = {"wght": weight, "slnt": slant}
+            [(styled, styled_advance, _, _)] = shape(output, "B", {report.feature_tag: True}, variations=variations)
+            [(_, plain_advance, _, _)] = shape(output, "B", variations=variations)
+            assert styled == alt and styled_advance == plain_advance
+            ratios[weight, slant] = (freetype_coverage(output, alt, weight, slant).sum()
+                                     / freetype_coverage(output, base, weight, slant).sum())
+    assert all(ratio == pytest.approx(ratios[400.0, 0.0], rel=0.10) for ratio in ratios.values()), ratios
+    passed, message = ots_passes(output, tmp_path)
+    assert passed, message
