@@ -29,7 +29,7 @@ from dataclasses import dataclass
 import torch
 from torch import Tensor
 
-from wai_font.errors import ConfigError
+from wai_font.errors import ConfigError, check_number
 
 __all__ = ["AugmentConfig", "augment"]
 
@@ -61,6 +61,7 @@ class AugmentConfig:
 
     def __post_init__(self) -> None:
         _check_options(self.distortion, self.p, self.crop_size)
+        check_number("fill", self.fill, low=0, high=1, hint="0 black, 1 the canvas's white")
 
 
 def _perspective_corners(
