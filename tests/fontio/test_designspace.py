@@ -21,6 +21,7 @@ import pytest
 import ufoLib2
 from click.testing import CliRunner
 from fontTools.designspaceLib import DesignSpaceDocument
+from fontTools.misc.fixedTools import floatToFixedToFloat
 from fontTools.ttLib import TTFont
 
 from wai_font.errors import GlyphError, InputFontError, OutputError
@@ -328,3 +329,76 @@ def test_a_second_concept_keeps_the_family_and_takes_the_next_set(written, tmp_p
     assert again.family == "Inter Sample Bear"
     assert [c.concept for c in inspect_font(again).concepts] == ["bear", "cat"]
     assert "B.bear" in again.designspace.masters[1].glyphs() and "B.cat" in again.designspace.masters[1].glyphs()
+
+
+def _with_sparse_layer(folder: Path) -> Path:
+    """The sample plus a sparse layer source: B alone, at wght 600, in a layer of the Regular UFO."""
+    path = copied_sample(folder)
+    regular_path = folder / "InterSample-Regular.ufo"
+    regular, black = ufoLib2.Font.open(regular_path), ufoLib2.Font.open(folder / "InterSample-Black.ufo")
+    layer = regular.newLayer("wght600")
+    glyph = layer.newGlyph("B")
+    glyph.width = round(0.6 * regular["B"].width + 0.4 * black["B"].width)
+    pen = glyph.getPointPen()
+    for light, heavy in zip(regular["B"], black["B"]):
+        pen.beginPath()
+        for a, b in zip(light, heavy):
+            # Between the two, and a little narrower than their blend: a designer's correction there.
+            pen.addPoint((round(0.6 * a.x + 0.4 * b.x) - 10, round(0.6 * a.y + 0.4 * b.y)), segmentType=a.type)
+        pen.endPath()
+    regular.save(overwrite=True)
+    # A layer source shares the default UFO's features.fea, so ufo2ft compiles features per master and
+    # needs them in every master (as Glyphs exports them): the Black gets the designer's text too.
+    black.features.text = regular.features.text
+    black.save(overwrite=True)
+    document = DesignSpaceDocument.fromfile(path)
+    source = document.newSourceDescriptor()
+    source.filename, source.layerName, source.name = "InterSample-Regular.ufo", "wght600", "layer.600"
+    source.location = {"Weight": 600}
+    document.addSource(source)
+    document.write(path)
+    return path
+
+
+def test_sparse_layer_source_is_a_master_and_gets_the_alternate(tmp_path: Path) -> None:
+    path = _with_sparse_layer(tmp_path / "in")
+    font = open_font(path)
+    base = designspace_glyph_masters(font, "B")
+    # 600 is 0.4 of the way from 400 to 900, stored as F2Dot14 as the built font's regions hold it.
+    assert [m.location for m in base.masters] == [(), (("wght", 1.0),), (("wght", floatToFixedToFloat(0.4, 14)),)]
+    with pytest.raises(GlyphError, match=r"Master 'layer\.600' .*the layer 'wght600'.* has no glyph 'A'"):
+        designspace_glyph_masters(font, "A")
+    out = tmp_path / "out"
+    out.mkdir()
+    write_alternates(font, "bear", {"B": moved_alternate(base, 2816)}, out / "Layered.designspace")
+    written = open_font(out / "Layered.designspace")
+    layer = written.designspace.masters[2].glyphs()
+    assert written.designspace.masters[2].layer == "wght600" and sorted(layer.keys()) == ["B", "B.bear"]
+    built = fontmake_variable(out / "Layered.designspace", out)
+    from fontTools.varLib.interpolatable import test as interpolatable
+
+    ttfont = TTFont(built)
+    weights = (400.0, 600.0, 900.0)
+    problems = interpolatable([ttfont.getGlyphSet(location={"wght": w}) for w in weights], glyphs=["B", "B.bear"],
+                              names=[f"wght={w:g}" for w in weights])
+    assert not problems, problems
+    for wght in weights:
+        assert shape_names(built, "B", {"ss02": True}, variations={"wght": wght}) == ["B.bear"]
+    # At 600 the alternate follows the layer's correction, as the base does.
+    at_600 = freetype_coverage(built, "B.bear", 600.0).sum() / freetype_coverage(built, "B", 600.0).sum()
+    at_400 = freetype_coverage(built, "B.bear", 400.0).sum() / freetype_coverage(built, "B", 400.0).sum()
+    assert abs(at_600 / at_400 - 1.0) <= 0.10
+
+
+def test_variable_cff2_sample_is_a_real_variable_font(tmp_path: Path) -> None:
+    path = SAMPLES / "InterSampleVF.otf"
+    ok, log = ots_passes(path, tmp_path)
+    assert ok, log
+    ttfont = TTFont(path)
+    assert "CFF2" in ttfont and "STAT" in ttfont and ttfont["name"].getDebugName(1) == "Inter Sample"
+    assert [(a.axisTag, a.minValue, a.defaultValue, a.maxValue) for a in ttfont["fvar"].axes] == [("wght", 100, 400, 900)]
+    assert len(ttfont["fvar"].instances) == 6
+    assert path.stat().st_size < 100_000
+    assert shape_names(path, "46", {"ss01": True}, variations={"wght": 900}) == ["four.ss01", "six.ss01"]
+    thin, black = freetype_coverage(path, "B", 100.0).sum(), freetype_coverage(path, "B", 900.0).sum()
+    assert black > 2 * thin

@@ -53,7 +53,7 @@ from fontTools.varLib.models import normalizeValue
 from fontTools.pens.recordingPen import DecomposingRecordingPen
 from fontTools.ufoLib.errors import UFOLibError
 
-from wai_font.errors import GlyphError, InputFontError, OutputError, WaiFontError
+from wai_font.errors import GlyphError, InputFontError, OutputError
 from wai_font.fontio.naming import default_output_path, output_family, postscript_family, postscript_name, postscript_part
 from wai_font.fontio.output import check_output_kind, check_output_path
 from wai_font.fontio.policy import ALTERNATES_LIB_KEY, FEATURE_WRITERS_KEY
