@@ -387,3 +387,31 @@ def test_two_axes_vary_at_every_corner(tmp_path):
     assert all(ratio == pytest.approx(ratios[400.0, 0.0], rel=0.10) for ratio in ratios.values()), ratios
     passed, message = ots_passes(output, tmp_path)
     assert passed, message
+
+
+@pytest.mark.parametrize("kind", sorted(FONTS))
+def test_a_master_between_the_fonts_own_gets_its_own_region(kind, tmp_path):
+    # An intermediate master (wght=650, normalised 0.5) that the base does not have: CFF2 gets new
+    # regions and a VarData for them, gvar a tuple peaking there; the output draws that master there.
+    font = open_font(FONTS[kind])
+    base = base_name(kind)
+    outline = displaced(read_glyph_masters(font, base))
+    default, thin, black = outline.masters
+    half = [(a + b) / 2 for a, b in zip(default.contours, black.contours)]
+    half[1] = half[1] + np.array([0.0, -40.0])  # the counter dips further there only
+    between = MasterOutline((("wght", 0.5),), tuple(half), (default.advance + black.advance) / 2)
+    output = tmp_path / f"out{FONTS[kind].suffix}"
+    report = write_alternates(font, "bear", {base: VaryingOutline((default, thin, between, black))}, output)
+    alt = report.alternates[base]
+    back = read_glyph_masters(open_font(output), alt)
+    at_half = next(master for master in back.masters if master.location == (("wght", 0.5),))
+    assert abs(_area(at_half.contours)) == pytest.approx(abs(_area(half)), rel=0.002)
+    assert np.mean(at_half.contours[1][0::3], axis=0)[1] == pytest.approx(np.mean(half[1][0::3], axis=0)[1], abs=1)
+    if kind == "cff2":
+        before, after = (TTFont(path)["CFF2"].cff.topDictIndex[0].VarStore.otVarStore for path in (FONTS[kind], output))
+        assert len(after.VarData) == len(before.VarData) + 1
+        assert len(after.VarRegionList.Region) > len(before.VarRegionList.Region)
+    passed, message = ots_passes(output, tmp_path)
+    assert passed, message
+    [(styled, _, _, _)] = shape(output, "B", {report.feature_tag: True}, variations={"wght": 650})
+    assert styled == alt

@@ -362,7 +362,7 @@ def check_varying_outline(font_name: str, base: str, outline: VaryingOutline, ax
             lies outside -1..1, two masters share a location, or the masters' contours differ in shape.
     """
     masters = outline.masters
-    if masters[0].location != ():
+    if any(value != 0 for _, value in masters[0].location):
         raise GlyphError(f"The new outline for {base!r} starts with the master at {_location_label(masters[0].location)}; "
                          "the first master must be the default (location ()).")
     known = set(axis_tags)
@@ -376,10 +376,11 @@ def check_varying_outline(font_name: str, base: str, outline: VaryingOutline, ax
                     f"{font_name}'s design space (axes {', '.join(axis_tags)}, each -1..1 normalised); give masters "
                     "at the font's own locations (read_glyph_masters)."
                 )
-        if master.location in seen:
+        place = tuple(sorted((tag, value) for tag, value in master.location if value != 0))
+        if place in seen:
             raise GlyphError(f"The new outline for {base!r} has two masters at {_location_label(master.location)}; "
                              "give each location once.")
-        seen.add(master.location)
+        seen.add(place)
         other = [np.shape(contour) for contour in master.contours]
         if other != shape:
             raise GlyphError(
@@ -475,7 +476,8 @@ def varying_glyf_glyph(
 
 
 def _model(axis_tags: Sequence[str], locations: Sequence[AxisLocation]) -> VariationModel:
-    return VariationModel([dict(location) for location in locations], axisOrder=list(axis_tags))
+    places = [{tag: value for tag, value in location if value != 0} for location in locations]
+    return VariationModel(places, axisOrder=list(axis_tags))
 
 
 def glyf_variations(axis_tags: Sequence[str], written: WrittenMasters) -> list[TupleVariation]:
