@@ -402,3 +402,43 @@ def test_variable_cff2_sample_is_a_real_variable_font(tmp_path: Path) -> None:
     assert shape_names(path, "46", {"ss01": True}, variations={"wght": 900}) == ["four.ss01", "six.ss01"]
     thin, black = freetype_coverage(path, "B", 100.0).sum(), freetype_coverage(path, "B", 900.0).sum()
     assert black > 2 * thin
+
+
+def test_an_axis_map_normalises_as_the_built_fonts_avar(tmp_path: Path) -> None:
+    path = copied_sample(tmp_path / "in")
+    document = DesignSpaceDocument.fromfile(path)
+    document.axes[0].map = [(400, 400), (650, 500), (900, 900)]
+    document.write(path)
+    font = open_font(path)
+    assert normalize_location(font, {"wght": 650}) == (("wght", floatToFixedToFloat(0.2, 14)),)
+    assert [m.location for m in font.designspace.masters] == [(), (("wght", 1.0),)]
+    built = TTFont(fontmake_variable(path, tmp_path))
+    avar = {round(k, 4): round(v, 4) for k, v in built["avar"].segments["wght"].items()}
+    assert avar == {-1.0: -1.0, 0.0: 0.0, 0.5: 0.2, 1.0: 1.0}
+
+
+def test_dry_run_writes_nothing_and_a_failed_move_restores_the_previous_family(tmp_path: Path, monkeypatch) -> None:
+    import os
+
+    font = open_font(DESIGNSPACE)
+    alternate = {"B": moved_alternate(designspace_glyph_masters(font, "B"), font.metrics.units_per_em)}
+    report = write_alternates(font, "bear", alternate, tmp_path / "Bear.designspace", dry_run=True)
+    assert report.alternates == {"B": "B.bear"} and not list(tmp_path.iterdir())
+    write_alternates(font, "bear", alternate, tmp_path / "Bear.designspace")
+    names = ("Bear.designspace", "Bear-Regular.ufo", "Bear-Black.ufo")
+    before = tree_digest(tmp_path, names)
+    real_replace, failed = os.replace, []
+
+    def failing(source, target):
+        # The move of the new document into place fails once (the disk filled up after the UFOs went in).
+        if Path(target) == tmp_path / "Bear.designspace" and Path(source).name == "Bear.designspace" and not failed:
+            failed.append(source)
+            raise OSError(28, "No space left on device")
+        return real_replace(source, target)
+
+    monkeypatch.setattr(os, "replace", failing)
+    with pytest.raises(OutputError, match="No space left on device"):
+        write_alternates(font, "cat", alternate, tmp_path / "Bear.designspace", force=True)
+    monkeypatch.undo()
+    assert failed and tree_digest(tmp_path, names) == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(names)

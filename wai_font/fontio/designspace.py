@@ -181,7 +181,9 @@ def open_designspace(path: Path) -> FontSource:
     opened: dict[str, FontSource] = {}
     masters: list[DesignspaceMaster] = []
     for source in sorted(document.sources, key=lambda s: s is not default):
-        label = source.name or source.filename or "(unnamed)"
+        # designspaceLib names an unnamed source "temp_master.N"; its file says more to the user.
+        named = source.name and not source.name.startswith("temp_master.")
+        label = source.name if named else source.filename or source.name or "(unnamed)"
         if not source.path:
             raise InputFontError(f"{path}: source {label!r} names no UFO file; give it a filename attribute.")
         ufo_path = Path(source.path)
@@ -584,7 +586,7 @@ def _write_family(path: Path, masters: DesignspaceMasters, files: Mapping[str, P
         for key, ufo in built.items():
             try:
                 ufo.save(scratch / files[key].name, overwrite=True)
-            except UFOLibError as error:
+            except (UFOLibError, OSError) as error:
                 raise OutputError(f"ufoLib could not save {files[key]}: {_one_line(error)}; nothing was written.") from error
         document = _new_document(path, masters, files, scratch, old_family, new_family)
         try:
