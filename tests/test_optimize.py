@@ -18,7 +18,7 @@ SMALL = replace(OptimizeConfig(), steps=3)
 
 
 def design_lr(t: int) -> float:
-    """DESIGN §2, written out independently of the implementation."""
+    """docs/method.md section 2, written out independently of the implementation."""
     warm = 0.1 + 0.9 * math.sin(math.pi / 2 * min(max(t / 100, 0), 1))
     return warm * math.exp((1 - t / 500) * math.log(0.002) + (t / 500) * math.log(0.0008)) / 0.002
 

@@ -1,10 +1,11 @@
 """The Word-As-Image optimisation loop: Adam on the control points of one or more glyphs.
 
-Each glyph is an independent problem (paper §3): its control points θ are moved so that the rendered
-letter, seen through random augmentations, scores well under Stable Diffusion for the concept prompt,
-while two regularisers keep it a legible letter in the font's style::
+Each glyph is an independent problem (docs/method.md, the repository's account of the method): its
+control points θ are moved so that the rendered letter, seen through random augmentations, scores well
+under Stable Diffusion for the concept prompt, while two regularisers keep it a legible letter in the
+font's style::
 
-    L(θ) = L_SDS(θ) + α · L_acap(θ) + β_t · L_tone(θ)                        (paper eq. 3-5)
+    L(θ) = L_SDS(θ) + α · L_acap(θ) + β_t · L_tone(θ)                        (docs/method.md eq. 1)
 
 Paper symbol -> name here:
 
@@ -63,7 +64,7 @@ class Guidance(Protocol):
 
 @dataclass(frozen=True)
 class OptimizeConfig:
-    """The loop's numbers; the defaults are the paper's (DESIGN §2)."""
+    """The loop's numbers; the defaults are the paper's (docs/method.md, section 2)."""
 
     steps: int = 500
     """Number of optimisation steps."""
