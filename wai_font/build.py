@@ -34,7 +34,7 @@ import numpy as np
 from wai_font import __version__
 from wai_font.batch.cache import GlyphCache, GlyphEntry, all_cached, glyph_keys, store_group
 from wai_font.checkpoint import CHECKPOINT_SUFFIX, Checkpoint, checkpoint_bytes, content_fingerprint, read_checkpoint
-from wai_font.errors import ConfigError, GlyphError, WaiFontError
+from wai_font.errors import ConfigError, GlyphError, WaiFontError, check_number
 from wai_font.fontio import (CubicGlyph, FontMetrics, FontSource, WriteReport, atomic_write_bytes, check_output_kind,
                              check_output_path, open_font, read_glyph, resolve_glyph, write_alternates)
 from wai_font.fontio.naming import alternate_glyph_name, check_family_options, concept_suffix, default_output_path
@@ -111,6 +111,18 @@ class BuildConfig:
     location: tuple[tuple[str, float], ...] = ()
     """Where in a variable font's design space the optimiser looks at the glyphs, in design coordinates
     (``(("wght", 700.0),)``); () is the default location. The alternate varies with the base either way."""
+
+    def __post_init__(self) -> None:
+        # Each wrong value is one ConfigError naming its field (the command line shows its flag for it).
+        for name, choices in (("device", ("auto", "cpu", "cuda")), ("precision", ("auto", "fp32", "fp16", "bf16"))):
+            if getattr(self, name) not in choices:
+                raise ConfigError(f"{{field:{name}}} {getattr(self, name)!r} is not one of {', '.join(choices)}",
+                                  option=name)
+        check_number("seed", self.seed, integer=True)
+        check_number("checkpoint_every", self.checkpoint_every, low=0, integer=True)
+        check_number("simplify_em", self.simplify_em, low=0, hint="0 keeps the optimiser's points")
+        if self.face is not None:
+            check_number("face", self.face, low=0, integer=True)
 
 
 @dataclass(frozen=True)
@@ -340,8 +352,8 @@ def optimise_group(config: BuildConfig, plan: BuildPlan, loop: OptimizeConfig, g
         points = outline.to_numpy()
         if not all(np.isfinite(c).all() for c in points):
             raise GlyphError(f"glyph {name!r} of {plan.font.path.name} ({config.concept}): the optimisation diverged "
-                             f"({result.skipped_steps} of {loop.steps} steps were not finite); lower --lr or "
-                             "--guidance-scale")
+                             f"({result.skipped_steps} of {loop.steps} steps were not finite); lower {{field:lr}} or "
+                             "{field:guidance_scale}", path=plan.font.path, glyph=name, option="lr")
         points_font = [frame.canvas_to_font(c) for c in points]
         entries.append(GlyphEntry(contours=tuple(points_font if plan.masters is not None else clean_outline(points_font)),
                                   acap_final=last.acap[i] if last else None, tone_final=last.tone[i] if last else None,
@@ -460,10 +472,11 @@ def resolve_device(choice: Device) -> torch.device:
         case "auto":
             return torch.device("cuda" if torch.cuda.is_available() else "cpu")
         case "cuda" if not torch.cuda.is_available():
-            raise ConfigError("--device cuda was asked for but no CUDA GPU is available; use --device cpu")
+            raise ConfigError("{field:device} cuda was asked for but no CUDA GPU is available; use {field:device} cpu",
+                              option="device")
         case "cpu" | "cuda":
             return torch.device(choice)
-    raise ConfigError(f"--device {choice!r} is not one of auto, cpu, cuda")
+    raise ConfigError(f"{{field:device}} {choice!r} is not one of auto, cpu, cuda", option="device")
 
 
 def proof_text(concept: str, glyphs: Sequence[CubicGlyph]) -> tuple[str, tuple[str, ...]]:
