@@ -21,6 +21,8 @@ from wai_font_cli.progress import StepPrinter
 
 def _glyph_list(ctx: click.Context, param: click.Parameter, value: tuple[str, ...]) -> tuple[str, ...]:
     """``--glyphs B,E`` and ``--glyphs B --glyphs E`` both work; ``comma`` names the comma glyph."""
+    if not value:  # not given: required unless --config brings them (checked in the command)
+        return ()
     items: list[str] = []
     for chunk in value:
         items.extend(item for item in chunk.split(",") if item)
@@ -45,9 +47,9 @@ def deterministic_torch() -> None:
 
 
 @click.command("build")
-@click.argument("font", type=click.Path(path_type=Path))
-@click.option("--concept", required=True, help="What the glyphs should depict, e.g. bear.")
-@click.option("--glyphs", required=True, multiple=True, callback=_glyph_list,
+@click.argument("font", type=click.Path(path_type=Path), required=False)
+@click.option("--concept", help="What the glyphs should depict, e.g. bear.")
+@click.option("--glyphs", multiple=True, callback=_glyph_list,
               help="Characters or glyph names, comma separated: B or B,E,A.")
 @click.option("-o", "--output", type=click.Path(path_type=Path), help="Output font [FamilyConcept-Style.ext].")
 @click.option("--family", "family_name", help="Family name of the output font [family + concept; kept on a font wai-font wrote].")
@@ -84,6 +86,8 @@ def deterministic_torch() -> None:
 @click.option("--cache", "cache_dir", type=click.Path(path_type=Path, file_okay=False),
               help="Glyph cache shared with `wai-font batch` [$WAI_FONT_CACHE, else the user cache folder].")
 @click.option("--no-cache", is_flag=True, help="Neither reuse nor store optimised glyphs.")
+@click.option("--config", "recipe", type=click.Path(path_type=Path, dir_okay=False),
+              help="Build again from a build's .report.json (every setting in it); options given here override it.")
 @click.option("--force", is_flag=True, help="Replace existing output files.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress output (batch use).")
 def build(font: Path, concept: str, glyphs: tuple[str, ...], output: Path | None, family_name: str | None,
@@ -91,13 +95,15 @@ def build(font: Path, concept: str, glyphs: tuple[str, ...], output: Path | None
           precision: str, preview_dir: Path | None, prompt: str | None, negative_prompt: str, guidance_scale: float,
           lr: float, acap_weight: float, tone_weight: float, augment_fill: float, views: int, simplify_em: float,
           checkpoint_every: int,
-          resume: bool, cache_dir: Path | None, no_cache: bool, force: bool, quiet: bool) -> None:
+          resume: bool, cache_dir: Path | None, no_cache: bool, force: bool, quiet: bool, recipe: Path | None) -> None:
     """Optimise GLYPHS of FONT so they depict CONCEPT and write a new font with them as alternates."""
     from wai_font.batch.cache import default_cache_dir
     from wai_font.build import BuildConfig, check_build
     from wai_font.extras import require_generate
     from wai_font.model_source import DEFAULT_MODEL
 
+    if recipe is None:
+        _require(font=font, concept=concept, glyphs=glyphs)
     if not quiet:
         _show_progress_lines()
     location = ()
@@ -111,6 +117,8 @@ def build(font: Path, concept: str, glyphs: tuple[str, ...], output: Path | None
                           precision=precision, force=force, checkpoint_every=checkpoint_every, resume=resume,
                           simplify_em=simplify_em, location=location,
                           cache=None if no_cache else cache_dir or default_cache_dir())
+    if recipe is not None:
+        checked = _from_report(recipe, checked)
     plan = check_build(checked)  # no torch yet: a mistake is one line in a second
     require_generate("wai-font build")  # `pip install wai-font` has no torch: after the checks, before it loads
     try:
@@ -142,9 +150,10 @@ def _run(checked, plan, *, steps: int, lr: float, acap_weight: float, tone_weigh
 
     optimize_config = OptimizeConfig(steps=steps, lr=lr, acap_weight=acap_weight, tone_peak=tone_weight, views=views,
                                      augment=AugmentConfig(fill=augment_fill))
-    config = replace(checked, sds=SDSConfig(guidance_scale=guidance_scale), optimize=optimize_config)
+    config = (checked if checked.optimize is not None else  # --config: the report's loop, flags applied
+              replace(checked, sds=SDSConfig(guidance_scale=guidance_scale), optimize=optimize_config))
     deterministic_torch()
-    printer = None if quiet else StepPrinter(steps)
+    printer = None if quiet else StepPrinter(config.optimize.steps)
     try:
         return run_build(config, on_step=printer, plan=plan)
     finally:
@@ -174,3 +183,40 @@ def _hub_progress_bars_off(off: bool) -> Iterator[None]:
     finally:
         if not was_disabled:
             enable_progress_bars()
+
+
+def _require(**values: object) -> None:
+    """FONT, --concept and --glyphs, which only --config may leave out."""
+    for name, value in values.items():
+        if not value:
+            raise click.UsageError("Missing argument 'FONT'." if name == "font" else f"Missing option '--{name}'.")
+
+
+_FIELDS = {"cache_dir": "cache", "no_cache": "cache", "location_text": "location"}
+"""Options whose BuildConfig field has another name (the rest have the option's name)."""
+_LOOP = {"steps": "steps", "lr": "lr", "acap_weight": "acap_weight", "tone_weight": "tone_peak", "views": "views"}
+
+
+def _from_report(path: Path, flags) -> object:
+    """The report's BuildConfig, with each option given on this command line taken from ``flags`` instead."""
+    from dataclasses import fields
+
+    from click.core import ParameterSource
+
+    from wai_font.augment import AugmentConfig
+    from wai_font.guidance import SDSConfig
+    from wai_font.optimize import OptimizeConfig
+    from wai_font.recipe import build_config_from_report, read_report
+
+    ctx = click.get_current_context()
+    given = {name for name in ctx.params
+             if ctx.get_parameter_source(name) in (ParameterSource.COMMANDLINE, ParameterSource.ENVIRONMENT)}
+    config = build_config_from_report(read_report(path), path)
+    own = {_FIELDS.get(name, name) for name in given} & {f.name for f in fields(config)}
+    loop = replace(config.optimize or OptimizeConfig(), **{_LOOP[name]: ctx.params[name] for name in given & set(_LOOP)})
+    if "augment_fill" in given:
+        loop = replace(loop, augment=replace(loop.augment or AugmentConfig(), fill=ctx.params["augment_fill"]))
+    sds = config.sds or SDSConfig()
+    if "guidance_scale" in given:
+        sds = replace(sds, guidance_scale=ctx.params["guidance_scale"])
+    return replace(config, **{name: getattr(flags, name) for name in own}, optimize=loop, sds=sds)
