@@ -19,6 +19,7 @@ import click
 
 from wai_font import __version__
 from wai_font.errors import WaiFontError
+from wai_font_cli.fields import option_namer
 
 
 class _LevelFormatter(logging.Formatter):
@@ -73,7 +74,8 @@ class WaiGroup(click.Group):
         try:
             return super().invoke(ctx)
         except WaiFontError as err:
-            click.echo(f"error: {err}", err=True)
+            command = self.get_command(ctx, ctx.invoked_subcommand) if ctx.invoked_subcommand else None
+            click.echo(f"error: {err.describe(option_namer(command))}", err=True)
             ctx.exit(err.exit_code)
         except KeyboardInterrupt as interrupt:
             # Outputs are only ever written atomically, so nothing partial exists; a command may say more.

@@ -143,8 +143,7 @@ def plan_batch(manifest: Manifest, *, out: Path | None, cache: GlyphCache | None
         try:
             fonts.append(_plan_font(entry, out, cache, force))
         except WaiFontError as error:
-            raise error.with_message(f"{manifest.path.name}: {entry.where} ({entry.font.name}): "
-                                     f"{error.describe(manifest_key)}") from None
+            raise _in_entry(manifest, entry, error) from None
     outputs: dict[Path, str] = {}
     for font in fonts:
         if font.output.resolve() in outputs:
@@ -152,6 +151,11 @@ def plan_batch(manifest: Manifest, *, out: Path | None, cache: GlyphCache | None
                                                   "give one of them another family or --out folder")
         outputs[font.output.resolve()] = font.entry.where
     return BatchPlan(manifest=manifest, fonts=tuple(fonts), cache=cache, out=out)
+
+
+def _in_entry(manifest: Manifest, entry: FontEntry, error: WaiFontError) -> WaiFontError:
+    """``error`` (same class and fields) said of a manifest entry, its fields named as manifest keys."""
+    return error.with_message(f"{manifest.path.name}: {entry.where} ({entry.font.name}): {error.describe(manifest_key)}")
 
 
 def _at(manifest: Manifest, where: str, message: str) -> WaiFontError:
@@ -205,7 +209,10 @@ def loop_configs(options: Mapping[str, object]):
 def look_up(batch: BatchPlan) -> None:
     """Give every group its loop settings, its cache keys and what the cache already holds (imports torch)."""
     for font in batch.fonts:
-        loop, sds = loop_configs(font.entry.options)
+        try:
+            loop, sds = loop_configs(font.entry.options)
+        except WaiFontError as error:
+            raise _in_entry(batch.manifest, font.entry, error) from None
         for group in font.groups:
             group.config = replace(group.config, optimize=loop, sds=sds)
             device = resolve_device(group.config.device)

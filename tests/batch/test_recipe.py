@@ -1,0 +1,104 @@
+"""A build report is a recipe (`build --config report.json`), configs check themselves, errors name the flag.
+
+The library names its config fields (``tone_peak``); each front end shows its own name for them:
+``build`` its flag (``--tone-weight``), ``batch`` its manifest key (``tone_weight``).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import pickle
+from pathlib import Path
+
+import pytest
+from click.testing import CliRunner
+
+from tests.batch.test_batch import SAMPLES, batch, manifest
+from wai_font.errors import ConfigError, GlyphError
+from wai_font_cli.main import cli
+
+QUICKSAND = SAMPLES / "Quicksand-Regular.ttf"
+
+
+def build(*args: str):
+    return CliRunner().invoke(cli, ["build", *map(str, args)])
+
+
+def sha(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def test_a_rebuild_from_the_report_gives_the_same_bytes_and_flags_override_it(tiny_model_dir, tmp_path):
+    first = tmp_path / "first" / "QB-Regular.ttf"
+    made = build(QUICKSAND, "--concept", "bear", "--glyphs", "B", "--steps", "2", "--seed", "7", "--lr", "0.8",
+                 "--tone-weight", "50", "--model", tiny_model_dir, "-o", first, "--no-cache", "--quiet")
+    assert made.exit_code == 0, made.output
+    report = first.with_name("QB-Regular.report.json")
+
+    again = tmp_path / "again" / "QB-Regular.ttf"
+    rebuilt = build("--config", report, "-o", again, "--quiet")
+    assert rebuilt.exit_code == 0, rebuilt.output
+    assert sha(again) == sha(first)
+    config = json.loads(again.with_name("QB-Regular.report.json").read_text())["config"]
+    assert config["seed"] == 7 and config["optimize"]["lr"] == 0.8 and config["glyphs"] == ["B"]
+
+    other = tmp_path / "other" / "QB-Regular.ttf"
+    changed = build("--config", report, "-o", other, "--seed", "8", "--quiet")
+    assert changed.exit_code == 0, changed.output
+    config = json.loads(other.with_name("QB-Regular.report.json").read_text())["config"]
+    assert config["seed"] == 8 and config["optimize"]["tone_peak"] == 50 and sha(other) != sha(first)
+
+
+@pytest.mark.parametrize("content, words", [
+    (None, ["no such file"]),
+    ("{not json", ["not a JSON build report"]),
+    ('{"font": "x"}', ["has no config section"]),
+    ('{"config": {"font": "x", "concept": "bear", "glyphs": ["B"], "colour": 3}}', ["config.colour", "not a BuildConfig field"]),
+    ('{"config": {"font": "x", "concept": "bear", "glyphs": ["B"], "optimize": {"steps": 0}}}',
+     ["config.optimize", "steps must be an integer >= 1, got 0"]),
+])
+def test_a_bad_report_is_one_line(tmp_path, content, words):
+    report = tmp_path / "r.report.json"
+    if content is not None:
+        report.write_text(content)
+    result = build("--config", report)
+    lines = result.stderr.strip().splitlines()
+    prefix = f"error: --config {report}" if content in (None, "{not json") else f"error: {report}"
+    assert result.exit_code == 2 and len(lines) == 1 and lines[0].startswith(prefix), lines
+    assert all(word in lines[0] for word in words), lines[0]
+
+
+def test_without_config_font_concept_and_glyphs_are_still_required(tmp_path):
+    result = build(QUICKSAND, "--glyphs", "B")
+    assert result.exit_code == 2 and "Missing option '--concept'" in result.output
+
+
+@pytest.mark.parametrize("flag, value, shown", [
+    ("--tone-weight", "-1", "--tone-weight must be a number >= 0, got -1.0"),
+    ("--lr", "0", "--lr must be a number > 0, got 0.0"),
+    ("--guidance-scale", "-5", "Guidance scale (--guidance-scale) -5.0 must be"),
+])
+def test_a_library_error_names_the_flag_the_user_typed(tiny_model_dir, tmp_path, flag, value, shown):
+    result = build(QUICKSAND, "--concept", "bear", "--glyphs", "B", "--model", tiny_model_dir,
+                   "-o", tmp_path / "QB.ttf", flag, value, "--quiet")
+    lines = result.stderr.strip().splitlines()
+    assert result.exit_code == 2 and len(lines) == 1 and lines[0].startswith(f"error: {shown}"), lines
+    assert "tone_peak" not in lines[0] and "guidance_scale" not in lines[0]
+
+
+def test_in_a_manifest_the_same_error_names_the_manifest_key(tiny_model_dir, tmp_path):
+    body = f'[[fonts]]\npath = "{QUICKSAND}"\ntone_weight = -1\n[fonts.concepts]\nbear = "B"\n'
+    result = batch(manifest(tmp_path, tiny_model_dir, body), tmp_path / "out", tmp_path / "cache")
+    assert result.exit_code == 2 and result.stderr.strip().splitlines() == [
+        "error: jobs.toml: fonts[1] (Quicksand-Regular.ttf): tone_weight must be a number >= 0, got -1.0"]
+
+
+def test_errors_keep_class_and_fields_through_pickle():
+    error = GlyphError("glyph 'c': lower {field:lr} or {field:guidance_scale}", path=QUICKSAND, glyph="c", option="lr")
+    back = pickle.loads(pickle.dumps(error))
+    assert type(back) is GlyphError and (back.path, back.glyph, back.option) == (QUICKSAND, "c", "lr")
+    assert str(back) == "glyph 'c': lower lr or guidance_scale" and back.exit_code == 4
+    assert back.describe(lambda field: f"--{field.replace('_', '-')}") == "glyph 'c': lower --lr or --guidance-scale"
+    moved = ConfigError("{field:steps} must be >= 1", option="steps").with_message("jobs.toml: {field:steps} too")
+    assert type(moved) is ConfigError and moved.option == "steps" and str(moved) == "jobs.toml: steps too"
