@@ -225,13 +225,19 @@ def test_offline_hub_retries_stay_off_the_terminal(quicksand, tmp_path, monkeypa
 
 def test_proof_shows_every_optimised_glyph(quicksand, tiny_model_dir, tmp_path):
     """B and e of "bear": the proof sets "Bear" (the old one set "bear", without the optimised B)."""
+    from wai_font.evaluate import GlyphScore, score_caption
+
     out = tmp_path / "QB-Regular.ttf"
     result = invoke(*build_args(quicksand, out, tiny_model_dir, "--glyphs", "B,e,z"))
     assert result.exit_code == 0, result.output
-    tag = json.loads((tmp_path / "QB-Regular.report.json").read_text())["output"]["feature_tag"]
+    report = json.loads((tmp_path / "QB-Regular.report.json").read_text())
+    tag = report["output"]["feature_tag"]
+    # Under the caption, the classifier's scores of each alternate, in --glyphs order.
+    notes = [score_caption(GlyphScore(glyph=report["glyphs"][g]["alternate"], letter=g, **report["glyphs"][g]["scores"]))
+             for g in "Bez"]
     png = Image.open(tmp_path / "QB-Regular.proof.png")
     assert png.mode == "L"
-    assert np.array_equal(np.asarray(png), np.asarray(proof_image(out, "Bear z", {tag: True}, label="bear")))
+    assert np.array_equal(np.asarray(png), np.asarray(proof_image(out, "Bear z", {tag: True}, label="bear", notes=notes)))
 
 
 @pytest.mark.parametrize("chars, concept, text", [
