@@ -15,4 +15,12 @@ compile half of wai-font is pure and fast: it never runs the optimiser.
   ``{"namespace": "wai_font.ufo2ft", "name": "alternates", "kwargs": {"alternates": "alternates"}}``.
 
 Both work on ufoLib2 and defcon fonts alike; they read the font through the attributes the two share.
+The filter path compiles to the same font as the UFO ``wai-font add`` writes: the alternate joins its
+base's kerning groups and pairs, glyph order, production name and category in both.
+
+ufo2ft skips, with a logged error, a writer or filter the UFO lib declares but that does not import, so
+a build machine without wai-font would compile the alternates without their features. Naming the
+writer on fontmake's command line as well makes that a loud failure (fontmake refuses a
+``--feature-writer`` it cannot import); the writer still runs once. docs/toolchain.md has the fontmake
+and gftools builder recipes.
 """
