@@ -415,3 +415,34 @@ def test_a_master_between_the_fonts_own_gets_its_own_region(kind, tmp_path):
     assert passed, message
     [(styled, _, _, _)] = shape(output, "B", {report.feature_tag: True}, variations={"wght": 650})
     assert styled == alt
+
+
+@pytest.mark.parametrize("kind", ["static", "ttf"])
+def test_morph_axis_masters_are_written_along_mrph(kind, quicksand, tmp_path):
+    # write_alternates(morph_axis=True) adds MRPH first, so the letter twins (MRPH=-1) have an axis
+    # to sit on; fontTools then draws the letter at 0, the concept at 100 and their midpoint at 50.
+    from fontTools.pens.recordingPen import RecordingPen
+
+    from wai_font.fontio.morph import with_morph
+
+    font = open_font(quicksand if kind == "static" else FONTS["ttf"])
+    base = font.character_map()[ord("B")]
+    letter = read_glyph_masters(font, base)
+    concept = displaced(letter)
+    output = tmp_path / "morph.ttf"
+    report = write_alternates(font, "bear", {base: with_morph(concept, [m.contours for m in letter.masters])}, output,
+                              morph_axis=True)
+    alt = report.alternates[base]
+
+    written_font = TTFont(output)
+
+    def points(value: float) -> np.ndarray:
+        pen = RecordingPen()
+        written_font.getGlyphSet(location={"MRPH": value})[alt].draw(pen)
+        return np.asarray([point for _, args in pen.value for point in args], dtype=np.float64)
+
+    zero, hundred, half = points(0), points(100), points(50)
+    assert np.abs(hundred - zero).max() >= abs(COUNTER_SHIFT).max() - 1
+    np.testing.assert_allclose(half, (zero + hundred) / 2, atol=1.0)
+    passed, message = ots_passes(output, tmp_path)
+    assert passed, message

@@ -78,6 +78,7 @@ from fontTools.ttLib.tables.TupleVariation import TupleVariation
 from wai_font.errors import GlyphError, InputFontError, OutputError
 from wai_font.fontio.features import add_alternate_features
 from wai_font.fontio.kerning import inherit_positioning
+from wai_font.fontio.morph import add_morph_axis, check_morphable
 from wai_font.fontio.inspect import written_by_wai_font
 from wai_font.fontio.naming import alternate_glyph_name, concept_suffix, output_family, rename_binary
 from wai_font.fontio.output import atomic_write_bytes, check_output_kind, check_output_path
@@ -481,14 +482,15 @@ def _alternate_names(font: FontSource, ttfont: TTFont, bases: Sequence[str], con
 
 
 def _static_or_varying(
-    font: FontSource, alternates: Mapping[str, Sequence[np.ndarray] | VaryingOutline]
+    font: FontSource, alternates: Mapping[str, Sequence[np.ndarray] | VaryingOutline], morph_axis: bool
 ) -> dict[str, Sequence[np.ndarray] | VaryingOutline]:
-    """A one-master :class:`VaryingOutline` is a static outline; one of several masters needs a variable font."""
+    """A one-master :class:`VaryingOutline` is a static outline; one of several masters needs a variable font
+    (or the morph axis, which makes one)."""
     plain: dict[str, Sequence[np.ndarray] | VaryingOutline] = {}
     for base, outline in alternates.items():
         if isinstance(outline, VaryingOutline) and len(outline.masters) == 1:
             plain[base] = outline.masters[0].contours
-        elif isinstance(outline, VaryingOutline) and not font.is_variable:
+        elif isinstance(outline, VaryingOutline) and not (font.is_variable or morph_axis):
             raise GlyphError(
                 f"The new outline for {base!r} varies over {len(outline.masters)} masters, but {font.path.name} is not "
                 "a variable font; give one outline (its default master)."
@@ -526,6 +528,7 @@ def write_alternates(
     keep_family: bool = False,
     force: bool = False,
     dry_run: bool = False,
+    morph_axis: bool = False,
 ) -> WriteReport:
     """Write a new font holding one alternate per base glyph, reached by a free ssNN and salt.
 
@@ -533,7 +536,9 @@ def write_alternates(
     direction), each of shape (3k, 2), or, in a variable font, to a
     :class:`~wai_font.fontio.types.VaryingOutline` (the outline at each master, point-compatible):
     that alternate varies along the axes like the rest of the font (:mod:`wai_font.fontio.variation`);
-    one of one master is a static outline. TTF and OTF inputs (also one face of a collection, or a
+    one of one master is a static outline. ``morph_axis`` first gives the font the private ``MRPH``
+    axis (:func:`wai_font.fontio.morph.add_morph_axis`; a static TrueType font becomes variable), so
+    masters may sit along it (:func:`wai_font.fontio.morph.with_morph`). TTF and OTF inputs (also one face of a collection, or a
     WOFF/WOFF2) give a binary font with the same outline format, as ``.ttf``/``.otf`` or as
     ``.woff``/``.woff2``; a UFO input is handed to
     :func:`wai_font.fontio.ufo_writer.write_ufo_alternates` (``.ufo``, or ``.ttf``/``.otf`` compiled).
@@ -553,7 +558,9 @@ def write_alternates(
     """
     output = Path(output)
     kind = check_output_kind(font, output)
-    alternates = _static_or_varying(font, alternates)
+    if morph_axis:
+        check_morphable(font)
+    alternates = _static_or_varying(font, alternates, morph_axis)
     if font.format == "designspace":
         from wai_font.fontio.designspace import write_designspace_alternates
 
@@ -574,6 +581,8 @@ def write_alternates(
     varying = {base: outline for base, outline in alternates.items() if isinstance(outline, VaryingOutline)}
     contours = {base: _validated(base, outline) for base, outline in alternates.items() if base not in varying}
     ttfont, glyf_bytes = _load_copy(font)
+    if morph_axis:
+        add_morph_axis(ttfont)
     existing = list(ttfont.getGlyphOrder())
     known = set(existing)
     axis_tags = [axis.axisTag for axis in ttfont["fvar"].axes] if "fvar" in ttfont else []
@@ -614,7 +623,7 @@ def write_alternates(
         _widen_aggregates(ttfont, advance, box)
         _fill_other_metrics(ttfont, font, base, name, box)
         _check_metrics(ttfont, name, box, warnings)
-    if font.is_variable:
+    if "fvar" in ttfont:
         _follow_base_metrics(ttfont, names, existing, written)
         static = [name for name in names.values() if name not in written]
         if len(static) == len(names):
