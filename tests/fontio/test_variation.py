@@ -446,3 +446,21 @@ def test_morph_axis_masters_are_written_along_mrph(kind, quicksand, tmp_path):
     np.testing.assert_allclose(half, (zero + hundred) / 2, atol=1.0)
     passed, message = ots_passes(output, tmp_path)
     assert passed, message
+
+
+def test_without_hvar_the_phantom_points_carry_the_advance(tmp_path):
+    # No HVAR: renderers take the advance at each weight from gvar's phantom points, which the
+    # alternate's tuples move to each master's advance.
+    source = TTFont(FONTS["ttf"])
+    del source["HVAR"]
+    path = tmp_path / "nohvar.ttf"
+    source.save(path)
+    font = open_font(path)
+    base = base_name("ttf")
+    output = tmp_path / "out.ttf"
+    report = write_alternates(font, "bear", {base: displaced(read_glyph_masters(font, base))}, output)
+    for weight in (100.0, 250.0, 400.0, 900.0):
+        [(styled, styled_advance, _, _)] = shape(output, "B", {report.feature_tag: True}, variations={"wght": weight})
+        [(_, plain_advance, _, _)] = shape(output, "B", variations={"wght": weight})
+        assert styled == report.alternates[base] and styled_advance == plain_advance, weight
+    assert shape(output, "B", variations={"wght": 900})[0][1] == 1880
