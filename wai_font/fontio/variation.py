@@ -76,8 +76,6 @@ F2DOT14_STEP = 1.0 / 16384
 """Normalised coordinates are stored as F2Dot14: two locations closer than this are the same."""
 MAX_VAR_DATA_ITEMS = 0xFFFF
 """An ItemVariationStore's VarData holds at most this many delta rows (16-bit inner indices)."""
-NO_VARIATION = 0xFFFFFFFF
-"""The DeltaSetIndexMap entry meaning "this value does not vary"."""
 
 
 # Locations -----------------------------------------------------------------------------------------
