@@ -69,6 +69,9 @@ def batch(manifest: Path, out: Path | None, cache_dir: Path | None, executor: st
 
 
 def _print_dry_run(plan, groups, total: int) -> None:
+    from wai_font.batch.jobs import estimate
+    from wai_font_cli.batch_progress import clock_text
+
     hits = 0
     for font in plan.fonts:
         click.echo(f"{font.entry.font} -> {font.output}")
@@ -78,7 +81,15 @@ def _print_dry_run(plan, groups, total: int) -> None:
             glyphs = ", ".join(f"{n}{' (cached)' if f else ''}" for n, f in zip(group.plan.names, found))
             click.echo(f"  {group.config.concept}: {glyphs}" + ("" if group.keys or not plan.cache else
                                                               "  (model not downloaded yet: no cache keys)"))
-    steps = sum((g.config.optimize.steps * len(g.plan.names) * g.config.optimize.views)
-                for g in groups if not g.cached)
+    guess = estimate(plan)
     click.echo(f"{total} glyph jobs, {hits} cached; {total - hits} to optimise in "
-               f"{sum(1 for g in groups if not g.cached)} groups ({steps} glyph-view steps)")
+               f"{sum(1 for g in groups if not g.cached)} groups ({guess.glyph_view_steps} glyph-view steps)")
+    if not guess.glyph_view_steps:
+        return
+    if guess.seconds is None:
+        click.echo("estimate: none yet; no step of this model on this device has run with this cache (the first "
+                   "group measures it)")
+    else:
+        click.echo(f"estimate: {clock_text(guess.seconds)} of optimisation ({guess.seconds:.0f} s): "
+                   f"{guess.rate:.3g} s per glyph-view step, measured with this cache over {guess.measured_steps} "
+                   "steps of the same model, device and precision")

@@ -135,6 +135,7 @@ def test_dry_run_lists_jobs_and_cache_hits(tiny_model_dir, tmp_path):
     jobs, cache = manifest(tmp_path, tiny_model_dir, body), tmp_path / "cache"
     dry = batch(jobs, tmp_path / "out", cache, "--dry-run")
     assert dry.exit_code == 0 and "1 glyph jobs, 0 cached" in dry.stdout and "bear: B" in dry.stdout
+    assert "(2 glyph-view steps)\nestimate: none yet; no step of this model on this device" in dry.stdout
     assert not list((tmp_path / "out").glob("*.ttf"))
     assert batch(jobs, tmp_path / "out", cache, "-q").exit_code == 0
     assert "bear: B (cached)" in batch(jobs, tmp_path / "out", cache, "--dry-run", "--force").stdout
@@ -142,10 +143,17 @@ def test_dry_run_lists_jobs_and_cache_hits(tiny_model_dir, tmp_path):
     assert info.exit_code == 0 and "glyphs  1 " in info.stdout
     pruned = CliRunner().invoke(cli, ["cache", "prune", "--all", "--cache", str(cache)])
     assert pruned.exit_code == 0 and "removed 1 files" in pruned.stdout
-    assert "bear: B\n" in batch(jobs, tmp_path / "out", cache, "--dry-run", "--force").stdout
+    again = batch(jobs, tmp_path / "out", cache, "--dry-run", "--force").stdout
+    assert "bear: B\n" in again
+    # The run measured its second step (the first warms up): 2 steps to run take twice that.
+    [timing] = (cache / "timings").glob("*.json")
+    record = json.loads(timing.read_text())
+    assert record["glyph_view_steps"] == 1 and record["profile"]["device"] == "cpu"
+    seconds = 2 * record["seconds"]
+    assert f"({seconds:.0f} s): {record['seconds']:.3g} s per glyph-view step, measured with this cache over 1 steps" in again
 
 
-def test_keys_follow_the_outline_not_the_name(tmp_path):
+def test_keys_follow_the_outline_not_the_name(tmp_path, monkeypatch):
     from wai_font.batch.cache import GlyphCache, GlyphEntry, glyph_keys
     from wai_font.fontio import CubicGlyph, FontMetrics
 
@@ -162,6 +170,13 @@ def test_keys_follow_the_outline_not_the_name(tmp_path):
     assert glyph_keys([moved], metrics, settings)[0] != key
     assert glyph_keys([glyph], metrics, {**settings, "concept": "cat"})[0] != key
     assert glyph_keys([glyph, renamed], metrics, settings)[0] != key  # optimised with a batch mate
+    import wai_font.batch.cache as cache_module
+
+    installed = cache_module.library_versions()
+    assert installed["torch"] and installed["diffusers"]
+    monkeypatch.setattr(cache_module, "library_versions", lambda: {**installed, "torch": "0.0.1"})
+    assert glyph_keys([glyph], metrics, settings)[0] != key  # another torch, other kernels: another key
+    monkeypatch.undo()
 
     cache = GlyphCache(tmp_path)
     entry = GlyphEntry(contours=(square / 3,), acap_final=0.1, tone_final=None, sds_final=1.5, steps=2, skipped_steps=0)

@@ -21,6 +21,12 @@ letters of a renamed or extended font hit the same entries.
 A group that is still running keeps its checkpoint in ``checkpoints/<digest of its keys>.safetensors``
 (:mod:`wai_font.checkpoint`), so a worker that takes it over from a dead one continues where it stopped.
 
+``timings/<digest>.json`` keeps how long optimisation steps took, per model, device and precision (the
+*profile*): the total seconds and the number of glyph-view steps (glyphs × views × steps) of every group
+run with that cache. ``wai-font batch --dry-run`` multiplies the steps still to run by that measured
+rate. Timings are an estimate's input, not results: a lost update between two writers only costs a
+sample.
+
 An entry is one JSON file ``entries/<k[:2]>/<k>.json`` holding the cleaned contours in font units
 (float64, exact through JSON) and the run's final losses. Entries are immutable: they appear through a
 temporary sibling and a rename (a reader sees a whole file or none), and an existing valid entry is
@@ -170,6 +176,28 @@ class GlyphCache:
     def checkpoint_path(self, keys: Sequence[str]) -> Path:
         """Where the group of these glyph keys keeps its checkpoint while it runs."""
         return self.folder / "checkpoints" / f"{hashlib.sha256(':'.join(keys).encode()).hexdigest()}.safetensors"
+
+    def _timing_path(self, profile: Mapping[str, object]) -> Path:
+        return self.folder / "timings" / f"{hashlib.sha256(canonical_json(profile)).hexdigest()}.json"
+
+    def record_steps(self, profile: Mapping[str, object], seconds: float, glyph_view_steps: int) -> None:
+        """Add a group's optimisation time (``seconds`` over ``glyph_view_steps``) to the profile's record."""
+        if glyph_view_steps <= 0:
+            return
+        path = self._timing_path(profile)
+        total, count = self.step_record(profile) or (0.0, 0)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        record = {"profile": dict(profile), "seconds": total + seconds, "glyph_view_steps": count + glyph_view_steps}
+        atomic_write_bytes(path, canonical_json(record) + b"\n")
+
+    def step_record(self, profile: Mapping[str, object]) -> tuple[float, int] | None:
+        """(seconds, glyph-view steps) measured with this profile so far; None when nothing was measured."""
+        try:
+            data = json.loads(self._timing_path(profile).read_bytes())
+            seconds, count = float(data["seconds"]), int(data["glyph_view_steps"])
+        except (OSError, ValueError, KeyError, TypeError):
+            return None
+        return (seconds, count) if count > 0 and seconds >= 0 else None
 
     def entries(self) -> list[Path]:
         return sorted((self.folder / "entries").glob("*/*.json")) if (self.folder / "entries").is_dir() else []

@@ -68,6 +68,8 @@ class GroupTask:
     """With ``optimize`` and ``sds`` set; ``cache`` is the batch's cache folder."""
     keys: tuple[str, ...] | None
     """The glyphs' cache keys; None when the model cannot be identified yet (nothing is stored)."""
+    profile: dict[str, object] | None = None
+    """Model identity, device and precision: under which the group's step times are recorded."""
 
 
 @dataclass(frozen=True)
@@ -88,6 +90,7 @@ class GroupPlan:
     config: BuildConfig
     plan: BuildPlan
     keys: tuple[str, ...] | None = None
+    profile: dict[str, object] | None = None
     entries: list[GlyphEntry | None] = field(default_factory=list)
     """Per glyph, the cached entry (before the run) or the optimised one (after); None: not there."""
     error: WaiFontError | None = None
@@ -217,14 +220,64 @@ def look_up(batch: BatchPlan) -> None:
             group.config = replace(group.config, optimize=loop, sds=sds)
             device = resolve_device(group.config.device)
             group.keys = glyph_cache_keys(group.config, loop, group.plan, device) if batch.cache else None
+            group.profile = _profile(batch.cache, group, device) if batch.cache else None
             group.entries = ([batch.cache.get(k) for k in group.keys] if batch.cache and group.keys
                              else [None] * len(group.plan.names))
             group.cached = all(e is not None for e in group.entries)
 
 
+def _profile(cache: GlyphCache, group: GroupPlan, device) -> dict[str, object] | None:
+    """What decides how long a step takes: the model's weights, the device type, the precision."""
+    from wai_font.guidance import resolve_precision
+
+    identity = cache.model_identity(group.plan.model) if group.plan.model else None
+    if group.plan.model and identity is None:
+        return None
+    return {"model": identity, "device": device.type,
+            "precision": [str(dtype) for dtype in resolve_precision(group.config.precision, device)]}
+
+
+def glyph_view_steps(group: GroupPlan) -> int:
+    """How much UNet work the group is: glyphs × views × steps."""
+    loop = group.config.optimize
+    assert loop is not None, "look_up() sets the loop settings"
+    return len(group.plan.names) * loop.views * loop.steps
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """How long the groups still to optimise should take, and from what."""
+
+    seconds: float | None
+    """None when some group's rate is unknown (nothing measured for its model and device)."""
+    glyph_view_steps: int
+    measured_steps: int
+    """Glyph-view steps behind the rates used."""
+    rate: float | None
+    """Seconds per glyph-view step, over all the records used."""
+
+
+def estimate(batch: BatchPlan) -> Estimate:
+    """The measured seconds per glyph-view step of each group's profile, times its steps still to run."""
+    todo = [g for g in batch.groups() if not g.cached]
+    work = sum(glyph_view_steps(g) for g in todo)
+    records: dict[str, tuple[float, int]] = {}
+    total = 0.0
+    for group in todo:
+        record = batch.cache.step_record(group.profile) if batch.cache and group.profile is not None else None
+        if record is None:
+            return Estimate(seconds=None, glyph_view_steps=work, measured_steps=0, rate=None)
+        records[json.dumps(group.profile, sort_keys=True)] = record
+        total += glyph_view_steps(group) * record[0] / record[1]
+    measured = sum(count for _, count in records.values())
+    rate = sum(seconds for seconds, _ in records.values()) / measured if measured else None
+    return Estimate(seconds=total, glyph_view_steps=work, measured_steps=measured, rate=rate)
+
+
 def tasks(batch: BatchPlan) -> list[GroupTask]:
     """The groups that need optimising, in manifest order."""
-    return [GroupTask(index=i, config=g.config, keys=g.keys) for i, g in enumerate(batch.groups()) if not g.cached]
+    return [GroupTask(index=i, config=g.config, keys=g.keys, profile=g.profile)
+            for i, g in enumerate(batch.groups()) if not g.cached]
 
 
 _LOADED: dict[tuple, object] = {}
@@ -262,8 +315,12 @@ def run_group(task: GroupTask, plan: BuildPlan | None = None) -> GroupResult:
         checkpoint.parent.mkdir(parents=True, exist_ok=True)  # type: ignore[union-attr]
         _save_checkpoint(checkpoint, plan.input_fingerprint, settings, loop.steps, state)  # type: ignore[arg-type]
 
-    entries, _ = optimise_group(config, plan, loop, guidance, device, resume=resume,
-                                on_checkpoint=save if checkpoint else None)
+    entries, history = optimise_group(config, plan, loop, guidance, device, resume=resume,
+                                      on_checkpoint=save if checkpoint else None)
+    if cache and task.profile is not None:
+        # The first step also warms the kernels up; the later ones are what a long run is made of.
+        timed = history[1:] or history
+        cache.record_steps(task.profile, sum(h.seconds for h in timed), len(timed) * len(plan.names) * loop.views)
     if cache and task.keys:
         store_group(cache, task.keys, entries, plan.names, config.concept)
         if checkpoint:
