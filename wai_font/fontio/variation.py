@@ -224,6 +224,8 @@ def _glyph_variation_locations(ttfont: TTFont, name: str) -> list[AxisLocation]:
             if glyph.isComposite():
                 pending.extend(component.glyphName for component in glyph.components)
         return peaks
+    if "CFF2" not in ttfont:
+        return peaks  # CFF (version 1) charstrings cannot vary
     top = ttfont["CFF2"].cff.topDictIndex[0]
     store = getattr(top, "VarStore", None)
     if store is None:
