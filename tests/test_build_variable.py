@@ -11,48 +11,23 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import freetype
 import numpy as np
 import pytest
-import uharfbuzz as hb
 from click.testing import CliRunner
 from fontTools.ttLib import TTFont
 
+from tests.fontio.helpers import freetype_coverage as ink, shape
 from wai_font.fontio.svg import read_svg_record
 from wai_font_cli.main import cli
 
 WEIGHTS = (100.0, 400.0, 900.0)
 
 
-def ink(font: Path, glyph: str, wght: float, size: int = 96) -> np.ndarray:
-    """FreeType's coverage bitmap of ``glyph`` at ``wght``, on a fixed canvas so bitmaps compare."""
-    face = freetype.Face(str(font))
-    face.set_char_size(size * 64)
-    face.set_var_design_coords((wght,))
-    face.load_glyph(TTFont(font).getGlyphID(glyph), freetype.FT_LOAD_NO_HINTING | freetype.FT_LOAD_RENDER)
-    bitmap = face.glyph.bitmap
-    canvas = np.zeros((3 * size, 3 * size), dtype=np.float64)
-    rows = np.asarray(bitmap.buffer, dtype=np.float64).reshape(bitmap.rows, bitmap.pitch)[:, :bitmap.width] / 255.0
-    top, left = size * 2 - face.glyph.bitmap_top, size // 2 + face.glyph.bitmap_left
-    canvas[top:top + bitmap.rows, left:left + bitmap.width] = rows
-    return canvas
-
-
-def shaped(font: Path, text: str, features: dict, wght: float) -> list[tuple[str, int]]:
-    blob = hb.Font(hb.Face(font.read_bytes()))
-    blob.set_variations({"wght": wght})
-    buf = hb.Buffer()
-    buf.add_str(text)
-    buf.guess_segment_properties()
-    hb.shape(blob, buf, features)
-    return [(blob.glyph_to_string(i.codepoint), p.x_advance) for i, p in zip(buf.glyph_infos, buf.glyph_positions)]
-
-
 def assert_varies_like_base(font: Path, base: str, alternate: str, tag: str) -> None:
     ratios = {}
     for wght in WEIGHTS:
-        (on, on_advance), = shaped(font, "B", {tag: True}, wght)
-        (off, off_advance), = shaped(font, "B", {}, wght)
+        (on, on_advance, *_), = shape(font, "B", {tag: True}, variations={"wght": wght})
+        (off, off_advance, *_), = shape(font, "B", {}, variations={"wght": wght})
         assert (on, off) == (alternate, base) and on_advance == off_advance, wght
         drawn, letter = ink(font, alternate, wght), ink(font, base, wght)
         assert np.abs(drawn - letter).sum() > 0.01 * letter.sum(), f"the alternate is the base's drawing at {wght}"

@@ -40,7 +40,8 @@ from wai_font.fontio import (CubicGlyph, FontMetrics, FontSource, WriteReport, a
 from wai_font.fontio.naming import alternate_glyph_name, check_family_options, concept_suffix, default_output_path
 from wai_font.fontio.proof import proof_image, save_png
 from wai_font.fontio.specimen import write_specimen
-from wai_font.fontio.varying import SplitPlan, carry_displacement, interpolate_masters
+from wai_font.fontio.morph import check_morphable, with_morph
+from wai_font.fontio.varying import SplitPlan, apply_split_plan, carry_displacement, interpolate_masters
 from wai_font.fontio.svg import glyph_svg
 from wai_font.fontio.types import AxisLocation, VaryingOutline
 from wai_font.model_source import DEFAULT_MODEL, ModelSource, check_model_source
@@ -111,6 +112,9 @@ class BuildConfig:
     location: tuple[tuple[str, float], ...] = ()
     """Where in a variable font's design space the optimiser looks at the glyphs, in design coordinates
     (``(("wght", 700.0),)``); () is the default location. The alternate varies with the base either way."""
+    morph_axis: bool = False
+    """Add the private axis MRPH (0 the letter, 100 the concept drawing) along which only the alternates
+    vary (:mod:`wai_font.fontio.morph`); TrueType outlines only."""
 
     def __post_init__(self) -> None:
         # Each wrong value is one ConfigError naming its field (the command line shows its flag for it).
@@ -187,7 +191,9 @@ def check_build(config: BuildConfig) -> BuildPlan:
     paths = _output_paths(font, config, names)
     glyphs = tuple(read_glyph(font, name) for name in names)
     location, masters = (), None
-    if font.is_variable or config.location:
+    if config.morph_axis:
+        check_morphable(font)
+    if font.is_variable or config.location or config.morph_axis:
         from wai_font.fontio.variation import normalize_location, read_glyph_masters
 
         location = normalize_location(font, dict(config.location))
@@ -200,10 +206,11 @@ def check_build(config: BuildConfig) -> BuildPlan:
     checkpoint = (read_checkpoint(paths.checkpoint, input_fingerprint=fingerprint, glyphs=len(names))
                   if config.resume else None)
     with _folders(paths.font.parent, paths.proof.parent):
-        outlines = dict(zip(names, masters)) if masters else {g.name: g.contours for g in glyphs}
+        outlines = ({n: with_morph(m, [k.contours for k in m.masters]) if config.morph_axis else m
+                     for n, m in zip(names, masters)} if masters else {g.name: g.contours for g in glyphs})
         trial = write_alternates(font, config.concept, outlines, paths.font,
                                  family_name=config.family_name, keep_family=config.keep_family, force=config.force,
-                                 dry_run=True)
+                                 dry_run=True, morph_axis=config.morph_axis)
     return BuildPlan(font=font, names=names, glyphs=glyphs, paths=paths, alternates=dict(trial.alternates),
                      model=model, input_fingerprint=fingerprint, checkpoint=checkpoint, masters=masters,
                      location=location)
@@ -245,7 +252,7 @@ def build(config: BuildConfig, on_step: Callable[[StepReport], None] | None = No
         # 4. The font-unit outlines, optimised now or taken from the cache; in a variable font each one
         #    rides on every master of its base (cleaned only where static: cleanup is not compatible).
         contours_font = {name: list(entry.contours) for name, entry in zip(plan.names, entries)}
-        varying = varying_alternates(plan, loop, contours_font)
+        varying = varying_alternates(plan, loop, contours_font, config.morph_axis)
         # 5. The editable SVGs first: they survive a font that fails to write.
         for folder in {plan.paths.font.parent, plan.paths.proof.parent}:
             folder.mkdir(parents=True, exist_ok=True)
@@ -294,15 +301,20 @@ def outlines_to_write(config: BuildConfig, font: FontSource,
 
 
 def varying_alternates(plan: BuildPlan, loop: OptimizeConfig, contours_font: Mapping[str, Sequence[np.ndarray]],
-                       ) -> dict[str, tuple[VaryingOutline, SplitPlan]]:
+                       morph_axis: bool = False) -> dict[str, tuple[VaryingOutline, SplitPlan]]:
     """Each optimised outline at every master (:func:`~wai_font.fontio.varying.carry_displacement`), with
     the split plan that relates it to the base; empty for a static font."""
     if plan.masters is None:
         return {}
     frames = [_frame(g, plan.font.metrics, loop.canvas_size) for g in plan.glyphs]
-    return {glyph.name: (carry_displacement(masters, glyph.contours, contours_font[glyph.name], split, glyph.name), split)
-            for glyph, masters, frame in zip(plan.glyphs, plan.masters, frames)
-            for split in [glyph_split_plan(glyph, frame)]}
+    varying = {}
+    for glyph, masters, frame in zip(plan.glyphs, plan.masters, frames):
+        split = glyph_split_plan(glyph, frame)
+        carried = carry_displacement(masters, glyph.contours, contours_font[glyph.name], split, glyph.name)
+        if morph_axis:  # the letter the optimiser started from, at every master: the axis's other end
+            carried = with_morph(carried, [apply_split_plan(m.contours, split) for m in masters.masters])
+        varying[glyph.name] = (carried, split)
+    return varying
 
 
 def _write_font(config: BuildConfig, plan: BuildPlan, contours: Mapping[str, Sequence[np.ndarray] | VaryingOutline],
@@ -310,7 +322,8 @@ def _write_font(config: BuildConfig, plan: BuildPlan, contours: Mapping[str, Seq
     """The new font; when it still fails, the error says where the optimised outlines are kept."""
     try:
         return write_alternates(plan.font, config.concept, contours, plan.paths.font,
-                                family_name=config.family_name, keep_family=config.keep_family, force=config.force)
+                                family_name=config.family_name, keep_family=config.keep_family, force=config.force,
+                                morph_axis=config.morph_axis)
     except WaiFontError as error:
         kept = ", ".join(str(path) for path in plan.paths.svgs)
         raise type(error)(f"{str(error).rstrip('.')}; the optimised outlines are kept in {kept} "

@@ -104,3 +104,22 @@ def warped(contours, units_per_em: int, amplitude: float = 0.03) -> list[np.ndar
         dy = amplitude * units_per_em * np.sin(2 * np.pi * x / units_per_em)
         result.append(np.stack([x + dx, y + dy], axis=1))
     return result
+
+
+def freetype_coverage(path: Path, glyph_name: str, *coordinates: float, size: int = 96) -> np.ndarray:
+    """FreeType's coverage (0..1) of the glyph at these design coordinates (fvar order), unhinted, placed
+    by its bearing on a fixed ``3 size`` square canvas, so two glyphs' bitmaps compare pixel by pixel."""
+    import freetype
+    from fontTools.ttLib import TTFont
+
+    face = freetype.Face(str(path))
+    face.set_char_size(size * 64)
+    if coordinates:
+        face.set_var_design_coords(coordinates)
+    face.load_glyph(TTFont(path).getGlyphID(glyph_name), freetype.FT_LOAD_NO_HINTING | freetype.FT_LOAD_RENDER)
+    bitmap = face.glyph.bitmap
+    canvas = np.zeros((3 * size, 3 * size), dtype=np.float64)
+    rows = np.asarray(bitmap.buffer, dtype=np.float64).reshape(bitmap.rows, bitmap.pitch)[:, :bitmap.width] / 255.0
+    top, left = size * 2 - face.glyph.bitmap_top, size // 2 + face.glyph.bitmap_left
+    canvas[top:top + bitmap.rows, left:left + bitmap.width] = rows
+    return canvas

@@ -8,7 +8,7 @@ import torch
 
 from wai_font.errors import GlyphError
 from wai_font.fontio import open_font, read_glyph
-from wai_font.fontio.varying import apply_split_plan, carry_displacement, plan_fits, planned_structure
+from wai_font.fontio.varying import apply_split_plan, carry_displacement, plan_fits, planned_structure, stroke_weight
 from wai_font.fontio.types import MasterOutline, VaryingOutline
 from wai_font.geometry import Outline, split_plan, subdivide
 
@@ -40,7 +40,8 @@ def test_displacement_carried_onto_each_master(quicksand):
     varying = carry_displacement(base, glyph.contours, optimised, plan, "O")
     default, bold = varying.masters
     np.testing.assert_allclose(np.concatenate(default.contours), np.concatenate(optimised))
-    expected = np.concatenate(apply_split_plan(heavy, plan)) + np.array([5.0, -3.0])
+    # A master 1.1 times as large has strokes 1.1 times as heavy: the displacement grows with them.
+    expected = np.concatenate(apply_split_plan(heavy, plan)) + 1.1 * np.array([5.0, -3.0])
     np.testing.assert_allclose(np.concatenate(bold.contours), expected)
     assert bold.advance == 640.0 and bold.location == (("wght", 1.0),)
 
@@ -51,3 +52,9 @@ def test_an_outline_of_another_structure_cannot_carry(quicksand):
     base = VaryingOutline(masters=(MasterOutline((), glyph.contours, 600.0),))
     with pytest.raises(GlyphError, match="split plan"):
         carry_displacement(base, glyph.contours, glyph.contours, plan, "O")
+
+
+def test_stroke_weight_of_a_bar_is_its_width():
+    bar = np.array([[0, 0], [0, 300], [0, 700], [0, 1000], [30, 1000], [70, 1000], [100, 1000], [100, 700],
+                    [100, 300], [100, 0], [70, 0], [30, 0]], dtype=np.float64)
+    assert stroke_weight([bar]) == pytest.approx(100.0 * 1000 / 1100, rel=1e-6)  # ends count in the length

@@ -26,6 +26,7 @@ from fontTools.ttLib.tables import otTables as ot
 from fontTools.ttLib.tables._f_v_a_r import Axis
 
 from wai_font.errors import InputFontError
+from wai_font.fontio.reader import FontSource
 from wai_font.fontio.types import MasterOutline, VaryingOutline
 
 MORPH_AXIS = "MRPH"
@@ -37,18 +38,30 @@ LETTER = -1.0
 _NO_VARIATION_STORES = ("HVAR", "VVAR", "MVAR", "GDEF")
 
 
-def check_morphable(ttfont: TTFont, font_name: str) -> None:
-    """Refuse what the axis cannot be added to, before any work: CFF outlines, an axis of that tag already."""
+def _problem(ttfont: TTFont | None) -> str | None:
+    if ttfont is None:
+        return "needs a binary TrueType font (.ttf); compile the source first, or build on its .ttf"
     if "glyf" not in ttfont:
-        raise InputFontError(f"--morph-axis needs TrueType (glyf) outlines; {font_name} has CFF outlines, which would "
-                             "have to become CFF2. Build on a .ttf of the font.")
+        return "needs TrueType (glyf) outlines, and this font has CFF ones (they would have to become CFF2); build on a .ttf"
     if "fvar" in ttfont and any(axis.axisTag == MORPH_AXIS for axis in ttfont["fvar"].axes):
-        raise InputFontError(f"{font_name} has a {MORPH_AXIS} axis already; leave out --morph-axis.")
+        return f"cannot add a {MORPH_AXIS} axis: the font has one already; leave out --morph-axis"
+    return None
+
+
+def check_morphable(font: FontSource) -> None:
+    """Refuse, before any work, a font the axis cannot be added to: a source, CFF outlines, an MRPH axis already.
+
+    Raises:
+        InputFontError: one line naming the font and what to do.
+    """
+    if (problem := _problem(font.ttfont)) is not None:
+        raise InputFontError(f"--morph-axis {problem} ({font.path.name}).")
 
 
 def add_morph_axis(ttfont: TTFont, axis_name: str = "Morph") -> None:
     """Give ``ttfont`` the MRPH axis (see the module docstring); a static font becomes variable."""
-    check_morphable(ttfont, "the font")
+    if (problem := _problem(ttfont)) is not None:
+        raise InputFontError(f"--morph-axis {problem}.")
     ttfont.ensureDecompiled()  # lazy gvar data would be read back with the new axis count
     name_id = ttfont["name"].addMultilingualName({"en": axis_name}, ttFont=ttfont, minNameID=256)
     axis = Axis()

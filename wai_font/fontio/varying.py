@@ -12,8 +12,12 @@ So the plan applied to the masters of a variable font (which are point-compatibl
 masters that are point-compatible too, and their differences are the base glyph's own variation carried
 onto the subdivided structure. That is how an optimised alternate varies: the optimiser moves the
 subdivided drawing at one location by a displacement ``d``; the alternate at master ``k`` is
-``plan(base_k) + d`` (:func:`carry_displacement`). Stroke weight, width and optical size follow the base,
-the concept's shape rides on top. A build's SVG keeps the plan and the location in its metadata, so
+``plan(base_k) + (w_k / w) d`` (:func:`carry_displacement`), ``w_k`` the base's stroke weight at the
+master and ``w`` where the optimiser looked (:func:`stroke_weight`). Stroke weight, width and optical
+size follow the base, the concept's shape rides on top. The scale is why the alternate keeps its ink
+relative to the base at every master: the ink a displacement adds is about its normal part times the
+outline's length, the same in every master, so an unscaled ``d`` that gives a Regular 6 % more ink gives
+a Thin with half the stems 12 % more (measured on Inter's B: 15 % off at wght 100 unscaled, docs/method.md). A build's SVG keeps the plan and the location in its metadata, so
 ``wai-font add`` varies an SVG whose points still have the plan's structure (:func:`from_svg_record`);
 an editor's drawing per master (``--outline-master``) varies as drawn (:func:`from_master_drawings`).
 This module is numpy only: ``wai-font add`` uses it without torch.
@@ -30,6 +34,7 @@ from dataclasses import replace
 import numpy as np
 
 from wai_font.errors import GlyphError, OutlineFileError
+from wai_font.fontio.segments import flatten_contour, polygon_signed_area
 from wai_font.fontio.types import AxisLocation, MasterOutline, VaryingOutline
 
 SplitPlan = tuple[tuple[tuple[float, ...], ...], ...]
@@ -97,13 +102,26 @@ def planned_structure(plan: SplitPlan) -> list[int]:
     return [sum(len(pieces) for pieces in contour_plan) for contour_plan in plan]
 
 
+def stroke_weight(contours: Sequence[np.ndarray]) -> float:
+    """A glyph's mean stroke weight in font units: twice its ink area over its outline length.
+
+    A stroke of weight w and length l has area w·l and an outline about 2·l long, so 2·area/length is w
+    for strokes of any shape; overlaps count twice, alike in every master.
+    """
+    polygons = [flatten_contour(np.asarray(c, dtype=np.float64)) for c in contours]
+    area = abs(sum(polygon_signed_area(p) for p in polygons))
+    length = sum(float(np.linalg.norm(np.roll(p, -1, axis=0) - p, axis=1).sum()) for p in polygons)
+    return 2.0 * area / length if length > 0 else 0.0
+
+
 def carry_displacement(base: VaryingOutline, located: Sequence[np.ndarray], optimised: Sequence[np.ndarray],
                        plan: SplitPlan, glyph: str) -> VaryingOutline:
-    """The optimised outline at every master: ``plan(base_k) + (optimised - plan(located))``.
+    """The optimised outline at every master: ``plan(base_k) + (w_k / w) (optimised - plan(located))``.
 
     ``located`` is the base glyph where the optimiser looked at it (the default, or ``--location``),
-    ``optimised`` the optimiser's outline there, in the subdivided structure. Each master keeps the
-    base's advance at that master.
+    ``optimised`` the optimiser's outline there, in the subdivided structure; ``w_k`` and ``w`` are the
+    base's stroke weights at master k and at ``located`` (see the module docstring). Each master keeps
+    the base's advance at that master.
 
     Raises:
         GlyphError: ``optimised`` does not have the structure ``plan`` gives (an edited drawing).
@@ -113,10 +131,12 @@ def carry_displacement(base: VaryingOutline, located: Sequence[np.ndarray], opti
         raise GlyphError(f"the outline of {glyph!r} does not have the points its split plan gives "
                          f"({planned_structure(plan)} segments per contour); it cannot vary like the base")
     displacement = [np.asarray(o, dtype=np.float64) - s for o, s in zip(optimised, subdivided)]
+    weight = stroke_weight(located)
     masters = tuple(
         MasterOutline(location=m.location, advance=m.advance,
-                      contours=tuple(p + d for p, d in zip(apply_split_plan(m.contours, plan), displacement)))
-        for m in base.masters)
+                      contours=tuple(p + scale * d for p, d in zip(apply_split_plan(m.contours, plan), displacement)))
+        for m in base.masters
+        for scale in [stroke_weight(m.contours) / weight if weight > 0 else 1.0])
     return VaryingOutline(masters=masters)
 
 

@@ -35,7 +35,7 @@ import numpy as np
 import torch
 
 from wai_font.fontio.segments import cubic_segments
-from wai_font.fontio.subdivision import SplitPlan, plan_matrix, planned_structure
+from wai_font.fontio.varying import SplitPlan, plan_matrix, planned_structure
 from wai_font.geometry.outline import Outline
 
 _LETTER_TARGETS = {
@@ -79,7 +79,7 @@ def split_plan(outline: Outline, target_points: int) -> SplitPlan:
     """Where :func:`subdivide` cuts ``outline`` to reach ``target_points``: per contour, per segment, piece starts.
 
     The plan alone decides the result, so it can cut another drawing of the same structure (the masters of
-    a variable font) the same way (:func:`wai_font.fontio.subdivision.apply_split_plan`).
+    a variable font) the same way (:func:`wai_font.fontio.varying.apply_split_plan`).
     """
     splits = target_points // 3 - outline.num_points // 3
     contours = outline.to_numpy()

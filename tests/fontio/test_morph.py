@@ -1,0 +1,69 @@
+"""The morph axis: MRPH 0 draws the letter, 100 the concept drawing, 50 the point-wise midpoint.
+
+Instanced with fontTools (what a user's static export does) and drawn by FreeType (what a browser
+animating ``font-variation-settings: "MRPH" ...`` shows); static and variable TrueType inputs.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+from fontTools.ttLib import TTFont
+from fontTools.varLib import instancer
+
+from tests.fontio.helpers import freetype_coverage as ink
+from wai_font_cli.main import cli
+
+
+def glyph_points(font: TTFont, name: str) -> np.ndarray:
+    return np.asarray(font["glyf"][name].getCoordinates(font["glyf"])[0], dtype=np.float64)
+
+
+def at(font_path, **location) -> TTFont:
+    return instancer.instantiateVariableFont(TTFont(font_path), location)
+
+
+def morph_build(font, out, model):
+    args = ["build", str(font), "--concept", "bear", "--glyphs", "B", "--steps", "3", "--seed", "0", "--lr", "4",
+            "--model", str(model), "-o", str(out), "--quiet", "--morph-axis"]
+    return CliRunner().invoke(cli, args, catch_exceptions=False)
+
+
+@pytest.mark.parametrize("fixture", ["quicksand", "inter_vf"])
+def test_morph_axis_runs_from_the_letter_to_the_concept(request, fixture, tiny_model_dir, tmp_path):
+    import ots
+
+    source = request.getfixturevalue(fixture)
+    out = tmp_path / "Morph.ttf"
+    result = morph_build(source, out, tiny_model_dir)
+    assert result.exit_code == 0, result.output
+    assert ots.sanitize(str(out), str(tmp_path / "sanitized"), capture_output=True).returncode == 0
+    report = json.loads((tmp_path / "Morph.report.json").read_text())
+    base = next(iter(report["output"]["alternates"]))
+    alternate = report["output"]["alternates"][base]
+    written = TTFont(out)
+    axes = [axis.axisTag for axis in written["fvar"].axes]
+    assert axes[-1] == "MRPH" and axes[:-1] == ([a.axisTag for a in TTFont(source)["fvar"].axes] if "fvar" in TTFont(source) else [])
+
+    letter, concept, middle = (glyph_points(at(out, MRPH=v), alternate) for v in (0, 100, 50))
+    assert np.abs(concept - letter).max() > 1.0, "the concept drawing is the letter"
+    np.testing.assert_allclose(middle, (letter + concept) / 2, atol=1.0)
+    # Only the alternates move along the axis: every other glyph is the same at 0 and 100.
+    zero, hundred = at(out, MRPH=0), at(out, MRPH=100)
+    assert all(np.array_equal(glyph_points(zero, g), glyph_points(hundred, g))
+               for g in ("A", "C", "uni0041") if g in zero["glyf"])
+    # FreeType at MRPH 0 draws the base letter's ink (the subdivided letter is the same curve).
+    if "fvar" not in TTFont(source):
+        face_letter, face_base = ink(out, alternate, 0.0), ink(out, base, 0.0)
+        assert np.abs(face_letter - face_base).sum() < 0.02 * face_base.sum()
+
+
+def test_morph_axis_on_cff_is_one_line(cantarell, tiny_model_dir, tmp_path):
+    result = morph_build(cantarell, tmp_path / "x.otf", tiny_model_dir)
+    assert result.exit_code != 0
+    line, = [line for line in result.output.splitlines() if line]
+    assert "--morph-axis" in line and "Cantarell-Regular.otf" in line
+    assert not list(tmp_path.iterdir())
