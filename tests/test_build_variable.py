@@ -23,28 +23,51 @@ from wai_font_cli.main import cli
 WEIGHTS = (100.0, 400.0, 900.0)
 
 
+def axis_weights(font: Path) -> tuple[float, float, float]:
+    """wght's min, default and max."""
+    axis, = TTFont(font)["fvar"].axes
+    return axis.minValue, axis.defaultValue, axis.maxValue
+
+
 def assert_varies_like_base(font: Path, base: str, alternate: str, tag: str) -> None:
+    weights = axis_weights(font)
     ratios = {}
-    for wght in WEIGHTS:
+    for wght in weights:
         (on, on_advance, *_), = shape(font, "B", {tag: True}, variations={"wght": wght})
         (off, off_advance, *_), = shape(font, "B", {}, variations={"wght": wght})
         assert (on, off) == (alternate, base) and on_advance == off_advance, wght
         drawn, letter = ink(font, alternate, wght), ink(font, base, wght)
         assert np.abs(drawn - letter).sum() > 0.01 * letter.sum(), f"the alternate is the base's drawing at {wght}"
         ratios[wght] = drawn.sum() / letter.sum()
-    for wght in WEIGHTS:
-        assert abs(ratios[wght] / ratios[400.0] - 1.0) <= 0.10, ratios
-    assert ink(font, alternate, 900.0).sum() > 1.3 * ink(font, alternate, 100.0).sum()
+    for wght in weights:
+        assert abs(ratios[wght] / ratios[weights[1]] - 1.0) <= 0.10, ratios
+    assert ink(font, alternate, weights[2]).sum() > 1.3 * ink(font, alternate, weights[0]).sum()
 
 
 def assert_interpolatable(font: Path, base: str, alternate: str) -> None:
     from fontTools.varLib.interpolatable import test as interpolatable
 
     ttfont = TTFont(font)
-    glyphsets = [ttfont.getGlyphSet(location={"wght": w}) for w in WEIGHTS]
-    problems = interpolatable(glyphsets, glyphs=[base, alternate], names=[f"wght={w:g}" for w in WEIGHTS])
+    weights = sorted(set(axis_weights(font)))
+    glyphsets = [ttfont.getGlyphSet(location={"wght": w}) for w in weights]
+    problems = interpolatable(glyphsets, glyphs=[base, alternate], names=[f"wght={w:g}" for w in weights])
     # The base's own report is the font's; the alternate must add nothing of its own.
     assert not problems.get(alternate), problems.get(alternate)
+
+
+def compiled(out: Path, tmp_path: Path) -> Path:
+    """What a user installs: the binary itself, or the designspace built as fontmake -m -o variable would."""
+    if out.suffix != ".designspace":
+        return out
+    import ufo2ft
+    import ufoLib2
+    from fontTools.designspaceLib import DesignSpaceDocument
+
+    document = DesignSpaceDocument.fromfile(out)
+    document.loadSourceFonts(ufoLib2.Font.open)
+    binary = tmp_path / "compiled-VF.ttf"
+    ufo2ft.compileVariableTTF(document).save(binary)
+    return binary
 
 
 def write_outline_svg(path: Path, d: str) -> None:
@@ -59,29 +82,38 @@ def build_variable(font: Path, out: Path, model: Path, *extra: str):
     return CliRunner().invoke(cli, args, catch_exceptions=False)
 
 
-def test_variable_ttf_build_varies_with_the_base(inter_vf, tiny_model_dir, tmp_path):
+@pytest.mark.parametrize("source, ext", [("InterSubset-Roman.var.ttf", ".ttf"), ("InterSampleVF.otf", ".otf"),
+                                         ("InterSample.designspace", ".designspace")])
+def test_variable_build_varies_with_the_base(source, ext, tiny_model_dir, tmp_path):
     import ots
 
-    out = tmp_path / "InterBear.ttf"
-    result = build_variable(inter_vf, out, tiny_model_dir)
+    from tests.conftest import SAMPLES
+
+    out = tmp_path / f"InterBear{ext}"
+    result = build_variable(SAMPLES / source, out, tiny_model_dir)
     assert result.exit_code == 0, result.output
     assert "stay the same at every axis position" not in result.output
-    assert ots.sanitize(str(out), str(tmp_path / "sanitized"), capture_output=True).returncode == 0
+    binary = compiled(out, tmp_path)
+    assert ots.sanitize(str(binary), str(tmp_path / "sanitized"), capture_output=True).returncode == 0
     report = json.loads((tmp_path / "InterBear.report.json").read_text())
-    alternate, tag = report["output"]["alternates"]["uni0042"], report["output"]["feature_tag"]
-    assert_varies_like_base(out, "uni0042", alternate, tag)
-    assert_interpolatable(out, "uni0042", alternate)
+    (base, alternate), = report["output"]["alternates"].items()
+    tag = report["output"]["feature_tag"]
+    assert_varies_like_base(binary, base, alternate, tag)
+    assert_interpolatable(binary, base, alternate)
     svg = tmp_path / f"InterBear.{alternate}.svg"
     assert read_svg_record(svg)["split_plan"]
 
     # The SVG goes back in with `add` and varies again, with the build's points.
-    added = tmp_path / "InterAdded.ttf"
-    result = CliRunner().invoke(cli, ["add", str(inter_vf), "--glyph", "B", "--concept", "bear", "--outline", str(svg),
-                                      "-o", str(added)], catch_exceptions=False)
+    added = tmp_path / "added" / f"InterAdded{ext}"
+    added.parent.mkdir()
+    result = CliRunner().invoke(cli, ["add", str(SAMPLES / source), "--glyph", "B", "--concept", "bear", "--outline",
+                                      str(svg), "-o", str(added)], catch_exceptions=False)
     assert result.exit_code == 0, result.output
     assert "stay the same at every axis position" not in result.output
-    for wght in WEIGHTS:
-        assert np.abs(ink(added, alternate, wght) - ink(out, alternate, wght)).sum() < 0.01 * ink(out, alternate, wght).sum()
+    added_binary = compiled(added, tmp_path / "added")
+    for wght in axis_weights(binary):
+        built = ink(binary, alternate, wght)
+        assert np.abs(ink(added_binary, alternate, wght) - built).sum() < 0.01 * built.sum()
 
 
 def test_location_outside_the_axis_is_one_line(inter_vf, tiny_model_dir, tmp_path):

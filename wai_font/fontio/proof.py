@@ -67,17 +67,32 @@ class _Line:
     has_missing_glyphs: bool
 
 
+def is_source(font_path: Path) -> bool:
+    """A UFO folder or a designspace: proofed as what it compiles to (:func:`compile_ufo_for_preview`)."""
+    return Path(font_path).is_dir() or Path(font_path).suffix.lower() == ".designspace"
+
+
 def compile_ufo_for_preview(ufo_path: Path) -> bytes:
-    """A UFO is proofed as the TTF the UFO writer compiles from it (ufo2ft, as fontmake would), in memory.
+    """A UFO is proofed as the TTF the UFO writer compiles from it (ufo2ft, as fontmake would), in memory; a
+    designspace as the variable TTF ``fontmake -m ... -o variable`` would build (``ufo2ft.compileVariableTTF``).
 
     Raises:
-        InputFontError: the UFO does not compile.
+        InputFontError: the source does not compile.
     """
     import ufoLib2
 
     from wai_font.fontio.ufo_writer import compile_ufo
 
     try:
+        if Path(ufo_path).suffix.lower() == ".designspace":
+            import ufo2ft
+            from fontTools.designspaceLib import DesignSpaceDocument
+
+            buffer = io.BytesIO()
+            document = DesignSpaceDocument.fromfile(ufo_path)
+            document.loadSourceFonts(ufoLib2.Font.open)
+            ufo2ft.compileVariableTTF(document).save(buffer)
+            return buffer.getvalue()
         return compile_ufo(ufoLib2.Font.open(ufo_path), "ttf", ufo_path)
     except Exception as error:
         cause = error.__cause__ or error
@@ -99,7 +114,7 @@ def _unpacked(data: bytes) -> bytes:
 
 def _open_font(font_path: Path) -> tuple[hb.Font, freetype.Face]:
     try:
-        data = compile_ufo_for_preview(font_path) if Path(font_path).is_dir() else _unpacked(Path(font_path).read_bytes())
+        data = compile_ufo_for_preview(font_path) if is_source(font_path) else _unpacked(Path(font_path).read_bytes())
     except OSError as error:
         raise InputFontError(f"Cannot read the font {font_path} for the proof: {error.strerror or error}.") from error
     try:

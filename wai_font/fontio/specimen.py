@@ -70,9 +70,9 @@ class SpecimenAxis:
 
 def _font_bytes(font_path: Path) -> bytes:
     """The bytes a browser loads: the file itself, or a UFO compiled to TTF as the proof compiles it."""
-    if font_path.is_dir():
-        from wai_font.fontio.proof import compile_ufo_for_preview
+    from wai_font.fontio.proof import compile_ufo_for_preview, is_source
 
+    if is_source(font_path):
         return compile_ufo_for_preview(font_path)
     return font_path.read_bytes()
 
