@@ -102,7 +102,7 @@ def test_a_diverging_entry_fails_alone(tiny_model_dir, tmp_path):
     assert result.exit_code == 1
     errors = [line for line in result.stderr.splitlines() if line.startswith("error:")]
     assert len(errors) == 2 and "fonts[2]" in errors[0] and "Cantarell-Regular.otf" in errors[0]
-    assert "'c'" in errors[0] and "lower lr or guidance_scale" in errors[0], errors[0]  # manifest keys, not flags
+    assert "'c'" in errors[0] and "--" not in errors[0], errors[0]  # a manifest's line names its keys, not flags
     assert [p.name for p in (tmp_path / "out").glob("*.[ot]tf")] == ["QuicksandBear-Regular.ttf"]
 
 
