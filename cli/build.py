@@ -60,6 +60,9 @@ def deterministic_torch() -> None:
 @click.option("--location", "location_text", metavar="AXIS=VALUE[,...]",
               help="Variable font: where the optimiser looks at the glyphs, e.g. wght=700 [the default location]; "
                    "the alternate varies with the base at every location.")
+@click.option("--vary", type=click.Choice(["plain", "joint"]), default="plain", show_default=True,
+              help="Variable font: joint renders every master in the guidance batch with one shared displacement, "
+                   "so the concept reads at the extremes too (a batch as many times larger as there are masters).")
 @click.option("--morph-axis", is_flag=True,
               help="Add the axis MRPH (0: the letter, 100: the concept) along which only the alternates vary; TrueType only.")
 @click.option("--model", help="Hub id or local diffusers folder [stable-diffusion-v1-5/stable-diffusion-v1-5].")
@@ -93,7 +96,7 @@ def deterministic_torch() -> None:
 @click.option("--force", is_flag=True, help="Replace existing output files.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress output (batch use).")
 def build(font: Path, concept: str, glyphs: tuple[str, ...], output: Path | None, family_name: str | None,
-          keep_family: bool, face: int | None, location_text: str | None, morph_axis: bool, model: str | None, allow_pickle: bool, steps: int, seed: int, device: str,
+          keep_family: bool, face: int | None, location_text: str | None, vary: str, morph_axis: bool, model: str | None, allow_pickle: bool, steps: int, seed: int, device: str,
           precision: str, preview_dir: Path | None, prompt: str | None, negative_prompt: str, guidance_scale: float,
           lr: float, acap_weight: float, tone_weight: float, augment_fill: float, views: int, simplify_em: float,
           checkpoint_every: int,
@@ -117,7 +120,7 @@ def build(font: Path, concept: str, glyphs: tuple[str, ...], output: Path | None
                           keep_family=keep_family, preview_dir=preview_dir, face=face, model=model or DEFAULT_MODEL, allow_pickle=allow_pickle,
                           prompt=prompt, negative_prompt=negative_prompt, seed=seed, device=device,
                           precision=precision, force=force, checkpoint_every=checkpoint_every, resume=resume,
-                          simplify_em=simplify_em, location=location, morph_axis=morph_axis,
+                          simplify_em=simplify_em, location=location, vary=vary, morph_axis=morph_axis,
                           cache=None if no_cache else cache_dir or default_cache_dir())
     if recipe is not None:
         checked = _from_report(recipe, checked)

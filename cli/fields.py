@@ -13,7 +13,7 @@ from collections.abc import Callable
 
 import click
 
-PARAMETERS = {"tone_peak": "tone_weight", "fill": "augment_fill", "cache": "cache_dir"}
+PARAMETERS = {"tone_peak": "tone_weight", "fill": "augment_fill", "cache": "cache_dir", "location": "location_text"}
 """Config fields whose click parameter has another name (the rest have the field's name)."""
 
 

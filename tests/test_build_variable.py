@@ -162,3 +162,25 @@ def test_master_drawings_vary_as_drawn(inter_vf, tmp_path):
     name = next(n for n in TTFont(out).getGlyphOrder() if n.endswith(".bear"))
     assert ink(out, name, 900.0).sum() > 3.0 * ink(out, name, 400.0).sum()
     assert ink(out, name, 100.0).sum() == pytest.approx(ink(out, name, 400.0).sum(), rel=0.02)
+
+
+def test_joint_variation_varies_with_the_base_too(inter_vf, tiny_model_dir, tmp_path):
+    out = tmp_path / "InterBear.ttf"
+    result = build_variable(inter_vf, out, tiny_model_dir, "--vary", "joint")
+    assert result.exit_code == 0, result.output
+    report = json.loads((tmp_path / "InterBear.report.json").read_text())
+    (base, alternate), = report["output"]["alternates"].items()
+    assert_varies_like_base(out, base, alternate, report["output"]["feature_tag"])
+    assert_interpolatable(out, base, alternate)
+    plain = tmp_path / "plain" / "InterBear.ttf"
+    plain.parent.mkdir()
+    assert build_variable(inter_vf, plain, tiny_model_dir).exit_code == 0
+    # Every master's render joins the guidance batch, so the shared displacement is another one.
+    assert not np.array_equal(ink(out, alternate, 900.0), ink(plain, alternate, 900.0))
+
+
+def test_joint_variation_of_a_static_font_is_one_line(quicksand, tiny_model_dir, tmp_path):
+    result = build_variable(quicksand, tmp_path / "x.ttf", tiny_model_dir, "--vary", "joint")
+    assert result.exit_code != 0
+    line, = [line for line in result.output.splitlines() if line]
+    assert "--vary" in line and "static" in line

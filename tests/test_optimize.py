@@ -245,3 +245,19 @@ def test_diagnostics_series_is_ten_spreads_of_a_long_run():
     assert all(s["skipped"] == 0 for s in series)
     assert len(json.dumps(series)) < 1500
     assert len(diagnostics_series(reports[:3])) == 3 and diagnostics_series([]) == []
+
+
+def test_tied_outlines_move_by_one_scaled_displacement(glyph_b):
+    """--vary joint: two masters of one glyph share d, the second drawn at half of it, both in the batch."""
+    def darker(images: torch.Tensor, gen: torch.Generator) -> torch.Tensor:
+        assert images.shape[0] == 2  # both masters are scored in the one guidance call
+        return images.mean()
+
+    thin = glyph_b.with_points(glyph_b.points * 0.9 + 20.0)
+    config = replace(SMALL, steps=4, acap_weight=0.0, tone_peak=0.0)
+    result = optimize([glyph_b, thin], darker, config, generator(), tied=[(0, 1.0), (0, 0.5)],
+                      y_limits=[(0.0, 600.0), (0.0, 600.0)])
+    moved = result.outlines[0].points - glyph_b.points
+    assert moved.abs().max() > 0.5
+    torch.testing.assert_close(result.outlines[1].points - thin.points, 0.5 * moved, atol=1e-4, rtol=0)  # float32 sums
+    assert len(result.history[0].grad_norm) == 1 and len(result.history[0].acap) == 2

@@ -41,7 +41,7 @@ from wai_font.fontio.naming import alternate_glyph_name, check_family_options, c
 from wai_font.fontio.proof import proof_image, save_png
 from wai_font.fontio.specimen import write_specimen
 from wai_font.fontio.morph import check_morphable, with_morph
-from wai_font.fontio.varying import SplitPlan, apply_split_plan, carry_displacement, interpolate_masters
+from wai_font.fontio.varying import SplitPlan, apply_split_plan, carry_displacement, interpolate_masters, stroke_weight
 from wai_font.fontio.svg import glyph_svg
 from wai_font.fontio.types import AxisLocation, VaryingOutline
 from wai_font.model_source import DEFAULT_MODEL, ModelSource, check_model_source
@@ -57,6 +57,7 @@ if TYPE_CHECKING:
 log = logging.getLogger(__name__)
 
 Device = Literal["auto", "cpu", "cuda"]
+Vary = Literal["plain", "joint"]
 _CPU = "cpu"
 """Where the split plan is worked out: it is numpy work on a handful of points."""
 
@@ -112,13 +113,19 @@ class BuildConfig:
     location: tuple[tuple[str, float], ...] = ()
     """Where in a variable font's design space the optimiser looks at the glyphs, in design coordinates
     (``(("wght", 700.0),)``); () is the default location. The alternate varies with the base either way."""
+    vary: Vary = "plain"
+    """How the alternate varies in a variable font: ``plain`` optimises it where the optimiser looks and
+    carries the displacement to every master; ``joint`` renders every master in the same guidance batch,
+    moved by one shared displacement, so the concept reads at the extremes too (a batch as many times
+    larger as the font has masters)."""
     morph_axis: bool = False
     """Add the private axis MRPH (0 the letter, 100 the concept drawing) along which only the alternates
     vary (:mod:`wai_font.fontio.morph`); TrueType outlines only."""
 
     def __post_init__(self) -> None:
         # Each wrong value is one ConfigError naming its field (the command line shows its flag for it).
-        for name, choices in (("device", ("auto", "cpu", "cuda")), ("precision", ("auto", "fp32", "fp16", "bf16"))):
+        for name, choices in (("device", ("auto", "cpu", "cuda")), ("precision", ("auto", "fp32", "fp16", "bf16")),
+                              ("vary", ("plain", "joint"))):
             if getattr(self, name) not in choices:
                 raise ConfigError(f"{{field:{name}}} {getattr(self, name)!r} is not one of {', '.join(choices)}",
                                   option=name)
@@ -193,6 +200,9 @@ def check_build(config: BuildConfig) -> BuildPlan:
     location, masters = (), None
     if config.morph_axis:
         check_morphable(font)
+    if config.vary == "joint" and not font.is_variable:
+        raise ConfigError(f"{{field:vary}} joint optimises the masters of a variable font together; {font.path.name} is "
+                          "static: leave it out", path=font.path, option="vary")
     if font.is_variable or config.location or config.morph_axis:
         from wai_font.fontio.variation import normalize_location, read_glyph_masters
 
@@ -355,10 +365,14 @@ def optimise_group(config: BuildConfig, plan: BuildPlan, loop: OptimizeConfig, g
     from wai_font.optimize import optimize
 
     frames, outlines = canvas_outlines(plan, loop, device)
+    y_limits = [_y_limits(o, f, plan.font.metrics) for o, f in zip(outlines, frames)]
+    tied = None
+    if config.vary == "joint":  # every other master joins the batch, moved by its glyph's displacement
+        outlines, y_limits, tied = _with_masters(plan, frames, outlines, y_limits, device)
     generator = torch.Generator(device=device).manual_seed(config.seed)
     result = optimize(outlines, guidance, loop, generator, resume=resume, on_step=on_step,
                       checkpoint_every=config.checkpoint_every, on_checkpoint=on_checkpoint,
-                      y_limits=[_y_limits(o, f, plan.font.metrics) for o, f in zip(outlines, frames)])
+                      y_limits=y_limits, tied=tied)
     last = result.history[-1] if result.history else None
     entries = []
     for i, (name, frame, outline) in enumerate(zip(plan.names, frames, result.outlines)):
@@ -375,6 +389,28 @@ def optimise_group(config: BuildConfig, plan: BuildPlan, loop: OptimizeConfig, g
     return entries, result.history
 
 
+def _with_masters(plan: BuildPlan, frames: Sequence[CanvasFrame], outlines: Sequence[Outline],
+                  y_limits: Sequence[tuple[float, float]], device: torch.device,
+                  ) -> tuple[list[Outline], list[tuple[float, float]], list[tuple[int, float]]]:
+    """``--vary joint``: the optimised outlines first, then each glyph's other masters, cut by the same split
+    plan and framed by the same canvas frame, tied to their glyph with its stroke-weight scale."""
+    from wai_font.geometry import Outline
+
+    all_outlines, all_limits = list(outlines), list(y_limits)
+    tied = [(g, 1.0) for g in range(len(outlines))]
+    for g, (glyph, masters, frame) in enumerate(zip(plan.glyphs, plan.masters or (), frames)):
+        split, weight = glyph_split_plan(glyph, frame), stroke_weight(glyph.contours)
+        for master in masters.masters:
+            if master.location == plan.location:
+                continue  # that is the optimised outline itself
+            outline = Outline.from_contours([frame.font_to_canvas(c) for c in apply_split_plan(master.contours, split)],
+                                            device=device)
+            all_outlines.append(outline)
+            all_limits.append(_y_limits(outline, frame, plan.font.metrics))
+            tied.append((g, stroke_weight(master.contours) / weight))
+    return all_outlines, all_limits, tied
+
+
 def glyph_cache_keys(config: BuildConfig, loop: OptimizeConfig, plan: BuildPlan,
                      device: torch.device) -> tuple[str, ...] | None:
     """The plan's glyphs' keys in the glyph cache; None while the model's weights cannot be identified."""
@@ -386,7 +422,9 @@ def glyph_cache_keys(config: BuildConfig, loop: OptimizeConfig, plan: BuildPlan,
     settings = {"concept": config.concept, "prompt": format_prompt(config.prompt or DEFAULT_PROMPT, config.concept),
                 "negative_prompt": config.negative_prompt, "seed": config.seed, "loop": asdict(loop),
                 "sds": asdict(config.sds or SDSConfig()), "model": identity, "device": device.type,
-                "uncleaned": plan.masters is not None,
+                "uncleaned": plan.masters is not None, "vary": config.vary,
+                "masters": ([[np.asarray(c).tolist() for m in v.masters for c in m.contours] for v in plan.masters]
+                            if config.vary == "joint" and plan.masters else None),
                 "precision": [str(dtype) for dtype in resolve_precision(config.precision, device)]}
     return glyph_keys(plan.glyphs, plan.font.metrics, settings)
 
@@ -521,7 +559,7 @@ def _settings_fingerprint(config: BuildConfig, loop: OptimizeConfig) -> str:
     from wai_font.guidance import DEFAULT_PROMPT, SDSConfig
 
     return hashlib.sha256(repr((config.model, config.prompt or DEFAULT_PROMPT, config.negative_prompt, config.seed,
-                                config.sds or SDSConfig(), loop)).encode()).hexdigest()
+                                config.sds or SDSConfig(), loop, config.vary)).encode()).hexdigest()
 
 
 def _save_checkpoint(path: Path, input_fingerprint: str, settings: str, steps: int, state: LoopState) -> None:

@@ -24,6 +24,13 @@ reference angles and the blurred reference render are computed once from the ini
 A step whose loss or gradient is not finite is skipped and counted, never fatal (the official code
 aborts the whole run on one NaN).
 
+Tied outlines (``tied``, ``--vary joint``): the masters of a variable font's glyph share one displacement
+``d`` from their own starts, outline ``i`` drawn at ``start_i + s_i · d`` (``s_i`` the master's stroke weight
+relative to the optimised location, as :func:`wai_font.fontio.varying.carry_displacement` carries ``d``).
+Every master is rendered into the same guidance batch with its own ACAP and tone references, and ``d``
+gets the sum of their gradients, so the concept must read at the extremes too, not only where the
+optimiser looks. Then the parameters are the displacements, one per tied group.
+
 What a step reports (:class:`StepReport`) is what a person can read: the ACAP and tone losses (real
 distances, zero at the start), the norm of each glyph's point gradient after the whole backward pass
 (SDS, ACAP and tone together, before Adam's step) and the timesteps score distillation drew. The SDS
@@ -195,7 +202,8 @@ def optimize(outlines: Sequence[Outline], guidance: Guidance | None, config: Opt
              generator: torch.Generator, *, resume: LoopState | None = None,
              on_step: Callable[[StepReport], None] | None = None,
              on_checkpoint: Callable[[LoopState], None] | None = None, checkpoint_every: int = 0,
-             y_limits: Sequence[tuple[float, float]] | None = None) -> OptimizeResult:
+             y_limits: Sequence[tuple[float, float]] | None = None,
+             tied: Sequence[tuple[int, float]] | None = None) -> OptimizeResult:
     """Optimise the control points of ``outlines`` (canvas pixels) towards the guidance's concept.
 
     ``generator`` is the only source of randomness (augmentations, timesteps, noise); its device must be
@@ -204,6 +212,8 @@ def optimize(outlines: Sequence[Outline], guidance: Guidance | None, config: Opt
     ``y_limits`` gives per glyph the canvas rows ``(y_min, y_max)`` its control points must stay within
     (the font's Windows ascent and descent: ink beyond them is clipped there). A cubic lies inside the
     convex hull of its control points, so clamping the points after each step keeps the ink inside.
+    ``tied`` gives per outline ``(group, scale)``: the outlines of one group move by one shared
+    displacement times their scale (module docstring); the state and the reports are then per group.
 
     Shape:
         - outlines[g].points: (N_g, 2), canvas pixels, y down.
@@ -218,7 +228,20 @@ def optimize(outlines: Sequence[Outline], guidance: Guidance | None, config: Opt
         reference = rasterize_outlines(list(outlines), size, size)
         reference_blurred = gaussian_blur(reference[:, None], config.tone_sigma, config.tone_kernel)[:, 0]
 
-    points = [o.points.detach().clone().requires_grad_(True) for o in outlines]
+    starts = [o.points.detach() for o in outlines]
+    if tied is None:
+        points = [start.clone().requires_grad_(True) for start in starts]
+    else:
+        groups = sorted({group for group, _ in tied})
+        assert groups == list(range(len(groups))), "tied groups are numbered 0..G-1"
+        points = [torch.zeros_like(starts[[g for g, _ in tied].index(group)]).requires_grad_(True) for group in groups]
+
+    def drawn() -> list[torch.Tensor]:
+        """Each outline's current points: its own parameter, or its start plus its group's scaled displacement."""
+        if tied is None:
+            return points
+        return [start + scale * points[group] for start, (group, scale) in zip(starts, tied, strict=True)]
+
     adam = torch.optim.Adam(points, lr=config.lr, betas=config.adam_betas, eps=config.adam_eps)
     first, skipped = 0, 0
     if resume is not None:
@@ -239,7 +262,7 @@ def optimize(outlines: Sequence[Outline], guidance: Guidance | None, config: Opt
             group["lr"] = lr
         beta = tone_weight(step, config.tone_peak, config.tone_center, config.tone_width)
         # 2. Render every glyph, black on white.
-        current = [o.with_points(p) for o, p in zip(outlines, points)]
+        current = [o.with_points(p) for o, p in zip(outlines, drawn())]
         coverage = rasterize_outlines(current, size, size)
         images = (1.0 - coverage)[:, None].expand(-1, 3, -1, -1)
         # 3. Score distillation on augmented views, one batched call for all glyphs.
@@ -252,10 +275,10 @@ def optimize(outlines: Sequence[Outline], guidance: Guidance | None, config: Opt
             output = guidance(views, generator)
             if isinstance(output, SDSOutput):
                 output, timesteps = output.loss, tuple(output.timesteps.tolist())
-            loss = loss + config.sds_weight * output * len(points)
+            loss = loss + config.sds_weight * output * len(outlines)
         # 4. Regularisers, per glyph.
-        unused = coverage.new_zeros(len(points))
-        acap = acap_losses(points, triangles, reference_angles) if config.acap_weight else unused
+        unused = coverage.new_zeros(len(outlines))
+        acap = acap_losses([o.points for o in current], triangles, reference_angles) if config.acap_weight else unused
         tone = tone_loss(coverage, reference_blurred, config.tone_sigma, config.tone_kernel) if beta else unused
         loss = loss + config.acap_weight * acap.sum() + beta * tone.sum()
         # 5. Gradient step, skipped (and counted) when anything is not finite.
@@ -266,9 +289,7 @@ def optimize(outlines: Sequence[Outline], guidance: Guidance | None, config: Opt
         if ok:
             adam.step()
             if y_limits is not None:
-                with torch.no_grad():
-                    for p, (y_min, y_max) in zip(points, y_limits, strict=True):
-                        p[:, 1].clamp_(y_min, y_max)
+                _clamp_rows(points, starts, y_limits, tied)
         else:
             skipped += 1
         report = StepReport(step=step, steps=config.steps, lr=lr, skipped=not ok,
@@ -281,8 +302,26 @@ def optimize(outlines: Sequence[Outline], guidance: Guidance | None, config: Opt
         if on_step is not None:
             on_step(report)
 
-    final = tuple(o.with_points(p.detach()) for o, p in zip(outlines, points))
+    final = tuple(o.with_points(p.detach()) for o, p in zip(outlines, drawn()))
     return OptimizeResult(outlines=final, history=tuple(history), skipped_steps=skipped)
+
+
+@torch.no_grad()
+def _clamp_rows(points: Sequence[torch.Tensor], starts: Sequence[torch.Tensor],
+                y_limits: Sequence[tuple[float, float]], tied: Sequence[tuple[int, float]] | None) -> None:
+    """Keep every outline's points within its rows; a shared displacement within what all its outlines allow."""
+    if tied is None:
+        for p, (y_min, y_max) in zip(points, y_limits, strict=True):
+            p[:, 1].clamp_(y_min, y_max)
+        return
+    low = [torch.full_like(p[:, 1], -math.inf) for p in points]
+    high = [torch.full_like(p[:, 1], math.inf) for p in points]
+    for start, (group, scale), (y_min, y_max) in zip(starts, tied, y_limits, strict=True):
+        if scale > 0:
+            low[group] = torch.maximum(low[group], (y_min - start[:, 1]) / scale)
+            high[group] = torch.minimum(high[group], (y_max - start[:, 1]) / scale)
+    for p, lo, hi in zip(points, low, high):
+        p[:, 1].copy_(torch.minimum(torch.maximum(p[:, 1], lo), torch.maximum(lo, hi)))
 
 
 def _state(step: int, points: Sequence[torch.Tensor], adam: torch.optim.Adam, generator: torch.Generator,
