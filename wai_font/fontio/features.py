@@ -15,6 +15,8 @@ stylistic set's name. Instead new lookups are appended with ``fontTools.otlLib``
   alternate substitutions, each list holding the designer's glyph first: ``salt=1`` still gives the
   designer's glyph for every glyph it covers, and ours comes at index 2. ``aalt`` is extended the same
   way, so glyph palettes show the alternate.
+* **Feature variations.** Where a variable font's FeatureVariations swap a base for another form at
+  some locations (:func:`variation_forms`), the set and salt map that form to the alternate too.
 * Every new feature is added to **every** LangSys of every script: a feature only under ``DFLT`` passes
   OTS yet does nothing for Latin text. A font without GSUB (or without scripts) gets ``DFLT`` and
   ``latn``; one whose only script is ``math`` gets ``DFLT``, the script other text falls back to. ``sortFeatureList`` restores tag order and remaps every feature index afterwards.
@@ -138,6 +140,28 @@ def single_substitutions(gsub: ot.GSUB, record: ot.FeatureRecord) -> dict[str, s
                 for base, replacement in subtable.mapping.items():
                     mapping.setdefault(base, replacement)
     return mapping
+
+
+def variation_forms(gsub: ot.GSUB, alternates: Mapping[str, str], encoded: set[str]) -> dict[str, str]:
+    """``form -> alternate`` for each form a FeatureVariations substitution puts in a base's place.
+
+    A variable font may swap a glyph for another at some locations (``rvrn``, say a simpler dollar sign
+    at heavy weights, or any feature's lookups replaced by FeatureVariations); the shaper applies that
+    before the stylistic set, which then sees the form, not the base. Mapping the form to the base's
+    alternate too keeps the alternate reachable at every location. Only forms no character maps to:
+    an encoded glyph (a ``D`` standing in for ``B``) is text of its own and must not change.
+    """
+    variations = getattr(gsub, "FeatureVariations", None)
+    forms: dict[str, str] = {}
+    for record in variations.FeatureVariationRecord if variations else ():
+        for substitution in record.FeatureTableSubstitution.SubstitutionRecord:
+            for index in substitution.Feature.LookupListIndex:
+                for lookup_type, subtable in lookup_subtables(gsub.LookupList.Lookup[index]):
+                    if lookup_type == _SINGLE_SUBST:
+                        for base, form in subtable.mapping.items():
+                            if base in alternates and form not in alternates and form not in encoded:
+                                forms.setdefault(form, alternates[base])
+    return forms
 
 
 def _new_langsys() -> ot.LangSys:
@@ -549,9 +573,10 @@ def add_alternate_features(ttfont: TTFont, alternates: Mapping[str, str], concep
     """
     tag = first_free_set(font_feature_tags(ttfont))
     gsub = ensure_gsub(ttfont)
+    reached = {**alternates, **variation_forms(gsub, alternates, set((ttfont.getBestCmap() or {}).values()))}
     if tag is not None:
-        _add_stylistic_set(ttfont, gsub, tag, alternates, concept)
-    _add_salt(gsub, alternates)
+        _add_stylistic_set(ttfont, gsub, tag, reached, concept)
+    _add_salt(gsub, reached)
     sortFeatureList(gsub)
     ttfont["name"].addMultilingualName(
         {"en": marker_text(concept, list(alternates.values()))}, ttFont=ttfont, minNameID=256, mac=False
