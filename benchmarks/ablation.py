@@ -15,7 +15,7 @@ squeezes the tone weight's bump to the same place in the run as the paper's (ste
 
 Run by hand from the repository root (about a minute on 2 CPU cores)::
 
-    OMP_NUM_THREADS=1 .venv/bin/python benchmarks/ablation.py [--letters ABCRS] [--steps 150] [--strength 1]
+    OMP_NUM_THREADS=1 .venv/bin/python benchmarks/ablation.py [--letters ABCRS] [--steps 100] [--lr 1] [--scale 1]
 
 It prints one row per letter and configuration (top-1 letter, legibility, 4-way legibility, 4-way
 style) and the means.
@@ -117,7 +117,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--font", type=Path, default=FONT)
     parser.add_argument("--letters", default="ABCRS")
-    parser.add_argument("--steps", type=int, default=150)
+    parser.add_argument("--steps", type=int, default=100)
     parser.add_argument("--strength", type=float, nargs="+", default=[1.0])
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--lr", type=float, default=1.0, help="peak learning rate, 600 px canvas pixels (paper: 1)")
