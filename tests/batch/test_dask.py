@@ -104,3 +104,26 @@ def test_a_worker_killed_mid_group_is_replaced_and_the_group_resumes(cluster, se
     assert [e.get("resumed_from_step") for e in events].count(KILL_AT_STEP) == 1, events
     assert digests(tmp_path / "out") == expected and len(expected) == 2
     assert not any((tmp_path / "cache" / "checkpoints").iterdir())
+
+
+def test_a_scheduler_without_gpu_workers_or_none_at_all_is_one_line(tiny_model_dir, tmp_path, monkeypatch):
+    import socket
+
+    import wai_font.batch.executors as executors
+
+    jobs = jobs_file(tmp_path, tiny_model_dir)
+    with distributed.LocalCluster(n_workers=1, processes=False, protocol="tcp", dashboard_address=None) as plain:
+        address = plain.scheduler_address.removeprefix("tcp://")
+        result = batch(jobs, tmp_path / "out", tmp_path / "cache", "--executor", f"dask://{address}")
+    assert result.exit_code == 2 and result.stderr.strip().splitlines() == [
+        f"error: --executor dask://{address}: the scheduler has 1 workers, none offering a GPU resource; start one "
+        f"per GPU with `dask worker tcp://{address} --resources GPU=1 --nthreads 1`"]
+    with socket.socket() as probe:  # a port nobody listens on
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    monkeypatch.setattr(executors, "CONNECT_TIMEOUT_S", 1)
+    result = batch(jobs, tmp_path / "out", tmp_path / "cache", "--executor", f"dask://127.0.0.1:{port}")
+    lines = result.stderr.strip().splitlines()
+    assert result.exit_code == 2 and len(lines) == 1, result.stderr
+    assert lines[0].startswith(f"error: --executor dask://127.0.0.1:{port}: no Dask scheduler answers at ")
+    assert not (tmp_path / "out").exists()  # refused before any font was opened

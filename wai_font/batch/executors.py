@@ -133,14 +133,19 @@ def dask_local_executor(workers: int, setup: Callable[[], None] | None = None) -
 
 
 def dask_executor(address: str, setup: Callable[[], None] | None = None) -> Executor:
-    """The workers of the scheduler at ``address`` (``tcp://HOST:PORT``); every group asks for one GPU."""
-    distributed = _distributed()
+    """The workers of the scheduler at ``address`` (``tcp://HOST:PORT``); every group asks for one GPU.
+
+    It connects at once, so a scheduler that is not there, or has no GPU worker, is one line before
+    any font is opened.
+    """
+    client = connect(_distributed(), address)
 
     def execute(tasks: Sequence[GroupTask], plans: Mapping[int, BuildPlan]) -> Iterator[Outcome]:
-        if not tasks:
-            return
-        with connect(distributed, address) as client:
-            yield from _on_client(client, tasks, setup, dict(GPU))
+        try:
+            if tasks:
+                yield from _on_client(client, tasks, setup, dict(GPU))
+        finally:
+            client.close()
 
     return execute
 
