@@ -65,8 +65,8 @@ def test_base_dependencies_have_no_machine_learning_stack() -> None:
 
 
 def test_add_and_inspect_run_on_every_sample_font_without_torch_and_build_says_what_to_install(tmp_path: Path) -> None:
-    fonts = sorted(p for p in (ROOT / "sample_fonts").iterdir() if p.suffix in {".ttf", ".otf", ".ufo"})
-    assert len(fonts) == 4
+    fonts = sorted(p for p in (ROOT / "sample_fonts").iterdir() if p.suffix in {".ttf", ".otf", ".ufo", ".designspace"})
+    assert len(fonts) == 8
     commands, names = [], []
     for index, font in enumerate(fonts):
         source = open_font(font)
