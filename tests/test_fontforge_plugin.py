@@ -124,6 +124,9 @@ def test_import_alternate_adds_the_glyph_its_stylistic_set_and_salt(request, fix
     assert shape_names(out, "Bear", {"salt": 1})[0] == "B.bear"
     assert shape_names(out, "Bear", {"salt": 2})[0] == "B.cat"
     ttfont = TTFont(out)
+    if "aalt" in {r.FeatureTag for r in TTFont(font_path)["GSUB"].table.FeatureList.FeatureRecord}:
+        # Cantarell has aalt: FontForge rebuilt it (in its own order), and glyph palettes list both alternates.
+        assert {shape_names(out, "Bear", {"aalt": index})[0] for index in (1, 2)} == {"B.bear", "B.cat"}
     names = {r.FeatureTag: ttfont["name"].getDebugName(r.Feature.FeatureParams.UINameID)
              for r in ttfont["GSUB"].table.FeatureList.FeatureRecord if r.FeatureTag in (bear_set, cat_set)}
     assert names == {bear_set: "bear", cat_set: "cat"}
