@@ -15,6 +15,8 @@ from fontTools.ttLib import TTFont
 from fontTools.varLib import instancer
 
 from tests.fontio.helpers import freetype_coverage as ink
+from tests.fontio.test_specimen import DARK, b_end_px, bands, cells, needs_chromium, screenshot
+from wai_font.fontio.specimen import PAD_PX, WORD_SIZES
 from wai_font_cli.main import cli
 
 
@@ -32,16 +34,22 @@ def morph_build(font, out, model):
     return CliRunner().invoke(cli, args, catch_exceptions=False)
 
 
-@pytest.mark.parametrize("fixture", ["quicksand", "inter_vf"])
-def test_morph_axis_runs_from_the_letter_to_the_concept(request, fixture, tiny_model_dir, tmp_path):
-    import ots
-
-    source = request.getfixturevalue(fixture)
-    out = tmp_path / "Morph.ttf"
+@pytest.fixture(scope="module", params=["quicksand", "inter_vf"])
+def morphed(request, tiny_model_dir, tmp_path_factory):
+    """``(input, output)`` of a three-step build with --morph-axis, on a static and a variable TTF."""
+    source = request.getfixturevalue(request.param)
+    out = tmp_path_factory.mktemp("morph") / "Morph.ttf"
     result = morph_build(source, out, tiny_model_dir)
     assert result.exit_code == 0, result.output
+    return source, out
+
+
+def test_morph_axis_runs_from_the_letter_to_the_concept(morphed, tmp_path):
+    import ots
+
+    source, out = morphed
     assert ots.sanitize(str(out), str(tmp_path / "sanitized"), capture_output=True).returncode == 0
-    report = json.loads((tmp_path / "Morph.report.json").read_text())
+    report = json.loads(out.with_name("Morph.report.json").read_text())
     base = next(iter(report["output"]["alternates"]))
     alternate = report["output"]["alternates"][base]
     written = TTFont(out)
@@ -67,3 +75,22 @@ def test_morph_axis_on_cff_is_one_line(cantarell, tiny_model_dir, tmp_path):
     line, = [line for line in result.output.splitlines() if line]
     assert "--morph-axis" in line and "Cantarell-Regular.otf" in line
     assert not list(tmp_path.iterdir())
+
+
+@needs_chromium
+def test_chromium_animates_the_morph_axis(morphed, tmp_path):
+    """The specimen at MRPH 0, 50 and 100: the ss cell's B is the letter, between, and the concept."""
+    source, out = morphed
+    if "fvar" in TTFont(source):
+        pytest.skip("one input is enough for the browser; the static one shows MRPH alone")
+    page = out.with_name("Morph.specimen.html")
+    b_end = int(np.ceil(b_end_px(out, WORD_SIZES[0])))
+    drawn = {}
+    for value in (0, 50, 100):
+        letter_cell, alternate_cell = cells(screenshot(page, tmp_path, f"#MRPH={value}", f"mrph{value}.png"))
+        word = bands(letter_cell < DARK)[0]
+        drawn[value] = (letter_cell[word, PAD_PX - 4 : b_end], alternate_cell[word, PAD_PX - 4 : b_end])
+    letter = drawn[0][0]
+    differs = {value: np.abs(alternate - letter).sum() for value, (_, alternate) in drawn.items()}
+    assert differs[0] < 0.05 * differs[100], differs  # at 0 the alternate is drawn as the letter
+    assert differs[0] < differs[50] < differs[100], differs
