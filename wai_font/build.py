@@ -262,19 +262,16 @@ def build(config: BuildConfig, on_step: Callable[[StepReport], None] | None = No
         # 4. The font-unit outlines, optimised now or taken from the cache; in a variable font each one
         #    rides on every master of its base (cleaned only where static: cleanup is not compatible).
         contours_font = {name: list(entry.contours) for name, entry in zip(plan.names, entries)}
-        varying = varying_alternates(plan, loop, contours_font, config.morph_axis)
+        outlines, records = outlines_to_write(config, plan, loop, contours_font)
         # 5. The editable SVGs first: they survive a font that fails to write.
         for folder in {plan.paths.font.parent, plan.paths.proof.parent}:
             folder.mkdir(parents=True, exist_ok=True)
         for glyph, svg_path in zip(plan.glyphs, plan.paths.svgs):
-            record = ({"split_plan": varying[glyph.name][1], "location": [list(a) for a in plan.location]}
-                      if varying else None)
             svg = glyph_svg(contours_font[glyph.name], ascender=plan.font.metrics.ascender,
                             descender=plan.font.metrics.descender, advance=glyph.advance,
-                            name=plan.alternates[glyph.name], record=record)
+                            name=plan.alternates[glyph.name], record=records[glyph.name])
             atomic_write_bytes(svg_path, svg.encode())
-        written = _write_font(config, plan, {name: pair[0] for name, pair in varying.items()} if varying else
-                              outlines_to_write(config, plan.font, contours_font))
+        written = _write_font(config, plan, outlines)
         # 6. What was written, measured (never optimised) by the letter classifier, a HarfBuzz + FreeType
         #    proof captioned with the scores, and the browser specimen page.
         scores = _scores(written, plan.font.family)
@@ -301,21 +298,33 @@ def _scores(written: WriteReport, family: str) -> dict[str, GlyphScore | None]:
     return score_alternates(open_font(written.output), written.alternates, family)
 
 
-def outlines_to_write(config: BuildConfig, font: FontSource,
-                      contours: Mapping[str, Sequence[np.ndarray]]) -> dict[str, list[np.ndarray]]:
-    """The optimised outlines as the font gets them: simplified within ``config.simplify_em``."""
+def outlines_to_write(config: BuildConfig, plan: BuildPlan, loop: OptimizeConfig | None,
+                      contours: Mapping[str, Sequence[np.ndarray]],
+                      ) -> tuple[dict[str, list[np.ndarray] | VaryingOutline], dict[str, dict | None]]:
+    """The optimised outlines as the font gets them, and what each one's SVG records.
+
+    Static: simplified within ``config.simplify_em``, no record. Variable (or ``morph_axis``): the
+    outline at every master (:func:`varying_alternates`), and the split plan and location in the SVG,
+    so ``wai-font add`` can make it vary again. ``loop`` frames the canvas; None: the paper's.
+    """
     from wai_font.geometry import simplify_outline
 
-    tolerance = config.simplify_em * font.metrics.units_per_em
-    return {name: simplify_outline(outline, tolerance) for name, outline in contours.items()}
+    if plan.masters is not None:
+        from wai_font.optimize import OptimizeConfig
+
+        varying = varying_alternates(plan, loop or OptimizeConfig(), contours, config.morph_axis)
+        record = {"location": [list(axis) for axis in plan.location]}
+        return ({name: outline for name, (outline, _) in varying.items()},
+                {name: {"split_plan": split, **record} for name, (_, split) in varying.items()})
+    tolerance = config.simplify_em * plan.font.metrics.units_per_em
+    return ({name: simplify_outline(outline, tolerance) for name, outline in contours.items()},
+            dict.fromkeys(contours))
 
 
 def varying_alternates(plan: BuildPlan, loop: OptimizeConfig, contours_font: Mapping[str, Sequence[np.ndarray]],
                        morph_axis: bool = False) -> dict[str, tuple[VaryingOutline, SplitPlan]]:
     """Each optimised outline at every master (:func:`~wai_font.fontio.varying.carry_displacement`), with
-    the split plan that relates it to the base; empty for a static font."""
-    if plan.masters is None:
-        return {}
+    the split plan that relates it to the base; the plan must have the masters (a variable font)."""
     frames = [_frame(g, plan.font.metrics, loop.canvas_size) for g in plan.glyphs]
     varying = {}
     for glyph, masters, frame in zip(plan.glyphs, plan.masters, frames):

@@ -416,10 +416,13 @@ def write_font(font: FontPlan, contours: Mapping[str, Sequence[np.ndarray]], *, 
         source: FontSource = font.groups[0].plan.font
         for number, group in enumerate(font.groups):
             last = number == len(font.groups) - 1
-            suffix = {"ufo": ".ufo", "ttf": ".ttf", "otf": ".otf"}[source.format]
+            suffix = {"ufo": ".ufo", "ttf": ".ttf", "otf": ".otf", "designspace": ".designspace"}[source.format]
             target = font.output if last else Path(scratch) / f"concept{number}{suffix}"
             config = group.config
-            written = outlines_to_write(config, source, {n: contours[n] for n in group.plan.names})
+            if dry_run and group.plan.masters is not None:  # the bases themselves, varying as they do
+                written = dict(zip(group.plan.names, group.plan.masters))
+            else:
+                written, _ = outlines_to_write(config, group.plan, config.optimize, {n: contours[n] for n in group.plan.names})
             reports.append(write_alternates(source, config.concept, written, target,
                                             family_name=config.family_name, keep_family=config.keep_family,
                                             force=config.force or not last, dry_run=dry_run and last))
@@ -433,9 +436,11 @@ def _previews(font: FontPlan, reports: Sequence[WriteReport], contours: Mapping[
     first = font.groups[0].plan
     metrics = first.font.metrics
     for group, written in zip(font.groups, reports):
+        _, records = outlines_to_write(group.config, group.plan, group.config.optimize,
+                                       {n: contours[n] for n in group.plan.names})
         for glyph, path in zip(group.plan.glyphs, group.plan.paths.svgs):
             svg = glyph_svg(contours[glyph.name], ascender=metrics.ascender, descender=metrics.descender,
-                            advance=glyph.advance, name=written.alternates[glyph.name])
+                            advance=glyph.advance, name=written.alternates[glyph.name], record=records[glyph.name])
             atomic_write_bytes(path, svg.encode())
     features: dict[str, bool | int] = {r.feature_tag: True for r in reports if r.feature_tag} or {"salt": 1}
     texts, unencoded = zip(*(proof_text(g.config.concept, g.plan.glyphs) for g in font.groups))
