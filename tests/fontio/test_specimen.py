@@ -34,10 +34,10 @@ BODY_MARGIN_PX = 24  # the page's body margin: the left cell starts here, the ri
 DARK = 96  # samples are black; labels and headings are gray (#777, #999), never this dark
 
 
-def add_bear(font: Path, out: Path, tmp_path: Path) -> Path:
+def add_bear(font: Path, out: Path, tmp_path: Path, *extra: str) -> Path:
     svg = write_outline_svg(font, "B", tmp_path / f"{out.stem}.B.svg", amplitude=0.06)
     result = CliRunner().invoke(cli, ["add", str(font), "--glyph", "B", "--concept", "bear", "--outline", str(svg),
-                                      "-o", str(out), "--specimen"])
+                                      "-o", str(out), "--specimen", *extra])
     assert result.exit_code == 0, result.output
     return out
 
@@ -52,7 +52,9 @@ def quicksand_bear(quicksand: Path, tmp_path_factory: pytest.TempPathFactory) ->
 def inter_bear(tmp_path_factory: pytest.TempPathFactory) -> Path:
     folder = tmp_path_factory.mktemp("specimen_vf")
     source = Path(__file__).resolve().parents[2] / "sample_fonts" / "InterSubset-Roman.var.ttf"
-    return add_bear(source, folder / "InterBear.ttf", folder)
+    # Drawn at the default and at the Black master: the alternate varies along wght (issue 7).
+    black = write_outline_svg(source, "B", folder / "B.black.svg", amplitude=0.06, master=(("wght", 1.0),))
+    return add_bear(source, folder / "InterBear.ttf", folder, "--outline-master", f"wght=900={black}")
 
 
 def screenshot(page: Path, tmp_path: Path, fragment: str = "", name: str = "shot.png") -> np.ndarray:
@@ -147,7 +149,7 @@ def test_chromium_draws_the_alternate_only_where_b_is(quicksand_bear: Path, tmp_
 
 @needs_chromium
 def test_chromium_varies_the_letters_with_the_weight_slider(inter_bear: Path, tmp_path: Path) -> None:
-    """issue 7: the base letters follow wght; the alternate `wai-font add` writes is static for now."""
+    """The base letters follow wght, and so does the alternate drawn at the default and Black masters."""
     page = inter_bear.with_name("InterBear.specimen.html")
     thin_left, thin_right = cells(screenshot(page, tmp_path, "#wght=100", "thin.png"))
     black_left, black_right = cells(screenshot(page, tmp_path, "#wght=900", "black.png"))
@@ -159,11 +161,11 @@ def test_chromium_varies_the_letters_with_the_weight_slider(inter_bear: Path, tm
     ear_thin = (255 - thin_right[word_thin, b_end + 4 :]).sum()
     ear_black = (255 - black_right[word_black, b_end + 4 :]).sum()
     assert ear_black > 2 * ear_thin, "the ss cell's base letters do not follow wght"
-    # The alternate itself: `wai-font add` writes one static outline into a variable font (it warns so),
-    # so its ink is the same at both ends of the axis. When alternates vary (issue 7), this becomes `>`.
+    # The alternate itself varies: drawn at wght 900 from its Black drawing, at 100 from its default one
+    # (no drawing below the default: the alternate's thinnest is its default).
     alt_thin = (255 - thin_right[:, PAD_PX - 4 : b_end][word_thin]).sum()
     alt_black = (255 - black_right[:, PAD_PX - 4 : b_end][word_black]).sum()
-    assert alt_black == pytest.approx(alt_thin, rel=0.02)
+    assert alt_black > 1.3 * alt_thin
 
 
 def test_build_writes_the_specimen_and_scores_into_report_and_proof(quicksand: Path, tmp_path: Path) -> None:
