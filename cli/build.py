@@ -49,6 +49,8 @@ def deterministic_torch() -> None:
 @click.command("build")
 @click.argument("font", type=click.Path(path_type=Path), required=False)
 @click.option("--concept", help="What the glyphs should depict, e.g. bear.")
+@click.option("--word", help="Optimise every letter of the word, each on its own, into the concept's set; the proof shows "
+                             "the word with each letter replaced and with all. Gives --glyphs and --concept unless given.")
 @click.option("--glyphs", multiple=True, callback=_glyph_list,
               help="Characters or glyph names, comma separated: B or B,E,A.")
 @click.option("-o", "--output", type=click.Path(path_type=Path), help="Output font [FamilyConcept-Style.ext].")
@@ -95,7 +97,7 @@ def deterministic_torch() -> None:
               help="Build again from a build's .report.json (every setting in it); options given here override it.")
 @click.option("--force", is_flag=True, help="Replace existing output files.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress output (batch use).")
-def build(font: Path, concept: str, glyphs: tuple[str, ...], output: Path | None, family_name: str | None,
+def build(font: Path, concept: str, word: str | None, glyphs: tuple[str, ...], output: Path | None, family_name: str | None,
           keep_family: bool, face: int | None, location_text: str | None, vary: str, morph_axis: bool, model: str | None, allow_pickle: bool, steps: int, seed: int, device: str,
           precision: str, preview_dir: Path | None, prompt: str | None, negative_prompt: str, guidance_scale: float,
           lr: float, acap_weight: float, tone_weight: float, augment_fill: float, views: int, simplify_em: float,
@@ -107,6 +109,9 @@ def build(font: Path, concept: str, glyphs: tuple[str, ...], output: Path | None
     from wai_font.extras import require_generate
     from wai_font.model_source import DEFAULT_MODEL
 
+    if word:
+        glyphs = glyphs or tuple(dict.fromkeys(char for char in word if not char.isspace()))
+        concept = concept or word.lower()
     if recipe is None:
         _require(font=font, concept=concept, glyphs=glyphs)
     if not quiet:
@@ -120,7 +125,7 @@ def build(font: Path, concept: str, glyphs: tuple[str, ...], output: Path | None
                           keep_family=keep_family, preview_dir=preview_dir, face=face, model=model or DEFAULT_MODEL, allow_pickle=allow_pickle,
                           prompt=prompt, negative_prompt=negative_prompt, seed=seed, device=device,
                           precision=precision, force=force, checkpoint_every=checkpoint_every, resume=resume,
-                          simplify_em=simplify_em, location=location, vary=vary, morph_axis=morph_axis,
+                          simplify_em=simplify_em, location=location, vary=vary, morph_axis=morph_axis, word=word,
                           cache=None if no_cache else cache_dir or default_cache_dir())
     if recipe is not None:
         checked = _from_report(recipe, checked)

@@ -38,7 +38,7 @@ from wai_font.errors import ConfigError, GlyphError, WaiFontError, check_number
 from wai_font.fontio import (CubicGlyph, FontMetrics, FontSource, WriteReport, atomic_write_bytes, check_output_kind,
                              check_output_path, open_font, read_glyph, resolve_glyph, write_alternates)
 from wai_font.fontio.naming import alternate_glyph_name, check_family_options, concept_suffix, default_output_path
-from wai_font.fontio.proof import proof_image, save_png
+from wai_font.fontio.proof import proof_image, save_png, word_proof_image
 from wai_font.fontio.specimen import write_specimen
 from wai_font.fontio.morph import check_morphable, with_morph
 from wai_font.fontio.varying import SplitPlan, apply_split_plan, carry_displacement, interpolate_masters, stroke_weight
@@ -118,6 +118,8 @@ class BuildConfig:
     carries the displacement to every master; ``joint`` renders every master in the same guidance batch,
     moved by one shared displacement, so the concept reads at the extremes too (a batch as many times
     larger as the font has masters)."""
+    word: str | None = None
+    """The word the glyphs come from (``--word Bear``): the proof shows it with each letter replaced and with all."""
     morph_axis: bool = False
     """Add the private axis MRPH (0 the letter, 100 the concept drawing) along which only the alternates
     vary (:mod:`wai_font.fontio.morph`); TrueType outlines only."""
@@ -277,9 +279,10 @@ def build(config: BuildConfig, on_step: Callable[[StepReport], None] | None = No
         scores = _scores(written, plan.font.family)
         features = {written.feature_tag: True} if written.feature_tag else {"salt": 1}
         text, unencoded = proof_text(config.concept, plan.glyphs)
-        proof = proof_image(Path(written.output), text, features, label=config.concept,
-                            glyphs=[(name, written.alternates[name]) for name in unencoded],
-                            notes=[score_caption(score) for score in scores.values() if score])
+        proof = (word_proof_image(Path(written.output), config.word, written.alternates) if config.word else
+                 proof_image(Path(written.output), text, features, label=config.concept,
+                             glyphs=[(name, written.alternates[name]) for name in unencoded],
+                             notes=[score_caption(score) for score in scores.values() if score]))
         save_png(proof, plan.paths.proof)
         write_specimen(Path(written.output), plan.paths.specimen, config.concept)
     # 7. The report, last: it holds every timing.

@@ -43,7 +43,7 @@ from PIL import Image
 from wai_font.errors import ConfigError, InputFontError
 from wai_font.fontio.output import atomic_write_bytes
 
-__all__ = ["compile_ufo_for_preview", "proof_image", "save_png"]
+__all__ = ["compile_ufo_for_preview", "proof_image", "save_png", "word_proof_image"]
 
 
 @dataclass(frozen=True)
@@ -173,8 +173,13 @@ def _render_line(
     features: Mapping[str, bool | int],
     size_px: int,
     glyphs: Sequence[int] = (),
+    swap: Mapping[int, int] | None = None,
 ) -> _Line:
-    """Shape ``text`` with HarfBuzz, append ``glyphs`` (ids, unshaped) and render all with FreeType."""
+    """Shape ``text`` with HarfBuzz, append ``glyphs`` (ids, unshaped) and render all with FreeType.
+
+    ``swap`` replaces the glyph at a position of the shaped run by another id, keeping its place (an
+    alternate has its base's advance and positioning): one letter of a word shown replaced.
+    """
     buffer = hb.Buffer()
     buffer.add_str(text)
     buffer.guess_segment_properties()
@@ -182,6 +187,8 @@ def _render_line(
     placed = [(info.codepoint, pos.x_advance, pos.x_offset, pos.y_offset)
               for info, pos in zip(buffer.glyph_infos, buffer.glyph_positions or ())]
     placed += [(glyph, hb_font.get_glyph_h_advance(glyph), 0, 0) for glyph in glyphs]
+    for index, glyph in (swap or {}).items():
+        placed[index] = (glyph, *placed[index][1:])
 
     px_per_unit = size_px / ft_face.units_per_EM
     ft_face.set_pixel_sizes(0, size_px)
@@ -323,6 +330,47 @@ def proof_image(
         for caption_line, offset in zip(stacks[block], offsets[block]):
             _stamp(ink, caption_line, margin - left, block_top + offset)
         _stamp(ink, line, margin - left, block_top + caption_height - line_top)
+    return Image.fromarray(255 - ink, mode="L")
+
+
+def word_proof_image(font_path: Path, word: str, alternates: Mapping[str, str], *, size_px: int = 120) -> Image.Image:
+    """The word as the paper shows it: as typed, with each single letter replaced, and with all replaced.
+
+    Each row is the word shaped by HarfBuzz with default features; a row swaps the glyph of one letter
+    (or of every letter) for its alternate in place, so the designer sees which replacements read best.
+    A small caption in the font names each row (``default``, ``B.bear``, ``all``).
+
+    Raises:
+        InputFontError: the file cannot be read or is not a font.
+        ConfigError: an empty word, or no letter of it has an alternate in ``alternates`` (base -> name).
+    """
+    if not word:
+        raise ConfigError("The proof word is empty; pass the word to show.")
+    hb_font, ft_face = _open_font(font_path)
+    buffer = hb.Buffer()
+    buffer.add_str(word)
+    buffer.guess_segment_properties()
+    hb.shape(hb_font, buffer, {})
+    ids = {hb_font.get_glyph_from_name(base): hb_font.get_glyph_from_name(alt) for base, alt in alternates.items()}
+    spots = {i: ids[info.codepoint] for i, info in enumerate(buffer.glyph_infos) if ids.get(info.codepoint)}
+    if not spots:
+        raise ConfigError(f"No letter of {word!r} has an alternate in {Path(font_path).name} to show.")
+    rows = [("default", {})] + [(hb_font.glyph_to_string(glyph), {i: glyph}) for i, glyph in spots.items()]
+    rows += [("all", spots)] if len(spots) > 1 else []
+    caption_px = max(12, size_px // 5)
+    margin, gap = max(4, size_px // 4), max(2, size_px // 10)
+    lines = [(_render_line(hb_font, ft_face, name, {}, caption_px), _render_line(hb_font, ft_face, word, {}, size_px, swap=swap))
+             for name, swap in rows]
+    left = min(min(c.left, t.left) for c, t in lines)
+    width = max(max(c.right, t.right) for c, t in lines) - left + 2 * margin
+    heights = [(c.bottom - c.top) * (not c.has_missing_glyphs) + gap + t.bottom - t.top for c, t in lines]
+    ink = np.zeros((sum(heights) + margin * (len(lines) + 1), width), dtype=np.uint8)
+    top = margin
+    for (caption_line, text_line), height in zip(lines, heights):
+        if not caption_line.has_missing_glyphs:
+            _stamp(ink, caption_line, margin - left, top - caption_line.top)
+        _stamp(ink, text_line, margin - left, top + height - text_line.bottom)
+        top += height + margin
     return Image.fromarray(255 - ink, mode="L")
 
 
