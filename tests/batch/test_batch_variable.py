@@ -46,3 +46,14 @@ def test_batch_writes_varying_alternates(tiny_model_dir, tmp_path):
             assert ink(binary, alternate, 900.0).sum() > 1.3 * ink(binary, alternate, 400.0).sum()
             assert_interpolatable(binary, base, alternate)
             assert read_svg_record(written.with_name(f"{written.stem}.{alternate}.svg"))["split_plan"]
+
+
+def test_a_location_outside_the_axis_names_the_manifest_key(tiny_model_dir, tmp_path):
+    body = f'[[fonts]]\npath = "{SAMPLES / "InterSubset-Roman.var.ttf"}"\nlocation = "wght=1000"\nvary = "joint"\n' \
+           '[fonts.concepts]\nbear = "B"\n'
+    jobs = manifest(tmp_path, tiny_model_dir, body)
+    result = CliRunner().invoke(cli, ["batch", str(jobs), "--out", str(tmp_path / "out"), "-q"])
+    assert result.exit_code != 0
+    line, = [line for line in result.output.splitlines() if line]
+    assert "location" in line and "--location" not in line and "100..900" in line
+    assert not (tmp_path / "out").exists() or not list((tmp_path / "out").iterdir())

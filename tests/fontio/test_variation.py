@@ -292,9 +292,9 @@ def test_location_goes_through_avar(tmp_path):
 @pytest.mark.parametrize(
     ("text", "words"),
     [
-        ("opsz=12", ["--location", "'opsz'", "wght"]),
-        ("wght=1000", ["--location", "wght=1000", "100..900"]),
-        ("wght=50", ["--location", "wght=50", "100..900"]),
+        ("opsz=12", ["location", "'opsz'", "wght"]),
+        ("wght=1000", ["location", "wght=1000", "100..900"]),
+        ("wght=50", ["location", "wght=50", "100..900"]),
     ],
 )
 def test_bad_locations_say_what_to_do(inter_vf, text, words):
@@ -308,11 +308,11 @@ def test_bad_locations_say_what_to_do(inter_vf, text, words):
 def test_malformed_location_is_one_line(text):
     with pytest.raises(ConfigError) as caught:
         parse_location(text)
-    assert "\n" not in str(caught.value) and "--location" in str(caught.value)
+    assert "\n" not in str(caught.value) and "location" in str(caught.value)
 
 
 def test_location_on_a_static_font(quicksand):
-    with pytest.raises(ConfigError, match="not a variable font.*leave out --location"):
+    with pytest.raises(ConfigError, match="not a variable font.*leave out location"):
         normalize_location(open_font(quicksand), {"wght": 700})
 
 

@@ -50,6 +50,7 @@ from wai_font.fontio import FontSource, WriteReport, atomic_write_bytes, open_fo
 from wai_font.fontio.naming import default_output_path
 from wai_font.fontio.proof import proof_image, save_png
 from wai_font.fontio.svg import glyph_svg
+from wai_font.fontio.variation import parse_location
 
 log = logging.getLogger(__name__)
 
@@ -183,6 +184,7 @@ def _plan_font(entry: FontEntry, out: Path | None, cache: GlyphCache | None, for
             face=options.get("face"), force=force or bool(options.get("force", False)),  # type: ignore[arg-type]
             cache=cache.folder if cache else None,
             checkpoint_every=options.get("checkpoint_every", CHECKPOINT_EVERY),  # type: ignore[arg-type]
+            location=tuple(sorted(parse_location(str(options["location"])).items())) if "location" in options else (),
             **{k: v for k, v in options.items() if k in _BUILD_FIELDS})  # type: ignore[arg-type]
         groups.append(GroupPlan(where=f"{entry.where}.concepts.{concept}", config=config, plan=check_build(config)))
     plan = FontPlan(entry=entry, output=output, groups=groups)
@@ -191,7 +193,8 @@ def _plan_font(entry: FontEntry, out: Path | None, cache: GlyphCache | None, for
     return plan
 
 
-_BUILD_FIELDS = ("model", "allow_pickle", "seed", "device", "precision", "prompt", "negative_prompt")
+_BUILD_FIELDS = ("model", "allow_pickle", "seed", "device", "precision", "prompt", "negative_prompt", "vary",
+                 "morph_axis")
 """Manifest options that are BuildConfig fields under their own name."""
 
 
@@ -425,7 +428,8 @@ def write_font(font: FontPlan, contours: Mapping[str, Sequence[np.ndarray]], *, 
                 written, _ = outlines_to_write(config, group.plan, config.optimize, {n: contours[n] for n in group.plan.names})
             reports.append(write_alternates(source, config.concept, written, target,
                                             family_name=config.family_name, keep_family=config.keep_family,
-                                            force=config.force or not last, dry_run=dry_run and last))
+                                            force=config.force or not last, dry_run=dry_run and last,
+                                            morph_axis=config.morph_axis and number == 0))
             if not last:
                 source = open_font(target)
     return reports

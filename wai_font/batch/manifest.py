@@ -87,12 +87,13 @@ OPTIONS: dict[str, Check] = {
     "precision": _choice("auto", "fp32", "fp16", "bf16"), "preview_dir": _text, "prompt": _text,
     "negative_prompt": _text, "guidance_scale": _number(), "lr": _number(), "acap_weight": _number(),
     "tone_weight": _number(), "augment_fill": _number(0.0, 1.0), "views": _integer(1), "force": _flag,
-    "checkpoint_every": _integer(0),
+    "checkpoint_every": _integer(0), "location": _text, "vary": _choice("plain", "joint"), "morph_axis": _flag,
 }
 """The build options a manifest may set, by key, with their checks (build's own ranges)."""
 NOT_BATCH = {"output": "each font's output is named as build names it (use --out DIR for one folder)",
              "resume": "a batch resumes from its cache by itself", "quiet": "use `wai-font batch --quiet`", "concept": "concepts go in [fonts.concepts]",
-             "glyphs": "glyphs go in [fonts.concepts], as concept = \"B,e\""}
+             "glyphs": "glyphs go in [fonts.concepts], as concept = \"B,e\"",
+             "word": "a word's letters go in [fonts.concepts], as bear = \"B,e,a,r\""}
 FIELDS = {"family": "family_name", "tone_weight": "tone_peak", "augment_fill": "fill"}
 """Manifest keys whose config field (BuildConfig, OptimizeConfig, AugmentConfig) has another name."""
 _KEYS = {field: key for key, field in FIELDS.items()}

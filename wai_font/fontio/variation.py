@@ -95,8 +95,8 @@ def parse_location(text: str) -> dict[str, float]:
         match = _PAIR_RE.match(item)
         if match is None:
             raise ConfigError(
-                f"--location {text!r} is not a list of axis=value pairs ({item.strip()!r} is not); "
-                "write it like wght=700,opsz=12."
+                f"{{field:location}} {text!r} is not a list of axis=value pairs ({item.strip()!r} is not); "
+                "write it like wght=700,opsz=12.", option="location"
             )
         tag, value = match.group(1), match.group(2)
         try:
@@ -104,9 +104,9 @@ def parse_location(text: str) -> dict[str, float]:
         except ValueError:
             number = math.nan
         if not math.isfinite(number):
-            raise ConfigError(f"--location {tag}={value} is not a finite number; write it like {tag}=700.")
+            raise ConfigError(f"{{field:location}} {tag}={value} is not a finite number; write it like {tag}=700.", option="location")
         if tag in location:
-            raise ConfigError(f"--location names the axis {tag!r} twice; give each axis once.")
+            raise ConfigError(f"{{field:location}} names the axis {tag!r} twice; give each axis once.", option="location")
         location[tag] = number
     return location
 
@@ -154,22 +154,22 @@ def normalize_location(font: FontSource, user: Mapping[str, float]) -> AxisLocat
     axes, maps = _font_axes(font)
     if not axes:
         raise ConfigError(
-            f"--location {_location_text(user)} was given, but {font.path.name} is not a variable font (it has no "
-            "axes); leave out --location."
+            f"{{field:location}} {_location_text(user)} was given, but {font.path.name} is not a variable font (it has no "
+            "axes); leave out {field:location}.", option="location"
         )
     by_tag = {tag: (low, default, high) for tag, low, default, high in axes}
     location = []
     for tag, value in user.items():
         if tag not in by_tag:
             raise ConfigError(
-                f"--location names the axis {tag!r}, which {font.path.name} does not have; its axes are "
-                f"{', '.join(by_tag)}: use one of those."
+                f"{{field:location}} names the axis {tag!r}, which {font.path.name} does not have; its axes are "
+                f"{', '.join(by_tag)}: use one of those.", option="location"
             )
         low, default, high = by_tag[tag]
         if not low <= value <= high:
             raise ConfigError(
-                f"--location {tag}={value:g} is outside the {tag} axis of {font.path.name} ({low:g}..{high:g}); "
-                "give a value in that range."
+                f"{{field:location}} {tag}={value:g} is outside the {tag} axis of {font.path.name} ({low:g}..{high:g}); "
+                "give a value in that range.", option="location"
             )
         normalised = _to_16_16(normalizeValue(value, (low, default, high)))
         if tag in maps:
