@@ -46,6 +46,7 @@ def test_batch_writes_varying_alternates(tiny_model_dir, tmp_path):
             assert ink(binary, alternate, 900.0).sum() > 1.3 * ink(binary, alternate, 400.0).sum()
             assert_interpolatable(binary, base, alternate)
             assert read_svg_record(written.with_name(f"{written.stem}.{alternate}.svg"))["split_plan"]
+            assert glyph["scores"]["letter"] == char and 0.0 <= glyph["scores"]["legibility"] <= 1.0
 
 
 def test_a_location_outside_the_axis_names_the_manifest_key(tiny_model_dir, tmp_path):

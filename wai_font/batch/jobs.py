@@ -446,26 +446,33 @@ def _previews(font: FontPlan, reports: Sequence[WriteReport], contours: Mapping[
             svg = glyph_svg(contours[glyph.name], ascender=metrics.ascender, descender=metrics.descender,
                             advance=glyph.advance, name=written.alternates[glyph.name], record=records[glyph.name])
             atomic_write_bytes(path, svg.encode())
+    from wai_font.evaluate import score_alternates, score_caption
+
+    # Every concept's alternates measured by the shipped letter classifier, as `build` measures its own.
+    written_font = open_font(font.output)
+    scores = [score_alternates(written_font, r.alternates, first.font.family) for r in reports]
     features: dict[str, bool | int] = {r.feature_tag: True for r in reports if r.feature_tag} or {"salt": 1}
     texts, unencoded = zip(*(proof_text(g.config.concept, g.plan.glyphs) for g in font.groups))
     pairs = [(name, r.alternates[name]) for r, names in zip(reports, unencoded) for name in names]
     image = proof_image(font.output, " ".join(t for t in texts if t), features,
-                        label=" + ".join(g.config.concept for g in font.groups), glyphs=pairs)
+                        label=" + ".join(g.config.concept for g in font.groups), glyphs=pairs,
+                        notes=[score_caption(score) for group in scores for score in group.values() if score])
     save_png(image, first.paths.proof)
     report = {"font": str(font.entry.font), "entry": font.entry.where, "output": str(font.output),
-              "concepts": {g.config.concept: _group_report(g, r) for g, r in zip(font.groups, reports)},
+              "concepts": {g.config.concept: _group_report(g, r, s) for g, r, s in zip(font.groups, reports, scores)},
               "warnings": sorted({w for r in reports for w in r.warnings})}
     atomic_write_bytes(first.paths.report, (json.dumps(report, indent=2, default=str) + "\n").encode())
 
 
-def _group_report(group: GroupPlan, written: WriteReport) -> dict[str, object]:
+def _group_report(group: GroupPlan, written: WriteReport, scores: Mapping[str, object]) -> dict[str, object]:
     from dataclasses import asdict
 
     config = asdict(replace(group.config, glyphs=list(group.config.glyphs)))  # type: ignore[arg-type]
     return {"feature_tag": written.feature_tag, "cached": group.cached, "seconds": round(group.seconds, 3),
             "config": config,
             "glyphs": {name: {"alternate": written.alternates[name], "key": key, "acap_final": e.acap_final,
-                              "tone_final": e.tone_final, "steps": e.steps, "skipped_steps": e.skipped_steps}
+                              "tone_final": e.tone_final, "steps": e.steps, "skipped_steps": e.skipped_steps,
+                              "scores": asdict(scores[name]) if scores.get(name) else None}
                        for name, key, e in zip(group.plan.names, group.keys or [None] * len(group.entries),
                                                group.entries) if e}}
 
