@@ -72,6 +72,9 @@ def deterministic_torch() -> None:
               help="Read .bin (pickle) weights of a model folder without safetensors; pickles can run code.")
 @click.option("--steps", type=click.IntRange(min=1), default=500, show_default=True, help="Optimisation steps.")
 @click.option("--seed", type=int, default=0, show_default=True, help="Seed of every random choice.")
+@click.option("--candidates", type=int, default=1, show_default=True,
+              help="Candidates per glyph in the same batch, written best first (legibility, then style): "
+                   "the best in the stylistic set, all as salt 1..N.")
 @click.option("--device", type=click.Choice(["auto", "cpu", "cuda"]), default="auto", show_default=True)
 @click.option("--precision", type=click.Choice(["auto", "fp32", "fp16", "bf16"]), default="auto",
               show_default=True, help="auto: fp16 on CUDA, fp32 on CPU; bf16: bf16 autocast (fast on recent CPUs).")
@@ -98,7 +101,7 @@ def deterministic_torch() -> None:
 @click.option("--force", is_flag=True, help="Replace existing output files.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress output (batch use).")
 def build(font: Path, concept: str, word: str | None, glyphs: tuple[str, ...], output: Path | None, family_name: str | None,
-          keep_family: bool, face: int | None, location_text: str | None, vary: str, morph_axis: bool, model: str | None, allow_pickle: bool, steps: int, seed: int, device: str,
+          keep_family: bool, face: int | None, location_text: str | None, vary: str, morph_axis: bool, model: str | None, allow_pickle: bool, steps: int, seed: int, candidates: int, device: str,
           precision: str, preview_dir: Path | None, prompt: str | None, negative_prompt: str, guidance_scale: float,
           lr: float, acap_weight: float, tone_weight: float, augment_fill: float, views: int, simplify_em: float,
           checkpoint_every: int,
@@ -123,7 +126,7 @@ def build(font: Path, concept: str, word: str | None, glyphs: tuple[str, ...], o
         location = tuple(sorted(parse_location(location_text).items()))
     checked = BuildConfig(font=font, concept=concept, glyphs=glyphs, output=output, family_name=family_name,
                           keep_family=keep_family, preview_dir=preview_dir, face=face, model=model or DEFAULT_MODEL, allow_pickle=allow_pickle,
-                          prompt=prompt, negative_prompt=negative_prompt, seed=seed, device=device,
+                          prompt=prompt, negative_prompt=negative_prompt, seed=seed, candidates=candidates, device=device,
                           precision=precision, force=force, checkpoint_every=checkpoint_every, resume=resume,
                           simplify_em=simplify_em, location=location, vary=vary, morph_axis=morph_axis, word=word,
                           cache=None if no_cache else cache_dir or default_cache_dir())

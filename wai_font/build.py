@@ -123,6 +123,10 @@ class BuildConfig:
     morph_axis: bool = False
     """Add the private axis MRPH (0 the letter, 100 the concept drawing) along which only the alternates
     vary (:mod:`wai_font.fontio.morph`); TrueType outlines only."""
+    candidates: int = 1
+    """Candidates per glyph, optimised in the same batch (each its own noise, timesteps and views) and
+    written best first by legibility, then style: the best is the alternate in the stylistic set and
+    ``salt`` 1, the others ``B.bear.2``, ``B.bear.3`` at the next salt values; binary outputs only."""
 
     def __post_init__(self) -> None:
         # Each wrong value is one ConfigError naming its field (the command line shows its flag for it).
@@ -132,6 +136,7 @@ class BuildConfig:
                 raise ConfigError(f"{{field:{name}}} {getattr(self, name)!r} is not one of {', '.join(choices)}",
                                   option=name)
         check_number("seed", self.seed, integer=True)
+        check_number("candidates", self.candidates, low=1, integer=True)
         check_number("checkpoint_every", self.checkpoint_every, low=0, integer=True)
         check_number("simplify_em", self.simplify_em, low=0, hint="0 keeps the optimiser's points")
         if self.face is not None:
@@ -202,6 +207,10 @@ def check_build(config: BuildConfig) -> BuildPlan:
     location, masters = (), None
     if config.morph_axis:
         check_morphable(font)
+    if config.candidates > 1 and font.format in ("ufo", "designspace"):
+        raise ConfigError(f"{{field:candidates}} {config.candidates}: further candidates are written into binary fonts "
+                          f"only, and {font.path.name} is a {font.format} source; build from a .ttf/.otf or leave it out",
+                          path=font.path, option="candidates")
     if config.vary == "joint" and not font.is_variable:
         raise ConfigError(f"{{field:vary}} joint optimises the masters of a variable font together; {font.path.name} is "
                           "static: leave it out", path=font.path, option="vary")
@@ -215,14 +224,15 @@ def check_build(config: BuildConfig) -> BuildPlan:
     needs_model = config.optimize is None or config.optimize.sds_weight != 0
     model = check_model_source(config.model, allow_pickle=config.allow_pickle) if needs_model else None
     fingerprint = content_fingerprint(font.path, config.face, names, config.concept)
-    checkpoint = (read_checkpoint(paths.checkpoint, input_fingerprint=fingerprint, glyphs=len(names))
-                  if config.resume else None)
+    checkpoint = (read_checkpoint(paths.checkpoint, input_fingerprint=fingerprint,
+                                  glyphs=len(names) * config.candidates) if config.resume else None)
     with _folders(paths.font.parent, paths.proof.parent):
         outlines = ({n: with_morph(m, [k.contours for k in m.masters]) if config.morph_axis else m
                      for n, m in zip(names, masters)} if masters else {g.name: g.contours for g in glyphs})
+        more = {name: [outline] * (config.candidates - 1) for name, outline in outlines.items()}
         trial = write_alternates(font, config.concept, outlines, paths.font,
                                  family_name=config.family_name, keep_family=config.keep_family, force=config.force,
-                                 dry_run=True, morph_axis=config.morph_axis)
+                                 dry_run=True, morph_axis=config.morph_axis, more=more)
     return BuildPlan(font=font, names=names, glyphs=glyphs, paths=paths, alternates=dict(trial.alternates),
                      model=model, input_fingerprint=fingerprint, checkpoint=checkpoint, masters=masters,
                      location=location)
@@ -242,7 +252,8 @@ def build(config: BuildConfig, on_step: Callable[[StepReport], None] | None = No
         loop = config.optimize or OptimizeConfig()
         device = resolve_device(config.device)
         settings = _settings_fingerprint(config, loop)
-        resume = (_resume_state(plan.checkpoint, settings, loop.steps, canvas_outlines(plan, loop, device)[1], device)
+        resume = (_resume_state(plan.checkpoint, settings, loop.steps,
+                                _repeat(canvas_outlines(plan, loop, device)[1], config.candidates), device)
                   if plan.checkpoint else None)
         keys = glyph_cache_keys(config, loop, plan, device) if config.cache else None
         entries = all_cached(GlyphCache(config.cache), keys) if config.cache and keys else None
@@ -259,12 +270,17 @@ def build(config: BuildConfig, on_step: Callable[[StepReport], None] | None = No
             entries, history = optimise_group(config, plan, loop, guidance, device, resume=resume, on_step=on_step,
                                               on_checkpoint=save_checkpoint)
         if config.cache and keys:
-            store_group(GlyphCache(config.cache), keys, entries, plan.names, config.concept)
+            store_group(GlyphCache(config.cache), keys, entries, _repeat(plan.names, config.candidates), config.concept)
     with _timed(timings, "write_s"):
         # 4. The font-unit outlines, optimised now or taken from the cache; in a variable font each one
         #    rides on every master of its base (cleaned only where static: cleanup is not compatible).
+        #    With --candidates, each glyph's candidates best first; the best is the alternate.
+        ranked = ranked_candidates(config, plan, loop, entries)
+        entries = [ranked[name][0].entry for name in plan.names]
         contours_font = {name: list(entry.contours) for name, entry in zip(plan.names, entries)}
-        outlines, records = outlines_to_write(config, plan, loop, contours_font)
+        outlines = {name: ranked[name][0].outline for name in plan.names}
+        records = {name: ranked[name][0].record for name in plan.names}
+        more = {name: [c.outline for c in ranked[name][1:]] for name in plan.names} if config.candidates > 1 else None
         # 5. The editable SVGs first: they survive a font that fails to write.
         for folder in {plan.paths.font.parent, plan.paths.proof.parent}:
             folder.mkdir(parents=True, exist_ok=True)
@@ -273,7 +289,7 @@ def build(config: BuildConfig, on_step: Callable[[StepReport], None] | None = No
                             descender=plan.font.metrics.descender, advance=glyph.advance,
                             name=plan.alternates[glyph.name], record=records[glyph.name])
             atomic_write_bytes(svg_path, svg.encode())
-        written = _write_font(config, plan, outlines)
+        written = _write_font(config, plan, outlines, more)
         # 6. What was written, measured (never optimised) by the letter classifier, a HarfBuzz + FreeType
         #    proof captioned with the scores, and the browser specimen page.
         scores = _scores(written, plan.font.family)
@@ -286,7 +302,7 @@ def build(config: BuildConfig, on_step: Callable[[StepReport], None] | None = No
         save_png(proof, plan.paths.proof)
         write_specimen(Path(written.output), plan.paths.specimen, config.concept)
     # 7. The report, last: it holds every timing.
-    report = _report(config, loop, plan, written, entries, history, cached, timings, device, scores)
+    report = _report(config, loop, plan, written, entries, history, cached, timings, device, scores, ranked)
     atomic_write_bytes(plan.paths.report, (json.dumps(report, indent=2, default=str) + "\n").encode())
     plan.paths.checkpoint.unlink(missing_ok=True)
     return BuildResult(font=Path(written.output), svgs=plan.paths.svgs, proof=plan.paths.proof,
@@ -324,6 +340,59 @@ def outlines_to_write(config: BuildConfig, plan: BuildPlan, loop: OptimizeConfig
             dict.fromkeys(contours))
 
 
+@dataclass(frozen=True)
+class Candidate:
+    """One optimised outline of a glyph (``--candidates``), as the font gets it, and how it scored."""
+
+    index: int
+    """Its place among the glyph's copies in the batch (0-based)."""
+    entry: GlyphEntry
+    outline: list[np.ndarray] | VaryingOutline
+    """What the writer receives (:func:`outlines_to_write`)."""
+    record: dict | None
+    """What its SVG records."""
+    score: GlyphScore | None = None
+    """Its scores as a written glyph, by which it was ranked; None for a single candidate or a glyph
+    outside A-Z a-z (those keep their batch order)."""
+
+
+def ranked_candidates(config: BuildConfig, plan: BuildPlan, loop: OptimizeConfig | None,
+                      entries: Sequence[GlyphEntry]) -> dict[str, list[Candidate]]:
+    """Each glyph's candidates, best first: by legibility, then style (``style_4way``), ties in batch order.
+
+    ``entries`` are glyph-major, ``config.candidates`` per glyph (what :func:`optimise_group` returns).
+    The candidates are scored as glyphs of a trial font, written in batch order to a scratch folder:
+    what the classifier sees is then exactly what ``wai-font evaluate`` sees in the real output (the
+    writer's rounding, quadratics and overlap removal move a score by a few thousandths, enough to
+    swap two close candidates).
+    """
+    copies = config.candidates
+    written = [outlines_to_write(config, plan, loop, {name: list(entries[g * copies + k].contours)
+                                                      for g, name in enumerate(plan.names)}) for k in range(copies)]
+    ranked = {name: [Candidate(k, entries[g * copies + k], written[k][0][name], written[k][1][name])
+                     for k in range(copies)] for g, name in enumerate(plan.names)}
+    if copies == 1:
+        return ranked
+    import tempfile
+
+    from wai_font.evaluate import score_alternates
+
+    with tempfile.TemporaryDirectory(prefix="wai-font-candidates-") as folder:
+        trial = write_alternates(plan.font, config.concept, {name: c[0].outline for name, c in ranked.items()},
+                                 Path(folder) / plan.paths.font.name, family_name=config.family_name,
+                                 keep_family=config.keep_family, morph_axis=config.morph_axis,
+                                 more={name: [c.outline for c in cs[1:]] for name, cs in ranked.items()})
+        font = open_font(trial.output)
+        by_rank = [trial.alternates] + [{base: list(names)[k] for base, names in trial.candidates.items()}
+                                        for k in range(copies - 1)]
+        scores = [score_alternates(font, glyphs, plan.font.family) for glyphs in by_rank]
+    for name, candidates in ranked.items():
+        if all(rank[name] is not None for rank in scores):
+            ranked[name] = sorted((replace(c, score=rank[name]) for c, rank in zip(candidates, scores)),
+                                  key=lambda c: (-c.score.legibility, -c.score.style_4way, c.index))
+    return ranked
+
+
 def varying_alternates(plan: BuildPlan, loop: OptimizeConfig, contours_font: Mapping[str, Sequence[np.ndarray]],
                        morph_axis: bool = False) -> dict[str, tuple[VaryingOutline, SplitPlan]]:
     """Each optimised outline at every master (:func:`~wai_font.fontio.varying.carry_displacement`), with
@@ -340,12 +409,12 @@ def varying_alternates(plan: BuildPlan, loop: OptimizeConfig, contours_font: Map
 
 
 def _write_font(config: BuildConfig, plan: BuildPlan, contours: Mapping[str, Sequence[np.ndarray] | VaryingOutline],
-                ) -> WriteReport:
+                more: Mapping[str, Sequence[Sequence[np.ndarray] | VaryingOutline]] | None = None) -> WriteReport:
     """The new font; when it still fails, the error says where the optimised outlines are kept."""
     try:
         return write_alternates(plan.font, config.concept, contours, plan.paths.font,
                                 family_name=config.family_name, keep_family=config.keep_family, force=config.force,
-                                morph_axis=config.morph_axis)
+                                morph_axis=config.morph_axis, more=more)
     except WaiFontError as error:
         kept = ", ".join(str(path) for path in plan.paths.svgs)
         raise type(error)(f"{str(error).rstrip('.')}; the optimised outlines are kept in {kept} "
@@ -377,17 +446,21 @@ def optimise_group(config: BuildConfig, plan: BuildPlan, loop: OptimizeConfig, g
     from wai_font.optimize import optimize
 
     frames, outlines = canvas_outlines(plan, loop, device)
+    # --candidates N: each glyph N times in the batch, glyph-major; the one generator draws every batch
+    # element its own views, timesteps and noise, so the copies move apart.
+    copies = config.candidates
+    frames, outlines, names = _repeat(frames, copies), _repeat(outlines, copies), _repeat(plan.names, copies)
     y_limits = [_y_limits(o, f, plan.font.metrics) for o, f in zip(outlines, frames)]
     tied = None
     if config.vary == "joint":  # every other master joins the batch, moved by its glyph's displacement
-        outlines, y_limits, tied = _with_masters(plan, frames, outlines, y_limits, device)
+        outlines, y_limits, tied = _with_masters(plan, frames, outlines, y_limits, device, copies)
     generator = torch.Generator(device=device).manual_seed(config.seed)
     result = optimize(outlines, guidance, loop, generator, resume=resume, on_step=on_step,
                       checkpoint_every=config.checkpoint_every, on_checkpoint=on_checkpoint,
                       y_limits=y_limits, tied=tied)
     last = result.history[-1] if result.history else None
     entries = []
-    for i, (name, frame, outline) in enumerate(zip(plan.names, frames, result.outlines)):
+    for i, (name, frame, outline) in enumerate(zip(names, frames, result.outlines)):
         points = outline.to_numpy()
         if not all(np.isfinite(c).all() for c in points):
             raise GlyphError(f"glyph {name!r} of {plan.font.path.name} ({config.concept}): the optimisation diverged "
@@ -401,16 +474,23 @@ def optimise_group(config: BuildConfig, plan: BuildPlan, loop: OptimizeConfig, g
     return entries, result.history
 
 
+def _repeat(items: Sequence, copies: int) -> list:
+    """Each item ``copies`` times in a row: the batch order of ``--candidates`` (glyph-major)."""
+    return [item for item in items for _ in range(copies)]
+
+
 def _with_masters(plan: BuildPlan, frames: Sequence[CanvasFrame], outlines: Sequence[Outline],
-                  y_limits: Sequence[tuple[float, float]], device: torch.device,
+                  y_limits: Sequence[tuple[float, float]], device: torch.device, copies: int = 1,
                   ) -> tuple[list[Outline], list[tuple[float, float]], list[tuple[int, float]]]:
     """``--vary joint``: the optimised outlines first, then each glyph's other masters, cut by the same split
-    plan and framed by the same canvas frame, tied to their glyph with its stroke-weight scale."""
+    plan and framed by the same canvas frame, tied to their glyph with its stroke-weight scale (each of a
+    glyph's ``copies`` candidates has masters of its own)."""
     from wai_font.geometry import Outline
 
     all_outlines, all_limits = list(outlines), list(y_limits)
     tied = [(g, 1.0) for g in range(len(outlines))]
-    for g, (glyph, masters, frame) in enumerate(zip(plan.glyphs, plan.masters or (), frames)):
+    for g, (glyph, masters, frame) in enumerate(zip(_repeat(plan.glyphs, copies), _repeat(plan.masters or (), copies),
+                                                    frames)):
         split, weight = glyph_split_plan(glyph, frame), stroke_weight(glyph.contours)
         for master in masters.masters:
             if master.location == plan.location:
@@ -438,7 +518,12 @@ def glyph_cache_keys(config: BuildConfig, loop: OptimizeConfig, plan: BuildPlan,
                 "masters": ([[np.asarray(c).tolist() for m in v.masters for c in m.contours] for v in plan.masters]
                             if config.vary == "joint" and plan.masters else None),
                 "precision": [str(dtype) for dtype in resolve_precision(config.precision, device)]}
-    return glyph_keys(plan.glyphs, plan.font.metrics, settings)
+    if config.candidates == 1:
+        return glyph_keys(plan.glyphs, plan.font.metrics, settings)
+    # A candidate depends on how many were batched with it; glyph-major, as optimise_group returns them.
+    per_candidate = [glyph_keys(plan.glyphs, plan.font.metrics, {**settings, "candidates": config.candidates,
+                                                                  "candidate": k}) for k in range(config.candidates)]
+    return tuple(keys[g] for g in range(len(plan.glyphs)) for keys in per_candidate)
 
 
 def _output_paths(font: FontSource, config: BuildConfig, names: tuple[str, ...]) -> OutputPaths:
@@ -570,8 +655,10 @@ def _settings_fingerprint(config: BuildConfig, loop: OptimizeConfig) -> str:
     """Everything besides the input that changes the result (resuming under other settings is refused)."""
     from wai_font.guidance import DEFAULT_PROMPT, SDSConfig
 
-    return hashlib.sha256(repr((config.model, config.prompt or DEFAULT_PROMPT, config.negative_prompt, config.seed,
-                                config.sds or SDSConfig(), loop, config.vary)).encode()).hexdigest()
+    settings = (config.model, config.prompt or DEFAULT_PROMPT, config.negative_prompt, config.seed,
+                config.sds or SDSConfig(), loop, config.vary)
+    candidates = (config.candidates,) if config.candidates > 1 else ()  # one candidate: the fingerprint as before
+    return hashlib.sha256(repr(settings + candidates).encode()).hexdigest()
 
 
 def _save_checkpoint(path: Path, input_fingerprint: str, settings: str, steps: int, state: LoopState) -> None:
@@ -608,9 +695,19 @@ def _score_fields(score: GlyphScore | None) -> dict | None:
             "style_4way": score.style_4way}
 
 
+def _candidate_report(written: WriteReport, name: str, ranked: Sequence[Candidate]) -> list[dict]:
+    """The report's line per candidate of ``name``, best first: its glyph, salt value, place in the batch
+    and the scores it was ranked by (those of the written glyph, as ``wai-font evaluate`` gives them)."""
+    glyphs = [(written.alternates[name], written.salt_index.get(name)), *written.candidates.get(name, {}).items()]
+    return [{"alternate": glyph, "salt": salt, "batch_index": candidate.index, "acap_final": candidate.entry.acap_final,
+             "tone_final": candidate.entry.tone_final, "scores": _score_fields(candidate.score)}
+            for (glyph, salt), candidate in zip(glyphs, ranked, strict=True)]
+
+
 def _report(config: BuildConfig, loop: OptimizeConfig, plan: BuildPlan, written: WriteReport,
             entries: Sequence[GlyphEntry], history: Sequence[StepReport], cached: bool,
-            timings: dict[str, float], device: torch.device, scores: Mapping[str, GlyphScore | None]) -> dict:
+            timings: dict[str, float], device: torch.device, scores: Mapping[str, GlyphScore | None],
+            ranked: Mapping[str, Sequence[Candidate]]) -> dict:
     from importlib.metadata import version
 
     import torch
@@ -627,7 +724,9 @@ def _report(config: BuildConfig, loop: OptimizeConfig, plan: BuildPlan, written:
                    "alternates": written.alternates,
                    "salt_index": written.salt_index, "warnings": list(written.warnings)},
         "glyphs": {name: {"alternate": written.alternates[name], "acap_final": entry.acap_final,
-                          "tone_final": entry.tone_final, "scores": _score_fields(scores[name])}
+                          "tone_final": entry.tone_final, "scores": _score_fields(scores[name]),
+                          **({"candidates": _candidate_report(written, name, ranked[name])}
+                             if config.candidates > 1 else {})}
                    for name, entry in zip(plan.names, entries)},
         "diagnostics": diagnostics_series(history),
         "skipped_steps": entries[0].skipped_steps,

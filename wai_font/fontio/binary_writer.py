@@ -80,7 +80,7 @@ from wai_font.fontio.features import add_alternate_features
 from wai_font.fontio.kerning import inherit_positioning
 from wai_font.fontio.morph import add_morph_axis, check_morphable
 from wai_font.fontio.inspect import written_by_wai_font
-from wai_font.fontio.naming import alternate_glyph_name, concept_suffix, output_family, rename_binary
+from wai_font.fontio.naming import alternate_glyph_name, candidate_glyph_name, concept_suffix, output_family, rename_binary
 from wai_font.fontio.output import atomic_write_bytes, check_output_kind, check_output_path
 from wai_font.fontio.reader import FontSource, decompile_tables
 from wai_font.fontio.segments import cubic_segments, flatten_contour, is_line, orient_contours
@@ -467,13 +467,17 @@ def _add_static_glyph(
     return _add_cff_glyph(ttfont, base, name, path)
 
 
-def _alternate_names(font: FontSource, ttfont: TTFont, bases: Sequence[str], concept: str, known: set[str]) -> dict[str, str]:
+def _alternate_names(font: FontSource, ttfont: TTFont, ranks: Sequence[Sequence[str]], concept: str,
+                     known: set[str]) -> list[dict[str, str]]:
+    """Base -> glyph name for each rank of candidates: ``B.bear`` first, then ``B.bear.2``, ``B.bear.3``."""
     if "CFF " in ttfont and hasattr(ttfont["CFF "].cff.topDictIndex[0], "ROS"):
-        cids = _free_cids(ttfont.getGlyphOrder(), len(bases))
-        return {base: f"cid{cid:05d}" for base, cid in zip(bases, cids)}
+        cids = iter(_free_cids(ttfont.getGlyphOrder(), sum(len(bases) for bases in ranks)))
+        return [{base: f"cid{next(cids):05d}" for base in bases} for bases in ranks]
     suffix = concept_suffix(concept)
-    names = {base: alternate_glyph_name(base, suffix) for base in bases}
-    for name in names.values():
+    first = {base: alternate_glyph_name(base, suffix) for base in ranks[0]}
+    names = [first] + [{base: candidate_glyph_name(first[base], rank) for base in bases}
+                       for rank, bases in enumerate(ranks[1:], start=2)]
+    for name in (name for rank in names for name in rank.values()):
         if name in known:
             raise GlyphError(
                 f"{font.path.name} already has a glyph {name!r}; use another concept or start from the original font."
@@ -529,6 +533,7 @@ def write_alternates(
     force: bool = False,
     dry_run: bool = False,
     morph_axis: bool = False,
+    more: Mapping[str, Sequence[Sequence[np.ndarray] | VaryingOutline]] | None = None,
 ) -> WriteReport:
     """Write a new font holding one alternate per base glyph, reached by a free ssNN and salt.
 
@@ -543,7 +548,10 @@ def write_alternates(
     ``.woff``/``.woff2``; a UFO input is handed to
     :func:`wai_font.fontio.ufo_writer.write_ufo_alternates` (``.ufo``, or ``.ttf``/``.otf`` compiled).
     With ``dry_run`` every check and the whole compile run, and nothing is written: the returned
-    report says what a real write would give.
+    report says what a real write would give. ``more`` gives bases further candidates, best first
+    (``wai-font build --candidates``), binary outputs only: written as ``B.bear.2``, ``B.bear.3``
+    (:func:`~wai_font.fontio.naming.candidate_glyph_name`), after the alternates in the glyph order,
+    and reached as the salt values after the alternate's (:func:`add_alternate_features`).
 
     The family is renamed once (:func:`wai_font.fontio.naming.output_family`): to ``family_name`` when
     given, else to family + concept unless wai-font wrote the input already; ``keep_family`` leaves
@@ -561,6 +569,10 @@ def write_alternates(
     if morph_axis:
         check_morphable(font)
     alternates = _static_or_varying(font, alternates, morph_axis)
+    more = {base: outlines for base, outlines in (more or {}).items() if outlines}
+    if more and font.format in ("designspace", "ufo"):
+        raise OutputError(f"Further candidates are written into binary fonts only, not into {font.path.name}'s "
+                          f"{font.format} output; write one alternate per glyph.")
     if font.format == "designspace":
         from wai_font.fontio.designspace import write_designspace_alternates
 
@@ -578,55 +590,68 @@ def write_alternates(
                                written_by_wai_font=font.ttfont is not None and written_by_wai_font(font.ttfont))
     if not alternates:
         raise GlyphError("No alternates were given; name at least one glyph.")
-    varying = {base: outline for base, outline in alternates.items() if isinstance(outline, VaryingOutline)}
-    contours = {base: _validated(base, outline) for base, outline in alternates.items() if base not in varying}
+    for base in more:
+        if base not in alternates:
+            raise GlyphError(f"Candidates were given for {base!r} but no alternate; give its alternate first.")
+    # Rank 1 is the alternate; rank k + 1 holds each base's k-th further candidate.
+    ranks = [alternates] + [{base: _static_or_varying(font, {base: outlines[k]}, morph_axis)[base]
+                             for base, outlines in more.items() if len(outlines) > k}
+                            for k in range(max((len(outlines) for outlines in more.values()), default=0))]
+    varying = [{base: outline for base, outline in rank.items() if isinstance(outline, VaryingOutline)} for rank in ranks]
+    contours = [{base: _validated(base, outline) for base, outline in rank.items() if base not in moving}
+                for rank, moving in zip(ranks, varying)]
     ttfont, glyf_bytes = _load_copy(font)
     if morph_axis:
         add_morph_axis(ttfont)
     existing = list(ttfont.getGlyphOrder())
     known = set(existing)
     axis_tags = [axis.axisTag for axis in ttfont["fvar"].axes] if "fvar" in ttfont else []
-    for base, outline in varying.items():
+    for base, outline in (item for moving in varying for item in moving.items()):
         for master in outline.masters:
             _validated(base, master.contours)
         check_varying_outline(font.path.name, base, outline, axis_tags)
     for base in alternates:
         if base not in known:
             raise GlyphError(f"{font.path.name} has no glyph {base!r}; run `wai-font inspect {font.path}` to see the font.")
-    if len(existing) + len(alternates) > MAX_GLYPHS:
+    added = sum(len(rank) for rank in ranks)
+    if len(existing) + added > MAX_GLYPHS:
         raise InputFontError(
             f"{font.path.name} has {len(existing)} glyphs and OpenType allows {MAX_GLYPHS}; "
-            "no alternate fits, use a subset of the font."
+            f"{added} new glyphs do not fit, use a subset of the font" + (" or fewer candidates." if more else ".")
         )
-    names = _alternate_names(font, ttfont, list(alternates), concept, known)
+    rank_names = _alternate_names(font, ttfont, [list(rank) for rank in ranks], concept, known)
+    names = rank_names[0]
+    new_names = [name for rank in rank_names for name in rank.values()]
 
     warnings: list[str] = []
     # CFF keeps names in its charset (and OTS rejects post 2 beside it); glyf and CFF2 need post 2.
-    if ttfont["post"].formatType == 3.0 and "CFF " not in ttfont and len(existing) + len(names) > MAX_POST2_NAMES:
+    if ttfont["post"].formatType == 3.0 and "CFF " not in ttfont and len(existing) + len(new_names) > MAX_POST2_NAMES:
         warnings.append(f"{font.path.name} stores no glyph names (post format 3) and has too many glyphs for "
                         "format 2; the alternates are reached by glyph id, and tools show them as glyphNNNNN.")
-    if ttfont["post"].formatType == 3.0 and "CFF " not in ttfont and len(existing) + len(names) <= MAX_POST2_NAMES:
+    if ttfont["post"].formatType == 3.0 and "CFF " not in ttfont and len(existing) + len(new_names) <= MAX_POST2_NAMES:
         post = ttfont["post"]
         post.formatType = 2.0
         post.extraNames = []
         post.mapping = {}
-    ttfont.setGlyphOrder(existing + list(names.values()))
+    ttfont.setGlyphOrder(existing + new_names)
     outer_clockwise = "glyf" in ttfont
     written: dict[str, WrittenMasters] = {}
-    for base, name in names.items():
-        if base in varying:
-            box, written[name] = _add_varying_glyph(ttfont, base, name, varying[base])
-        else:
-            box = _add_static_glyph(ttfont, base, name, contours[base], outer_clockwise, warnings)
-        advance = ttfont["hmtx"][base][0]
-        ttfont["hmtx"][name] = (advance, box[0])
-        _widen_aggregates(ttfont, advance, box)
-        _fill_other_metrics(ttfont, font, base, name, box)
-        _check_metrics(ttfont, name, box, warnings)
+    for pairs, moving, fixed in zip(rank_names, varying, contours):
+        for base, name in pairs.items():
+            if base in moving:
+                box, written[name] = _add_varying_glyph(ttfont, base, name, moving[base])
+            else:
+                box = _add_static_glyph(ttfont, base, name, fixed[base], outer_clockwise, warnings)
+            advance = ttfont["hmtx"][base][0]
+            ttfont["hmtx"][name] = (advance, box[0])
+            _widen_aggregates(ttfont, advance, box)
+            _fill_other_metrics(ttfont, font, base, name, box)
+            _check_metrics(ttfont, name, box, warnings)
     if "fvar" in ttfont:
-        _follow_base_metrics(ttfont, names, existing, written)
-        static = [name for name in names.values() if name not in written]
-        if len(static) == len(names):
+        for pairs in rank_names:
+            _follow_base_metrics(ttfont, pairs, existing, written)
+        static = [name for name in new_names if name not in written]
+        if len(static) == len(new_names):
             warnings.append(
                 f"{font.path.name} is a variable font: the alternates' outlines stay the same at every axis position; "
                 "only their advances follow the base glyphs."
@@ -652,14 +677,16 @@ def write_alternates(
             "font's own Graphite rules and never show the alternates; OpenType shapers do."
         )
 
-    merge = add_alternate_features(ttfont, names, concept)
+    more_names = {base: [pairs[base] for pairs in rank_names[1:] if base in pairs] for base in more}
+    merge = add_alternate_features(ttfont, names, concept, more=more_names)
     warnings.extend(getattr(merge, "warnings", ()))
     if merge.feature_tag is None:
         warnings.append(
             f"All twenty stylistic sets (ss01-ss20) are taken in {font.path.name}; the alternates are reachable "
             "through salt only."
         )
-    warnings.extend(inherit_positioning(ttfont, names))
+    for pairs in rank_names:  # each call appends its glyphs after those of the calls before, as they are ordered
+        warnings.extend(inherit_positioning(ttfont, pairs))
     if new_family is not None:
         rename_binary(ttfont, new_family)
     if "DSIG" in ttfont:
@@ -675,14 +702,15 @@ def write_alternates(
     except Exception as error:  # a compile failure is a bug; say where, write nothing
         raise OutputError(f"Could not compile the new font for {output}: {error}; nothing was written.") from error
     if dry_run:
-        log.debug("dry run: %s would be written with %s", output, ", ".join(names.values()))
+        log.debug("dry run: %s would be written with %s", output, ", ".join(new_names))
     else:
         atomic_write_bytes(output, buffer.getvalue())
-        log.debug("wrote %s with %s", output, ", ".join(names.values()))
+        log.debug("wrote %s with %s", output, ", ".join(new_names))
     return WriteReport(
         output=str(output),
         feature_tag=merge.feature_tag,
         alternates=dict(names),
         salt_index=dict(merge.salt_index),
         warnings=tuple(warnings),
+        candidates=dict(merge.candidate_salt_index),
     )

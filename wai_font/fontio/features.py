@@ -14,7 +14,8 @@ stylistic set's name. Instead new lookups are appended with ``fontTools.otlLib``
   A designer's salt made of single substitutions (Roboto's ``g``) is turned into the same lookup as
   alternate substitutions, each list holding the designer's glyph first: ``salt=1`` still gives the
   designer's glyph for every glyph it covers, and ours comes at index 2. ``aalt`` is extended the same
-  way, so glyph palettes show the alternate.
+  way, so glyph palettes show the alternate. Further candidates of a base (``--candidates``: ``B.bear.2``,
+  ``B.bear.3``, best first) follow its alternate in the same lists, so they are the next salt values.
 * **Feature variations.** Where a variable font's FeatureVariations swap a base for another form at
   some locations (:func:`variation_forms`), the set and salt map that form to the alternate too.
 * Every new feature is added to **every** LangSys of every script: a feature only under ``DFLT`` passes
@@ -78,6 +79,8 @@ class FeatureMerge:
     no value reaches is left out (and named in ``warnings``)."""
     warnings: tuple[str, ...] = field(default=())
     """One line each: bases the font always replaces, alternates a shaper does not reach, AAT/MATH fonts."""
+    candidate_salt_index: dict[str, dict[str, int | None]] = field(default_factory=dict)
+    """Base glyph -> each further candidate (``more``) -> the ``salt`` value HarfBuzz shapes the base to it with."""
 
 
 def font_feature_tags(ttfont: TTFont) -> set[str]:
@@ -271,10 +274,11 @@ def _to_alternate_lookup(lookup: ot.Lookup) -> None:
         lookup.LookupType = _ALTERNATE_SUBST
 
 
-def _extend_alternates(gsub: ot.GSUB, tag: str, base: str, alt: str, extended: set[int], new_lookup: int) -> int:
-    """Give every ``tag`` record a way to reach ``alt``: its list for ``base``, else ``new_lookup``.
+def _extend_alternates(gsub: ot.GSUB, tag: str, base: str, alts: Sequence[str], extended: set[int],
+                       new_lookup: int) -> int:
+    """Give every ``tag`` record a way to reach ``alts`` (in order): its list for ``base``, else ``new_lookup``.
 
-    Returns the 1-based position ``alt`` takes in the first list it joined (1 when it joined none).
+    Returns the 1-based position the first of ``alts`` takes in the first list it joined (1 when it joined none).
     """
     position = None
     for record in features_with_tag(gsub, tag):
@@ -288,9 +292,9 @@ def _extend_alternates(gsub: ot.GSUB, tag: str, base: str, alt: str, extended: s
             continue
         if id(alternates) not in extended:
             # One list object can be shared by several records (salt and aalt often share a lookup).
-            alternates.append(alt)
+            alternates.extend(alts)
             extended.add(id(alternates))
-        position = position or alternates.index(alt) + 1
+        position = position or alternates.index(alts[0]) + 1
     return position or 1
 
 
@@ -303,24 +307,25 @@ def _langsys_without(gsub: ot.GSUB, tag: str) -> list[ot.LangSys]:
     ]
 
 
-def _add_salt(gsub: ot.GSUB, alternates: Mapping[str, str]) -> None:
+def _add_salt(gsub: ot.GSUB, alternates: Mapping[str, Sequence[str]]) -> None:
+    """Reach each base's ``alternates`` (the alternate, then its further candidates) through salt and aalt."""
     lacking = _langsys_without(gsub, "salt")
     extended: set[int] = set()
     fresh_lookups: list[int] = []
-    for base, alt in alternates.items():
+    for base, alts in alternates.items():
         salt_lookup = len(gsub.LookupList.Lookup)
-        position = _extend_alternates(gsub, "salt", base, alt, extended, salt_lookup)
+        position = _extend_alternates(gsub, "salt", base, alts, extended, salt_lookup)
         # When existing salt lists took the alternate everywhere, the fresh lookup would be dead weight.
         if lacking or any(salt_lookup in record.Feature.LookupListIndex for record in gsub.FeatureList.FeatureRecord):
             # Where the designer's list is absent, the base stands in for its entries, so one salt value
             # gives our alternate in every language; a base replaced by itself shows no change.
-            padded = [base] * (position - 1) + [alt]
+            padded = [base] * (position - 1) + list(alts)
             _append_lookup(gsub, otl.buildLookup([otl.buildAlternateSubstSubtable({base: padded})]))
             fresh_lookups.append(salt_lookup)
         aalt_lookup = len(gsub.LookupList.Lookup)
-        _extend_alternates(gsub, "aalt", base, alt, extended, aalt_lookup)
+        _extend_alternates(gsub, "aalt", base, alts, extended, aalt_lookup)
         if any(aalt_lookup in record.Feature.LookupListIndex for record in gsub.FeatureList.FeatureRecord):
-            _append_lookup(gsub, otl.buildLookup([otl.buildAlternateSubstSubtable({base: [alt]})]))
+            _append_lookup(gsub, otl.buildLookup([otl.buildAlternateSubstSubtable({base: list(alts)})]))
     if lacking:
         feature_index = _append_feature(gsub, "salt", fresh_lookups)
         for langsys in lacking:
@@ -541,50 +546,63 @@ def _fate_warning(ttfont: TTFont, base: str, fate: BaseFate) -> str | None:
 
 
 def _reach_warnings(
-    ttfont: TTFont, alternates: Mapping[str, str], tag: str | None, fates: Mapping[str, BaseFate | None], shaper: GsubShaper
-) -> tuple[dict[str, int], list[str]]:
+    ttfont: TTFont, alternates: Mapping[str, str], more: Mapping[str, Sequence[str]], tag: str | None,
+    fates: Mapping[str, BaseFate | None], shaper: GsubShaper
+) -> tuple[dict[str, int], dict[str, dict[str, int | None]], list[str]]:
     gsub = ttfont["GSUB"].table
     salt_index: dict[str, int] = {}
+    candidate_index: dict[str, dict[str, int | None]] = {}
     warnings: list[str] = []
-    for base, alt in alternates.items():
+    for base, alt, first in [(b, a, True) for b, a in alternates.items()] + [(b, a, False) for b in more for a in more[b]]:
         index = shaper.salt_index(gsub, base, alt)
-        if index is not None:
+        if first and index is not None:
             salt_index[base] = index
+        if not first:
+            candidate_index.setdefault(base, {})[alt] = index
         fate = fates[base]
         if fate is not None and not fate.shown:
             continue  # its own warning says why nothing reaches it
         missing = [] if index is not None else ["salt"]
-        if tag is not None and not shaper.reaches(base, alt, {tag: True}):
+        if first and tag is not None and not shaper.reaches(base, alt, {tag: True}):
             missing.append(tag)
         if missing:
             warnings.append(
                 f"HarfBuzz does not reach {alt} through {' or '.join(missing)} in {_font_name(ttfont)}: "
                 "an earlier lookup of the font acts on it first."
             )
-    return salt_index, warnings
+    return salt_index, candidate_index, warnings
 
 
-def add_alternate_features(ttfont: TTFont, alternates: Mapping[str, str], concept: str) -> FeatureMerge:
+def add_alternate_features(ttfont: TTFont, alternates: Mapping[str, str], concept: str,
+                           more: Mapping[str, Sequence[str]] | None = None) -> FeatureMerge:
     """Reach ``alternates`` (base -> alternate glyph) through a free ssNN named ``concept`` and salt.
 
     All alternates of one call share the stylistic set. With all twenty sets taken, only salt
-    (and aalt) reach them and ``feature_tag`` is None. The glyphs must already be in the font's
-    glyph order. What HarfBuzz does with the merged GSUB decides ``salt_index`` and ``warnings``.
+    (and aalt) reach them and ``feature_tag`` is None. ``more`` gives a base further candidates
+    (``--candidates``, best first): salt and aalt list them right after its alternate, so the
+    alternate is ``salt`` N and its candidates N+1, N+2, ...; the set shows the alternate only. The
+    glyphs must already be in the font's glyph order. What HarfBuzz does with the merged GSUB decides
+    ``salt_index`` (of the alternates) and ``warnings`` (candidates salt does not reach included).
     """
+    more = {base: list(names) for base, names in (more or {}).items() if names}
     tag = first_free_set(font_feature_tags(ttfont))
     gsub = ensure_gsub(ttfont)
-    reached = {**alternates, **variation_forms(gsub, alternates, set((ttfont.getBestCmap() or {}).values()))}
+    forms = variation_forms(gsub, alternates, set((ttfont.getBestCmap() or {}).values()))
+    reached = {**alternates, **forms}
     if tag is not None:
         _add_stylistic_set(ttfont, gsub, tag, reached, concept)
-    _add_salt(gsub, reached)
+    base_of = {alt: base for base, alt in alternates.items()}
+    _add_salt(gsub, {glyph: [alt, *more.get(base_of[alt], ())] for glyph, alt in reached.items()})
     sortFeatureList(gsub)
+    written = [name for base, alt in alternates.items() for name in (alt, *more.get(base, ()))]
     ttfont["name"].addMultilingualName(
-        {"en": marker_text(concept, list(alternates.values()))}, ttFont=ttfont, minNameID=256, mac=False
+        {"en": marker_text(concept, written)}, ttFont=ttfont, minNameID=256, mac=False
     )
     shaper = GsubShaper(ttfont, list(alternates))
     fates = {base: shaper.fate(base) for base in alternates}
     warnings = _layout_warnings(ttfont)
     warnings += [line for base, fate in fates.items() if fate is not None and (line := _fate_warning(ttfont, base, fate))]
-    salt_index, reach = _reach_warnings(ttfont, alternates, tag, fates, shaper)
+    salt_index, candidate_index, reach = _reach_warnings(ttfont, alternates, more, tag, fates, shaper)
     # In an AAT font nothing reaches GSUB, which its own warning already says.
-    return FeatureMerge(feature_tag=tag, salt_index=salt_index, warnings=tuple(warnings + ([] if "morx" in ttfont else reach)))
+    return FeatureMerge(feature_tag=tag, salt_index=salt_index, warnings=tuple(warnings + ([] if "morx" in ttfont else reach)),
+                        candidate_salt_index=candidate_index)

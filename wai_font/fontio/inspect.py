@@ -28,7 +28,7 @@ from wai_font.fontio.features import (
     read_marker_records,
     single_substitutions,
 )
-from wai_font.fontio.naming import concept_suffix
+from wai_font.fontio.naming import candidate_root, concept_suffix
 from wai_font.fontio.reader import FontSource
 from wai_font.fontio.types import FontInfo, WaiAlternate, WaiConcept
 
@@ -53,7 +53,7 @@ def _marked(ttfont) -> list[tuple[str, str, str, str | None]]:
     found: list[tuple[str, str, str, str | None]] = []
     for concept, names, version in read_marker_records(ttfont):
         for alt in names:
-            base = alt.rpartition(".")[0]
+            base = candidate_root(alt, names).rpartition(".")[0]  # B.bear.2 is a candidate of B, like B.bear
             if alt in glyphs and base in glyphs and all(alt != entry[1] for entry in found):
                 found.append((base, alt, concept, version))
     return found

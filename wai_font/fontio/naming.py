@@ -93,6 +93,27 @@ def alternate_glyph_name(base: str, suffix: str) -> str:
     )
 
 
+def candidate_glyph_name(alternate: str, rank: int) -> str:
+    """The glyph of a further candidate (``--candidates``): ``B.bear`` -> ``B.bear.2`` for rank 2.
+
+    The alternate itself is rank 1 (salt 1, the stylistic set). A concept suffix always holds a letter
+    (:func:`concept_suffix`), so only a candidate's name ends in ``.`` and digits.
+    """
+    name = f"{alternate}.{rank}"
+    if len(name) > 63:
+        raise GlyphError(
+            f"Candidate name {name!r} has {len(name)} characters and glyph names have at most 63; "
+            "use a shorter --concept or fewer --candidates."
+        )
+    return name
+
+
+def candidate_root(name: str, names: Collection[str]) -> str:
+    """The alternate among ``names`` whose candidate ``name`` is (``B.bear.2`` -> ``B.bear``); else ``name``."""
+    stem, _, rank = name.rpartition(".")
+    return stem if rank.isdigit() and stem in names else name
+
+
 def _title_words(concept: str) -> str:
     return " ".join(word[:1].upper() + word[1:] for word in concept.split())
 

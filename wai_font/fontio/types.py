@@ -13,7 +13,7 @@ from geometry, so callers never have to care about direction.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
@@ -127,6 +127,9 @@ class WriteReport:
     """Base glyph name -> 1-based index of the new alternate in that glyph's salt list."""
     warnings: tuple[str, ...]
     """One-line warnings for the user (salt-only fallback, static outline in a variable font, ...)."""
+    candidates: dict[str, dict[str, int | None]] = field(default_factory=dict)
+    """Base glyph name -> its further candidates (``B.bear.2``, ...), best first, each with the ``salt``
+    value HarfBuzz shapes the base to it with (None: none does); empty without ``--candidates``."""
 
 
 AxisLocation = tuple[tuple[str, float], ...]

@@ -1,0 +1,128 @@
+"""``wai-font build --candidates N``: N outlines per glyph from one batch, written best first as salt 1..N."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from tests.test_build import outline_of, run_build, sha, shaped_names
+from wai_font.fontio import inspect_font, open_font, read_glyph, write_alternates
+from wai_font_cli.main import cli
+
+
+def evaluated(font: Path) -> dict[str, dict]:
+    """``wai-font evaluate FONT --json``, by glyph."""
+    result = CliRunner().invoke(cli, ["evaluate", str(font), "--json"], catch_exceptions=False)
+    assert result.exit_code == 0, result.output
+    return {entry["glyph"]: entry for entry in json.loads(result.output)["glyphs"]}
+
+
+def test_three_candidates_are_salt_one_to_three_in_legibility_order(quicksand, tiny_model_dir, tmp_path):
+    import ots
+
+    out = tmp_path / "Bear-Regular.ttf"
+    result = run_build(quicksand, out, tiny_model_dir, "--candidates", "3", "--lr", "8", "--no-cache")
+    assert result.exit_code == 0, result.output
+    assert ots.sanitize(str(out), str(tmp_path / "sanitized.ttf"), capture_output=True).returncode == 0
+
+    report = json.loads((tmp_path / "Bear-Regular.report.json").read_text())
+    tag = report["output"]["feature_tag"]
+    by_salt = [shaped_names(out, "B", {"salt": value})[0] for value in (1, 2, 3)]
+    assert by_salt == ["B.bear", "B.bear.2", "B.bear.3"]
+    assert shaped_names(out, "Bear", {tag: True}) == shaped_names(out, "Bear", {"salt": 1})
+    assert shaped_names(out, "B", {})[0] == "B"
+    # Three seeds' worth of noise: three different drawings.
+    drawings = [outline_of(out, name) for name in by_salt]
+    assert drawings[0] != drawings[1] != drawings[2] != drawings[0]
+
+    # What `wai-font evaluate` measures in the written font is the order salt gives.
+    scores = evaluated(out)
+    ranked = [(scores[name]["legibility"], scores[name]["style_4way"]) for name in by_salt]
+    assert ranked == sorted(ranked, reverse=True)
+    assert len({legibility for legibility, _ in ranked}) > 1
+    candidates = report["glyphs"]["B"]["candidates"]
+    assert [(c["alternate"], c["salt"]) for c in candidates] == [(name, i + 1) for i, name in enumerate(by_salt)]
+    assert sorted(c["batch_index"] for c in candidates) == [0, 1, 2]
+    assert [c["scores"]["legibility"] for c in candidates] == [legibility for legibility, _ in ranked]
+    assert report["glyphs"]["B"]["scores"] == candidates[0]["scores"]
+    info = inspect_font(open_font(out))
+    assert [(a.base, a.name, a.salt_index) for a in info.alternates] == [("B", n, i + 1) for i, n in enumerate(by_salt)]
+
+
+def test_candidates_come_back_from_the_glyph_cache_under_keys_of_their_own(quicksand, tiny_model_dir, tmp_path):
+    cache = tmp_path / "cache"
+    first, second, single = (tmp_path / folder / "Bear.ttf" for folder in ("a", "b", "one"))
+    for out in (first, second):
+        result = run_build(quicksand, out, tiny_model_dir, "--candidates", "2", "--cache", str(cache))
+        assert result.exit_code == 0, result.output
+    assert json.loads((tmp_path / "b" / "Bear.report.json").read_text())["cached"] is True
+    assert sha(first) == sha(second)
+    assert len(list((cache / "entries").rglob("*.json"))) == 2
+    # One candidate is the build it always was: not the first of two, no candidates in the report or salt.
+    assert run_build(quicksand, single, tiny_model_dir, "--candidates", "1", "--cache", str(cache)).exit_code == 0
+    report = json.loads((tmp_path / "one" / "Bear.report.json").read_text())
+    assert report["cached"] is False and "candidates" not in report["glyphs"]["B"]
+    assert len(list((cache / "entries").rglob("*.json"))) == 3
+    assert shaped_names(single, "B", {"salt": 2})[0] == "B"
+
+
+@pytest.mark.parametrize("value", ["0", "-2"])
+def test_no_candidates_is_one_error_line(quicksand, tmp_path, value):
+    result = CliRunner().invoke(cli, ["build", str(quicksand), "--concept", "bear", "--glyphs", "B",
+                                      "--candidates", value, "-o", str(tmp_path / "x.ttf")])
+    assert result.exit_code != 0
+    lines = result.output.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error:") and "--candidates" in lines[0], result.output
+    assert not list(tmp_path.iterdir())
+
+
+def test_candidates_for_a_ufo_source_are_refused_before_optimising(sample_ufo, tmp_path):
+    result = CliRunner().invoke(cli, ["build", str(sample_ufo), "--concept", "bear", "--glyphs", "B",
+                                      "--candidates", "2", "--model", str(tmp_path / "no-model"),
+                                      "-o", str(tmp_path / "x.ufo")])
+    assert result.exit_code != 0
+    lines = result.output.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error:") and "--candidates" in lines[0], result.output
+
+
+def test_writer_appends_candidates_after_a_designers_salt(cantarell, tmp_path):
+    """Cantarell's salt is the designer's: our alternate and its candidates take the next values."""
+    import ots
+
+    font = open_font(cantarell)
+    contours = read_glyph(font, "a").contours
+    moved = [[c + np.array([dx, 0.0]) for c in contours] for dx in (15.0, 30.0)]
+    report = write_alternates(font, "bear", {"a": contours}, tmp_path / "Bear.otf", more={"a": moved})
+    out = Path(report.output)
+    assert ots.sanitize(str(out), str(tmp_path / "s.otf"), capture_output=True).returncode == 0
+    first = report.salt_index["a"]
+    assert report.candidates == {"a": {"a.bear.2": first + 1, "a.bear.3": first + 2}}
+    assert [shaped_names(out, "a", {"salt": first + k})[0] for k in range(3)] == ["a.bear", "a.bear.2", "a.bear.3"]
+    assert shaped_names(out, "a", {report.feature_tag: True})[0] == "a.bear"
+    info = inspect_font(open_font(out))
+    assert {(a.base, a.name) for a in info.alternates} == {("a", "a.bear"), ("a", "a.bear.2"), ("a", "a.bear.3")}
+
+
+def test_variable_font_candidates_vary_along_the_axes(inter_vf, tiny_model_dir, tmp_path):
+    import uharfbuzz as hb
+
+    out = tmp_path / "InterBear.ttf"
+    result = run_build(inter_vf, out, tiny_model_dir, "--candidates", "2", "--no-cache")
+    assert result.exit_code == 0, result.output
+    face = hb.Face(out.read_bytes())
+    extents = []
+    for weight in (100, 900):
+        font = hb.Font(face)
+        font.set_variations({"wght": weight})
+        buffer = hb.Buffer()
+        buffer.add_str("B")
+        buffer.guess_segment_properties()
+        hb.shape(font, buffer, {"salt": 2})
+        glyph = buffer.glyph_infos[0].codepoint
+        assert font.glyph_to_string(glyph) == "uni0042.bear.2"  # Inter's name for B
+        extents.append(font.get_glyph_extents(glyph).width)
+    assert extents[1] > extents[0]
