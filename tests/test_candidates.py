@@ -126,3 +126,19 @@ def test_variable_font_candidates_vary_along_the_axes(inter_vf, tiny_model_dir, 
         assert font.glyph_to_string(glyph) == "uni0042.bear.2"  # Inter's name for B
         extents.append(font.get_glyph_extents(glyph).width)
     assert extents[1] > extents[0]
+
+
+def test_interrupted_candidates_resume_to_the_same_font(quicksand, tiny_model_dir, tmp_path):
+    from tests.interrupt import interrupted_after_step
+
+    straight, out = tmp_path / "straight" / "Bear.ttf", tmp_path / "Bear.ttf"
+    assert run_build(quicksand, straight, tiny_model_dir, "--candidates", "2", "--no-cache").exit_code == 0
+    with interrupted_after_step(1):
+        result = CliRunner().invoke(cli, ["build", str(quicksand), "--concept", "bear", "--glyphs", "B", "--steps", "3",
+                                          "--model", str(tiny_model_dir), "-o", str(out), "--quiet", "--candidates", "2",
+                                          "--checkpoint-every", "1", "--no-cache"])
+    assert result.exit_code != 0 and not out.exists()
+    resumed = run_build(quicksand, out, tiny_model_dir, "--candidates", "2", "--resume", "--no-cache")
+    assert resumed.exit_code == 0, resumed.output
+    assert sha(out) == sha(straight)
+    assert shaped_names(out, "B", {"salt": 2})[0] == "B.bear.2"
