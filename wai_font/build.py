@@ -14,6 +14,10 @@ hour of optimisation. torch, the geometry and the model load only after that.
 Nothing but the checkpoint is written until the optimisation has finished, and every file is written
 atomically. The SVG of each optimised alternate is written before the font: a build whose font still
 fails to write keeps them, and its error says where they are (``wai-font add`` puts them into a font).
+
+``candidates`` N optimises every glyph N times in the same batch and ranks the N results by what the
+letter classifier measures in a trial font (legibility, then style): the best is the alternate, the
+others follow it in salt (:func:`ranked_candidates`); the SVG and the proof show the best.
 """
 
 from __future__ import annotations
@@ -437,7 +441,9 @@ def optimise_group(config: BuildConfig, plan: BuildPlan, loop: OptimizeConfig, g
 
     Back to font units is the exact inverse of the canvas frame; the clean-up is what designers expect
     (no collapsed segments, whole straight lines, points at extrema). A run whose outlines are not
-    finite (every step diverged) is a :class:`~wai_font.errors.GlyphError`, never a cache entry.
+    finite (every step diverged) is a :class:`~wai_font.errors.GlyphError`, never a cache entry. With
+    ``config.candidates`` N each glyph is in the batch N times, and its N entries follow one another
+    (:func:`ranked_candidates` orders them).
     """
     import torch
 
