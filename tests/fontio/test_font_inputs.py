@@ -121,8 +121,8 @@ def test_dry_run_reports_a_compile_failure(quicksand, tmp_path, monkeypatch):
 def test_reachability_warnings_reach_the_report(quicksand, tmp_path, monkeypatch):
     real = binary_writer.add_alternate_features
 
-    def with_warning(ttfont, names, concept):
-        merge = real(ttfont, names, concept)
+    def with_warning(ttfont, names, concept, **keywords):
+        merge = real(ttfont, names, concept, **keywords)
         return FeatureMerge(merge.feature_tag, merge.salt_index, warnings=("B.bear is replaced by something first.",))
 
     monkeypatch.setattr(binary_writer, "add_alternate_features", with_warning)
