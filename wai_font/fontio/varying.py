@@ -17,7 +17,8 @@ master and ``w`` where the optimiser looked (:func:`stroke_weight`). Stroke weig
 size follow the base, the concept's shape rides on top. The scale is why the alternate keeps its ink
 relative to the base at every master: the ink a displacement adds is about its normal part times the
 outline's length, the same in every master, so an unscaled ``d`` that gives a Regular 6 % more ink gives
-a Thin with half the stems 12 % more (measured on Inter's B: 15 % off at wght 100 unscaled; docs/method.md, section 6). A build's SVG keeps the plan and the location in its metadata, so
+a Thin with half the stems 12 % more (measured on Inter's B: 15 % off at wght 100 unscaled; see
+docs/method.md, section 6). A build's SVG keeps the plan and the location in its metadata, so
 ``wai-font add`` varies an SVG whose points still have the plan's structure (:func:`from_svg_record`);
 an editor's drawing per master (``--outline-master``) varies as drawn (:func:`from_master_drawings`).
 This module is numpy only: ``wai-font add`` uses it without torch.
