@@ -522,6 +522,10 @@ def _add_varying_glyph(
     return _store_charstring(ttfont, top, fd_index, name, char_string), written
 
 
+_HOW_TO_VARY = ("An outline varies when it is the SVG `wai-font build` wrote (it keeps the split plan) or comes "
+                "with a drawing per master.")
+
+
 def write_alternates(
     font: FontSource,
     concept: str,
@@ -654,12 +658,12 @@ def write_alternates(
         if len(static) == len(new_names):
             warnings.append(
                 f"{font.path.name} is a variable font: the alternates' outlines stay the same at every axis position; "
-                "only their advances follow the base glyphs."
+                f"only their advances follow the base glyphs. {_HOW_TO_VARY}"
             )
         elif static:
             warnings.append(
                 f"{font.path.name} is a variable font: {', '.join(static)} stay the same at every axis position; "
-                "only their advances follow the base glyphs."
+                f"only their advances follow the base glyphs. {_HOW_TO_VARY}"
             )
     # A zero-length table holds nothing, and OTS (every browser) rejects the whole font for it (Nanum
     # Gothic's empty VTT source table TSI3): dropping it loses nothing and makes the font load.
