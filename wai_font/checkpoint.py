@@ -123,7 +123,8 @@ def read_checkpoint(path: Path, *, input_fingerprint: str, glyphs: int) -> Check
     except ValueError:
         raise _damaged(path, "its step counts are not numbers") from None
     if count != glyphs:
-        raise _damaged(path, f"it holds {count} glyphs, this build {glyphs}")
+        raise _damaged(path, f"it holds {count} outlines and this build optimises {glyphs}: other glyphs or another "
+                             "number of candidates")
     if not 0 <= step <= steps or not 0 <= skipped <= step:
         raise _damaged(path, f"it is at step {step} (skipped {skipped}) of a {steps}-step run")
     points, adam = _per_glyph(path, tensors, glyphs)
