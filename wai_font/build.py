@@ -255,8 +255,8 @@ def build(config: BuildConfig, on_step: Callable[[StepReport], None] | None = No
         plan = plan or check_build(config)
         loop = config.optimize or OptimizeConfig()
         device = resolve_device(config.device)
-        settings = _settings_fingerprint(config, loop)
-        resume = (_resume_state(plan.checkpoint, settings, loop.steps,
+        settings = settings_fingerprint(config, loop)
+        resume = (resume_state(plan.checkpoint, settings, loop.steps,
                                 _repeat(canvas_outlines(plan, loop, device)[1], config.candidates), device)
                   if plan.checkpoint else None)
         keys = glyph_cache_keys(config, loop, plan, device) if config.cache else None
@@ -269,7 +269,7 @@ def build(config: BuildConfig, on_step: Callable[[StepReport], None] | None = No
         # 3. Optimise all glyphs together (one batched guidance call per step), back to font units.
         with _timed(timings, "optimize_s"):
             def save_checkpoint(state: LoopState) -> None:
-                _save_checkpoint(plan.paths.checkpoint, plan.input_fingerprint, settings, loop.steps, state)
+                write_checkpoint(plan.paths.checkpoint, plan.input_fingerprint, settings, loop.steps, state)
 
             entries, history = optimise_group(config, plan, loop, guidance, device, resume=resume, on_step=on_step,
                                               on_checkpoint=save_checkpoint)
@@ -657,7 +657,7 @@ def proof_text(concept: str, glyphs: Sequence[CubicGlyph]) -> tuple[str, tuple[s
     return " ".join(shown), unencoded
 
 
-def _settings_fingerprint(config: BuildConfig, loop: OptimizeConfig) -> str:
+def settings_fingerprint(config: BuildConfig, loop: OptimizeConfig) -> str:
     """Everything besides the input that changes the result (resuming under other settings is refused)."""
     from wai_font.guidance import DEFAULT_PROMPT, SDSConfig
 
@@ -667,7 +667,7 @@ def _settings_fingerprint(config: BuildConfig, loop: OptimizeConfig) -> str:
     return hashlib.sha256(repr(settings + candidates).encode()).hexdigest()
 
 
-def _save_checkpoint(path: Path, input_fingerprint: str, settings: str, steps: int, state: LoopState) -> None:
+def write_checkpoint(path: Path, input_fingerprint: str, settings: str, steps: int, state: LoopState) -> None:
     data = checkpoint_bytes(
         input_fingerprint=input_fingerprint, settings=settings, steps=steps, step=state.step, skipped=state.skipped,
         points=[p.detach().cpu().numpy() for p in state.points],
@@ -678,7 +678,7 @@ def _save_checkpoint(path: Path, input_fingerprint: str, settings: str, steps: i
     log.info("checkpoint at step %d written to %s", state.step, path)
 
 
-def _resume_state(checkpoint: Checkpoint, settings: str, steps: int, outlines: Sequence[Outline],
+def resume_state(checkpoint: Checkpoint, settings: str, steps: int, outlines: Sequence[Outline],
                   device: torch.device) -> LoopState:
     """The checkpoint as the loop's state, once it is known to fit this build's settings and outlines."""
     import torch

@@ -41,7 +41,7 @@ import numpy as np
 
 from wai_font.batch.cache import GlyphCache, GlyphEntry, store_group
 from wai_font.batch.manifest import FIELDS, FontEntry, Manifest, manifest_key
-from wai_font.build import (BuildConfig, BuildPlan, _resume_state, _save_checkpoint, _settings_fingerprint, canvas_outlines,
+from wai_font.build import (BuildConfig, BuildPlan, resume_state, write_checkpoint, settings_fingerprint, canvas_outlines,
                             check_build, glyph_cache_keys, load_guidance, optimise_group, outlines_to_write, proof_text,
                             resolve_device)
 from wai_font.checkpoint import read_checkpoint
@@ -310,13 +310,13 @@ def run_group(task: GroupTask, plan: BuildPlan | None = None) -> GroupResult:
     device = resolve_device(config.device)
     cache = GlyphCache(config.cache) if config.cache and task.keys else None
     checkpoint = cache.checkpoint_path(task.keys) if cache and task.keys and config.checkpoint_every else None
-    settings = _settings_fingerprint(config, loop)
+    settings = settings_fingerprint(config, loop)
     resume = _resume(checkpoint, plan, settings, loop, device) if checkpoint else None
     guidance = load_guidance(config, device, load=_load_once) if loop.sds_weight != 0 else None
 
     def save(state) -> None:
         checkpoint.parent.mkdir(parents=True, exist_ok=True)  # type: ignore[union-attr]
-        _save_checkpoint(checkpoint, plan.input_fingerprint, settings, loop.steps, state)  # type: ignore[arg-type]
+        write_checkpoint(checkpoint, plan.input_fingerprint, settings, loop.steps, state)  # type: ignore[arg-type]
 
     entries, history = optimise_group(config, plan, loop, guidance, device, resume=resume,
                                       on_checkpoint=save if checkpoint else None)
@@ -337,7 +337,7 @@ def _resume(path: Path, plan: BuildPlan, settings: str, loop, device):
         return None
     try:
         checkpoint = read_checkpoint(path, input_fingerprint=plan.input_fingerprint, glyphs=len(plan.names))
-        state = _resume_state(checkpoint, settings, loop.steps, canvas_outlines(plan, loop, device)[1], device)
+        state = resume_state(checkpoint, settings, loop.steps, canvas_outlines(plan, loop, device)[1], device)
     except OutputError as error:
         log.warning("%s; the group starts again", error)
         return None
