@@ -41,9 +41,9 @@ import numpy as np
 
 from wai_font.batch.cache import GlyphCache, GlyphEntry, store_group
 from wai_font.batch.manifest import FIELDS, FontEntry, Manifest, manifest_key
-from wai_font.build import (BuildConfig, BuildPlan, resume_state, write_checkpoint, settings_fingerprint, canvas_outlines,
-                            check_build, glyph_cache_keys, load_guidance, optimise_group, outlines_to_write, proof_text,
-                            resolve_device)
+from wai_font.build import (BuildConfig, BuildPlan, canvas_outlines, check_build, glyph_cache_keys, load_guidance,
+                            optimise_group, outlines_to_write, proof_text, resolve_device, resume_state,
+                            settings_fingerprint, write_checkpoint)
 from wai_font.checkpoint import read_checkpoint
 from wai_font.errors import OutputError, WaiFontError
 from wai_font.fontio import FontSource, WriteReport, atomic_write_bytes, open_font, write_alternates
