@@ -50,6 +50,7 @@ from wai_font.fontio import FontSource, WriteReport, atomic_write_bytes, open_fo
 from wai_font.fontio.naming import default_output_path
 from wai_font.fontio.proof import proof_image, save_png
 from wai_font.fontio.svg import glyph_svg
+from wai_font.fontio.types import VaryingOutline
 from wai_font.fontio.variation import parse_location
 
 log = logging.getLogger(__name__)
@@ -188,8 +189,11 @@ def _plan_font(entry: FontEntry, out: Path | None, cache: GlyphCache | None, for
             **{k: v for k, v in options.items() if k in _BUILD_FIELDS})  # type: ignore[arg-type]
         groups.append(GroupPlan(where=f"{entry.where}.concepts.{concept}", config=config, plan=check_build(config)))
     plan = FontPlan(entry=entry, output=output, groups=groups)
-    write_font(plan, {g.plan.names[i]: g.plan.glyphs[i].contours for g in groups for i in range(len(g.plan.names))},
-               dry_run=True)
+    # The bases themselves stand in for their alternates, varying as they do in a variable font.
+    trial = [dict(zip(g.plan.names, g.plan.masters)) if g.plan.masters is not None else
+             outlines_to_write(g.config, g.plan, None, {glyph.name: glyph.contours for glyph in g.plan.glyphs})[0]
+             for g in groups]
+    write_font(plan, trial, dry_run=True)
     return plan
 
 
@@ -398,8 +402,10 @@ def _finish_font_if_done(font: FontPlan, emit: Callable[[Event], None]) -> None:
         return
     try:
         contours = {name: list(e.contours) for g in font.groups for name, e in zip(g.plan.names, g.entries) if e}
-        reports = write_font(font, contours)
-        _previews(font, reports, contours)
+        prepared = [outlines_to_write(g.config, g.plan, g.config.optimize, {n: contours[n] for n in g.plan.names})
+                    for g in font.groups]
+        reports = write_font(font, [outlines for outlines, _ in prepared])
+        _previews(font, reports, contours, [records for _, records in prepared])
         font.written = font.output
         emit({"event": "font", "font": str(font.entry.font), "status": "ok", "output": str(font.output)})
     except WaiFontError as error:
@@ -408,8 +414,11 @@ def _finish_font_if_done(font: FontPlan, emit: Callable[[Event], None]) -> None:
               "error": f"{font.entry.where}: {error.describe(manifest_key)}"})
 
 
-def write_font(font: FontPlan, contours: Mapping[str, Sequence[np.ndarray]], *, dry_run: bool = False) -> list[WriteReport]:
+def write_font(font: FontPlan, outlines: Sequence[Mapping[str, Sequence[np.ndarray] | VaryingOutline]], *,
+               dry_run: bool = False) -> list[WriteReport]:
     """Write every concept into ``font.output``: each on the previous write's output (temporary files).
+
+    ``outlines`` holds, per group, what the writer gets for each glyph (:func:`wai_font.build.outlines_to_write`).
 
     With ``dry_run`` the intermediate fonts are still written (to a temporary folder, to be read again)
     and the last write is a dry run: what a real write would do, nothing at the output.
@@ -422,11 +431,7 @@ def write_font(font: FontPlan, contours: Mapping[str, Sequence[np.ndarray]], *, 
             suffix = {"ufo": ".ufo", "ttf": ".ttf", "otf": ".otf", "designspace": ".designspace"}[source.format]
             target = font.output if last else Path(scratch) / f"concept{number}{suffix}"
             config = group.config
-            if dry_run and group.plan.masters is not None:  # the bases themselves, varying as they do
-                written = dict(zip(group.plan.names, group.plan.masters))
-            else:
-                written, _ = outlines_to_write(config, group.plan, config.optimize, {n: contours[n] for n in group.plan.names})
-            reports.append(write_alternates(source, config.concept, written, target,
+            reports.append(write_alternates(source, config.concept, outlines[number], target,
                                             family_name=config.family_name, keep_family=config.keep_family,
                                             force=config.force or not last, dry_run=dry_run and last,
                                             morph_axis=config.morph_axis and number == 0))
@@ -435,16 +440,15 @@ def write_font(font: FontPlan, contours: Mapping[str, Sequence[np.ndarray]], *, 
     return reports
 
 
-def _previews(font: FontPlan, reports: Sequence[WriteReport], contours: Mapping[str, Sequence[np.ndarray]]) -> None:
+def _previews(font: FontPlan, reports: Sequence[WriteReport], contours: Mapping[str, Sequence[np.ndarray]],
+              records: Sequence[Mapping[str, dict | None]]) -> None:
     """The SVG of every alternate, one proof with every concept's set on, and the font's report."""
     first = font.groups[0].plan
     metrics = first.font.metrics
-    for group, written in zip(font.groups, reports):
-        _, records = outlines_to_write(group.config, group.plan, group.config.optimize,
-                                       {n: contours[n] for n in group.plan.names})
+    for group, written, group_records in zip(font.groups, reports, records):
         for glyph, path in zip(group.plan.glyphs, group.plan.paths.svgs):
             svg = glyph_svg(contours[glyph.name], ascender=metrics.ascender, descender=metrics.descender,
-                            advance=glyph.advance, name=written.alternates[glyph.name], record=records[glyph.name])
+                            advance=glyph.advance, name=written.alternates[glyph.name], record=group_records[glyph.name])
             atomic_write_bytes(path, svg.encode())
     from wai_font.evaluate import score_alternates, score_caption
 
