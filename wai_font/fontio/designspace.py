@@ -58,10 +58,11 @@ from wai_font.fontio.naming import default_output_path, output_family, postscrip
 from wai_font.fontio.output import check_output_kind, check_output_path
 from wai_font.fontio.policy import ALTERNATES_LIB_KEY, FEATURE_WRITERS_KEY
 from wai_font.fontio.reader import FontSource, open_font, read_glyph
-from wai_font.fontio.segments import is_line, orient_contours, reversed_contour
+from wai_font.fontio.segments import is_line, reversals, reversed_contour
 from wai_font.fontio.types import AxisLocation, FontInfo, MasterOutline, VaryingOutline, WriteReport
 from wai_font.fontio.variation import Axis, _compatible_contours, _MasterContourPen
-from wai_font.fontio.ufo_writer import _storable, fill_alternate, include_root, inspect_ufo, ufo_with_alternates, wai_records
+from wai_font.fontio.ufo_writer import (_storable, fill_alternate, include_root, inspect_ufo, one_line, ufo_with_alternates,
+                                      wai_records)
 
 AlternateOutline = Sequence[np.ndarray] | VaryingOutline
 """What the writer takes per base glyph: one drawing for every master, or one per master."""
@@ -106,8 +107,8 @@ class DesignspaceMasters:
 
 
 def _one_line(error: BaseException) -> str:
-    text = " ".join(str(error).split()).rstrip(".") or type(error).__name__
-    return text if len(text) <= 300 else text[:297] + "..."
+    """:func:`~wai_font.fontio.ufo_writer.one_line` without a closing full stop; the error's type when it says nothing."""
+    return one_line(str(error).rstrip().rstrip(".") or type(error).__name__)
 
 
 def _read_document(path: Path) -> DesignSpaceDocument:
@@ -363,8 +364,7 @@ def compatible_points(masters: Sequence[Sequence[np.ndarray]], name: str) -> lis
     """
     kept = [index for index, contour in enumerate(masters[0]) if len(contour) >= 3]
     default = [np.asarray(masters[0][index], dtype=np.float64) for index in kept]
-    oriented = orient_contours(default, outer_clockwise=False)
-    flips = [not np.array_equal(turned, contour) for turned, contour in zip(oriented, default)]
+    flips = reversals(default, outer_clockwise=False)
     rounded = [
         [_storable(reversed_contour(np.asarray(contours[index], dtype=np.float64)) if flip
                    else np.asarray(contours[index], dtype=np.float64), name).astype(np.int64)

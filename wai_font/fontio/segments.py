@@ -83,18 +83,19 @@ def reversed_contour(contour: np.ndarray) -> np.ndarray:
     return backwards[:, :3].reshape(-1, 2).copy()
 
 
-def orient_contours(contours: Sequence[np.ndarray], outer_clockwise: bool) -> list[np.ndarray]:
-    """Contours turned so outers run ``outer_clockwise`` (y up) and holes the other way.
+def reversals(contours: Sequence[np.ndarray], outer_clockwise: bool) -> list[bool]:
+    """Which contours :func:`orient_contours` reverses: the decision alone, so that a writer can apply the
+    default master's decision to every master of a variable glyph.
 
     A contour's depth is the number of other contours that contain most of its points; even depth is
-    an outer, odd a hole. Order and starting points are kept.
+    an outer, odd a hole; outers must run ``outer_clockwise`` (y up), holes the other way.
 
     Shape: each contour (3k, 2).
     """
     flat = [flatten_contour(contour) for contour in contours]
     polygons = [shapely.Polygon(points).buffer(0) for points in flat]
-    oriented = []
-    for index, contour in enumerate(contours):
+    flips = []
+    for index in range(len(contours)):
         depth = sum(
             1
             for other, polygon in enumerate(polygons)
@@ -102,5 +103,16 @@ def orient_contours(contours: Sequence[np.ndarray], outer_clockwise: bool) -> li
         )
         want_clockwise = outer_clockwise if depth % 2 == 0 else not outer_clockwise
         is_clockwise = polygon_signed_area(flat[index]) < 0
-        oriented.append(contour if is_clockwise == want_clockwise else reversed_contour(contour))
-    return oriented
+        flips.append(is_clockwise != want_clockwise)
+    return flips
+
+
+def orient_contours(contours: Sequence[np.ndarray], outer_clockwise: bool) -> list[np.ndarray]:
+    """Contours turned so outers run ``outer_clockwise`` (y up) and holes the other way (:func:`reversals`).
+
+    Order and starting points are kept.
+
+    Shape: each contour (3k, 2).
+    """
+    return [reversed_contour(contour) if flip else contour
+            for contour, flip in zip(contours, reversals(contours, outer_clockwise))]

@@ -24,7 +24,7 @@ Writing (:func:`varying_glyf_glyph`, :func:`glyf_variations`, :func:`varying_cff
 the default master, and applied to every master alike, so no step can give one master other points:
 
 * direction: each contour's outer/hole role is decided on the default master by nesting
-  (:func:`wai_font.fontio.segments.orient_contours`), and the same contours are reversed in every master;
+  (:func:`wai_font.fontio.segments.reversals`), and the same contours are reversed in every master;
 * overlaps are kept (removing them would give each master its own structure); a TrueType glyph says so
   with the ``OVERLAP_SIMPLE`` flag on its first point, as fontmake does;
 * a segment becomes a line only where it is straight in every master, and curves become quadratics
@@ -49,6 +49,7 @@ from fontTools.cu2qu import curves_to_quadratic
 from fontTools.cu2qu.errors import Error as Cu2QuError
 from fontTools.misc.fixedTools import floatToFixedToFloat
 from fontTools.misc.psCharStrings import T2CharString
+from fontTools.misc.roundTools import otRound
 from fontTools.pens.boundsPen import BoundsPen
 from fontTools.pens.recordingPen import DecomposingRecordingPen
 from fontTools.ttLib import TTFont
@@ -60,14 +61,7 @@ from fontTools.varLib.models import VariationModel, normalizeValue, piecewiseLin
 
 from wai_font.errors import ConfigError, GlyphError, InputFontError, WaiFontError
 from wai_font.fontio.reader import CubicContourPen, FontSource, OutlineTooLargeError, read_glyph
-from wai_font.fontio.segments import (
-    cubic_segments,
-    flatten_contour,
-    is_line,
-    orient_contours,
-    polygon_signed_area,
-    reversed_contour,
-)
+from wai_font.fontio.segments import cubic_segments, is_line, reversals, reversed_contour
 from wai_font.fontio.types import AxisLocation, MasterOutline, VaryingOutline
 
 Axis = tuple[str, float, float, float]
@@ -393,9 +387,7 @@ def check_varying_outline(font_name: str, base: str, outline: VaryingOutline, ax
 def _oriented_masters(outline: VaryingOutline, outer_clockwise: bool) -> list[list[np.ndarray]]:
     """Every master's contours, each reversed where the default master's same contour is reversed."""
     default = [np.asarray(contour, dtype=np.float64) for contour in outline.default.contours]
-    oriented = orient_contours(default, outer_clockwise)
-    flips = [polygon_signed_area(flatten_contour(before)) * polygon_signed_area(flatten_contour(after)) < 0
-             for before, after in zip(default, oriented)]
+    flips = reversals(default, outer_clockwise)
     return [
         [reversed_contour(np.asarray(contour, dtype=np.float64)) if flip else np.asarray(contour, dtype=np.float64)
          for contour, flip in zip(master.contours, flips)]
@@ -470,7 +462,7 @@ def varying_glyf_glyph(
         locations=tuple(master.location for master in outline.masters),
         points=tuple(rounded),
         boxes=boxes,
-        advances=tuple(int(math.floor(master.advance + 0.5)) for master in outline.masters),
+        advances=tuple(otRound(master.advance) for master in outline.masters),
     )
     return glyph, written
 
@@ -570,7 +562,7 @@ def side_bearing_indices(
     indices = []
     for values in ([box[0] for box in written.boxes],
                    [advance - box[2] for advance, box in zip(written.advances, written.boxes)]):
-        deltas = model.getDeltas([float(value) for value in values], round=lambda value: int(math.floor(value + 0.5)))
+        deltas = model.getDeltas([float(value) for value in values], round=otRound)
         data.Item.append(_in_data_order(data, regions, deltas[1:]))
         indices.append((outer << 16) | (len(data.Item) - 1))
     data.ItemCount = len(data.Item)
@@ -648,6 +640,6 @@ def varying_cff2_charstring(
         locations=tuple(master.location for master in outline.masters),
         points=tuple(np.concatenate(master) for master in rounded),
         boxes=tuple(_curve_box(master) for master in rounded),
-        advances=tuple(int(math.floor(master.advance + 0.5)) for master in outline.masters),
+        advances=tuple(otRound(master.advance) for master in outline.masters),
     )
     return char_string, written
