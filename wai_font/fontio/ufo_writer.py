@@ -226,7 +226,7 @@ def save_ufo(ufo: ufoLib2.Font, output: Path) -> None:
         try:
             ufo.save(path, overwrite=True)
         except UFOLibError as error:
-            raise OutputError(f"ufoLib could not save {output}: {_one_line(error)}; nothing was written.") from error
+            raise OutputError(f"ufoLib could not save {output}: {one_line(error)}; nothing was written.") from error
 
     atomic_write_dir(output, save)
 
@@ -361,7 +361,7 @@ class UfoFeatures:
 def _describe(error: BaseException, lines: Sequence[tuple[int, str, int]]) -> str:
     location = getattr(error, "location", None)
     if not (isinstance(error, FeatureLibError) and location is not None and location.line and lines):
-        return _one_line(error)
+        return one_line(error)
     top = lines[0][1]
     label, line = top, location.line
     for start, run_label, run_line in lines:
@@ -370,7 +370,7 @@ def _describe(error: BaseException, lines: Sequence[tuple[int, str, int]]) -> st
         label, line = run_label, run_line + location.line - start
     if label != top:
         return f"line {line} of {label}, which it includes, is not valid there"
-    return f"{label} line {line}: {_one_line(error.args[0] if error.args else error)}"
+    return f"{label} line {line}: {one_line(error.args[0] if error.args else error)}"
 
 
 def read_features(text: str, glyph_names: Iterable[str], ufo_path: Path | None, root: Path | None = None) -> UfoFeatures:
@@ -468,7 +468,7 @@ class _Inliner:
                 done = lexer.pos_
         except FeatureLibError as error:
             if error.location is None or error.location.file != label or label == self.label:
-                raise InputFontError(f"{self.label} does not parse ({_one_line(error)}); fix it so ufo2ft can compile it.") from error
+                raise InputFontError(f"{self.label} does not parse ({one_line(error)}); fix it so ufo2ft can compile it.") from error
             raise InputFontError(
                 f"{label}, included from {self.label}, does not parse at line {error.location.line}; fix it so "
                 "ufo2ft can compile it."
@@ -486,12 +486,12 @@ def _check_generated_features(records: Sequence[Mapping[str, str]], features: Uf
         Parser(io.StringIO(text), glyphNames=list(glyph_names), followIncludes=False).parse()
     except FeatureLibError as error:
         raise OutputError(
-            f"The feature code wai-font adds to {path.name} does not parse ({_one_line(error)}); this is a wai-font "
+            f"The feature code wai-font adds to {path.name} does not parse ({one_line(error)}); this is a wai-font "
             "bug, please report it; nothing was written."
         ) from error
 
 
-def _one_line(error: object) -> str:
+def one_line(error: object) -> str:
     """An error's text on one line, cut to a length a terminal line can show."""
     text = " ".join(str(error).split())
     return text if len(text) <= 300 else text[:297] + "..."
