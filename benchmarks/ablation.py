@@ -33,7 +33,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from wai_font.build import initial_outline
+from wai_font.pipeline.canvas import initial_outline
 from wai_font.evaluate import GlyphScore
 from wai_font.evaluate.glyph_image import glyph_images
 from wai_font.evaluate.scores import score_images

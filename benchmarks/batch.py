@@ -35,7 +35,7 @@ def main() -> None:
 
     sys.path.insert(0, str(ROOT))
     from tests.tiny_sd import save_tiny_sd
-    from wai_font.batch.cache import GlyphCache
+    from wai_font.store.cache import GlyphCache
     from wai_font.batch.executors import executor_for
     from wai_font.batch.jobs import look_up, plan_batch, run_batch
     from wai_font.batch.manifest import read_manifest

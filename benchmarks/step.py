@@ -38,7 +38,7 @@ if str(REPO) not in sys.path:
 from benchmarks.sd15 import build_sd15  # noqa: E402
 from wai_font.augment import augment  # noqa: E402
 from wai_font.fontio import open_font, read_glyph, resolve_glyph  # noqa: E402
-from wai_font.build import initial_outline  # noqa: E402
+from wai_font.pipeline.canvas import initial_outline  # noqa: E402
 from wai_font.geometry import Outline, fit_frame, triangulate  # noqa: E402
 from wai_font.guidance import ScoreDistillation, SDSConfig, format_prompt, DEFAULT_PROMPT, resolve_precision  # noqa: E402
 from wai_font.losses import acap_loss, gaussian_blur, tone_loss, triangle_angles  # noqa: E402

@@ -3,7 +3,7 @@
 Plain optimises one outline per glyph (where the optimiser looks) and carries the displacement to the
 masters afterwards; joint renders every master into the same guidance batch, moved by one shared
 displacement (:func:`wai_font.optimize.optimize` with ``tied``). The outlines are built the way a build
-builds them (:func:`wai_font.build.check_build`, canvas frame, split plan); the guidance is SD-1.5's
+builds them (:func:`wai_font.pipeline.plan.plan_build`, canvas frame, split plan); the guidance is SD-1.5's
 architecture with random weights (``--guidance sd15``: the real cost, UNet and VAE on a batch as many
 times larger as there are masters) or none (``--guidance none``: rasterizer, ACAP and tone alone).
 
@@ -27,7 +27,9 @@ REPO = Path(__file__).resolve().parents[1]
 if str(REPO) not in sys.path:
     sys.path.insert(0, str(REPO))
 
-from wai_font.build import BuildConfig, _with_masters, _y_limits, canvas_outlines, check_build  # noqa: E402
+from wai_font.pipeline.canvas import canvas_outlines, with_masters, y_limits  # noqa: E402
+from wai_font.pipeline.job import BuildConfig  # noqa: E402
+from wai_font.pipeline.plan import plan_build  # noqa: E402
 from wai_font.optimize import OptimizeConfig, optimize  # noqa: E402
 
 
@@ -42,7 +44,7 @@ def main() -> None:
     args = parser.parse_args()
     device = torch.device(args.device)
     loop = OptimizeConfig(steps=args.steps + 1, sds_weight=0.0 if args.guidance == "none" else 1.0)
-    plan = check_build(BuildConfig(font=args.font, concept="bear", glyphs=(args.glyph,), output=Path("/tmp/unused.ttf"),
+    plan = plan_build(BuildConfig(font=args.font, concept="bear", glyphs=(args.glyph,), output=Path("/tmp/unused.ttf"),
                                    force=True, optimize=loop))
     guidance = None
     if args.guidance == "sd15":
@@ -53,9 +55,9 @@ def main() -> None:
         guidance = ScoreDistillation.from_components(build_sd15(device=device, dtype=weights),
                                                      prompt=format_prompt(DEFAULT_PROMPT, "bear"), negative_prompt="",
                                                      config=SDSConfig(), autocast_dtype=autocast)
-    frames, outlines = canvas_outlines(plan, loop, device)
-    limits = [_y_limits(o, f, plan.font.metrics) for o, f in zip(outlines, frames)]
-    joint_outlines, joint_limits, tied = _with_masters(plan, frames, outlines, limits, device)
+    frames, outlines = canvas_outlines(plan, loop.canvas_size, device)
+    limits = [y_limits(o, f, plan.font.metrics) for o, f in zip(outlines, frames)]
+    joint_outlines, joint_limits, tied = with_masters(plan, frames, outlines, limits, device)
     for mode, (these, these_limits, these_tied) in {"plain": (outlines, limits, None),
                                                     "joint": (joint_outlines, joint_limits, tied)}.items():
         result = optimize(these, guidance, loop, torch.Generator(device=device).manual_seed(0), y_limits=these_limits,

@@ -30,7 +30,7 @@ import click
 def batch(manifest: Path, out: Path | None, cache_dir: Path | None, executor: str, dry_run: bool, force: bool,
           progress: str, quiet: bool) -> None:
     """Run every font x concept x glyph of MANIFEST (TOML) and write one font per input, every concept in it."""
-    from wai_font.batch.cache import GlyphCache, default_cache_dir
+    from wai_font.store.cache import GlyphCache, default_cache_dir
     from wai_font.batch.executors import executor_for
     from wai_font.batch.jobs import look_up, plan_batch, run_batch
     from wai_font.batch.manifest import read_manifest

@@ -1,6 +1,6 @@
 """``wai-font build``: optimise glyphs into a concept and write the font, previews and report.
 
-The command checks everything it can before torch is imported (:func:`wai_font.build.check_build`:
+The command checks everything it can before torch is imported (:func:`wai_font.pipeline.plan.plan_build`:
 font, glyphs, outputs, model source, checkpoint, a dry run of the writer), so a mistake is one line in
 about a second; only then do torch and the model load. Without ``--quiet`` the library's progress lines
 (loading or downloading the model, checkpoints) are shown, as is the hub's download progress.
@@ -107,8 +107,8 @@ def build(font: Path, concept: str, word: str | None, glyphs: tuple[str, ...], o
           checkpoint_every: int,
           resume: bool, cache_dir: Path | None, no_cache: bool, force: bool, quiet: bool, recipe: Path | None) -> None:
     """Optimise GLYPHS of FONT so they depict CONCEPT and write a new font with them as alternates."""
-    from wai_font.batch.cache import default_cache_dir
-    from wai_font.build import BuildConfig, check_build
+    from wai_font.store.cache import default_cache_dir
+    from wai_font.build import BuildConfig, plan_build
     from wai_font.extras import require_generate
     from wai_font.model_source import DEFAULT_MODEL
 
@@ -132,7 +132,7 @@ def build(font: Path, concept: str, word: str | None, glyphs: tuple[str, ...], o
                           cache=None if no_cache else cache_dir or default_cache_dir())
     if recipe is not None:
         checked = _from_report(recipe, checked)
-    plan = check_build(checked)  # no torch yet: a mistake is one line in a second
+    plan = plan_build(checked)  # no torch yet: a mistake is one line in a second
     require_generate("wai-font build")  # `pip install wai-font` has no torch: after the checks, before it loads
     try:
         with _hub_progress_bars_off(quiet):
@@ -219,7 +219,7 @@ def _from_report(path: Path, flags) -> object:
     from wai_font.augment import AugmentConfig
     from wai_font.guidance import SDSConfig
     from wai_font.optimize import OptimizeConfig
-    from wai_font.recipe import build_config_from_report, read_report
+    from wai_font.pipeline.recipe import build_config_from_report, read_report
 
     ctx = click.get_current_context()
     given = {name for name in ctx.params

@@ -1,7 +1,7 @@
 """``wai-font cache info|prune``: the glyph cache that ``build`` and ``batch`` share.
 
 The folder is ``--cache DIR``, else ``$WAI_FONT_CACHE``, else the user cache folder
-(:func:`wai_font.batch.cache.default_cache_dir`). Entries are immutable and content-addressed, so
+(:func:`wai_font.store.cache.default_cache_dir`). Entries are immutable and content-addressed, so
 pruning only ever costs time: a pruned glyph is optimised again the next time it is asked for.
 """
 
@@ -17,7 +17,7 @@ _cache_option = click.option("--cache", "cache_dir", type=click.Path(path_type=P
 
 
 def _open(cache_dir: Path | None):
-    from wai_font.batch.cache import GlyphCache, default_cache_dir
+    from wai_font.store.cache import GlyphCache, default_cache_dir
 
     return GlyphCache(cache_dir or default_cache_dir())
 
@@ -31,7 +31,7 @@ def cache() -> None:
 @_cache_option
 def info(cache_dir: Path | None) -> None:
     """Where the cache is, how many glyphs it holds and how big it is."""
-    from wai_font.batch.cache import human_bytes
+    from wai_font.store.cache import human_bytes
 
     facts = _open(cache_dir).info()
     click.echo(f"cache   {facts['folder']}")
@@ -47,7 +47,7 @@ def info(cache_dir: Path | None) -> None:
 @click.option("--all", "everything", is_flag=True, help="Every glyph.")
 def prune(cache_dir: Path | None, days: float | None, everything: bool) -> None:
     """Remove glyphs unused for --older-than DAYS, or --all."""
-    from wai_font.batch.cache import human_bytes
+    from wai_font.store.cache import human_bytes
     from wai_font.errors import ConfigError
 
     if (days is None) == (not everything):

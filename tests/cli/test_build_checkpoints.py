@@ -12,7 +12,7 @@ import pytest
 from click.testing import CliRunner
 
 from tests.interrupt import interrupted_after_step
-from wai_font.checkpoint import CHECKPOINT_SUFFIX, content_fingerprint
+from wai_font.store.checkpoint import CHECKPOINT_SUFFIX, content_fingerprint
 from wai_font_cli.main import cli
 
 

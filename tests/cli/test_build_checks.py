@@ -245,7 +245,7 @@ def test_proof_shows_every_optimised_glyph(quicksand, tiny_model_dir, tmp_path):
     ("BO", "bob", "BOb"), ("BX", "bear", "Bear X"), ("XY", "bear", "X Y"), ("AE", "TEA", "TEA"),
 ])
 def test_proof_text_places_each_character_once(chars, concept, text):
-    from wai_font.build import proof_text
+    from wai_font.pipeline.finish import proof_text
     from wai_font.fontio import CubicGlyph
 
     glyphs = [CubicGlyph(name=c, unicode=ord(c), advance=500, contours=()) for c in chars]
@@ -275,23 +275,23 @@ def test_face_of_a_collection(quicksand, tiny_model_dir, tmp_path):
 
 
 def test_a_failed_final_write_keeps_the_optimised_outlines(quicksand, tiny_model_dir, tmp_path, monkeypatch):
-    import wai_font.build as build_module
+    import wai_font.pipeline.finish as finish_module
     from wai_font.errors import OutputError
 
-    real_write = build_module.write_alternates
+    real_write = finish_module.write_alternates
 
     def full_disk(*args, dry_run=False, **kwargs):
         if not dry_run:
             raise OutputError(f"Cannot write {args[3]}: No space left on device; choose another output path.")
         return real_write(*args, dry_run=dry_run, **kwargs)
 
-    monkeypatch.setattr(build_module, "write_alternates", full_disk)
+    monkeypatch.setattr(finish_module, "write_alternates", full_disk)
     out = tmp_path / "QB-Regular.ttf"
     result = CliRunner().invoke(cli, build_args(quicksand, out, tiny_model_dir))
     svg = tmp_path / "QB-Regular.B.bear.svg"
     assert result.exit_code == 6
     one_error_line(result, "No space left on device", f"the optimised outlines are kept in {svg}", "wai-font add")
     assert sorted(p.name for p in tmp_path.iterdir()) == [svg.name]
-    monkeypatch.setattr(build_module, "write_alternates", real_write)
+    monkeypatch.setattr(finish_module, "write_alternates", real_write)
     added = invoke("add", str(quicksand), "--glyph", "B", "--concept", "bear", "--outline", str(svg), "-o", str(out))
     assert added.exit_code == 0, added.output

@@ -35,7 +35,7 @@ import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 
 from wai_font.batch.jobs import GroupResult, GroupTask, run_group
-from wai_font.build import BuildPlan
+from wai_font.pipeline.job import BuildPlan
 from wai_font.errors import ConfigError, WaiFontError
 
 log = logging.getLogger(__name__)

@@ -8,7 +8,7 @@
 **Jobs.** The unit people count is a *glyph job*, font × concept × glyph; each is one progress event.
 The unit of work is a *group*, font × concept: its glyphs are optimised together, one batched guidance
 call per step, exactly as ``wai-font build --glyphs B,e`` does, so a build after a batch finds the same
-cache entries (:mod:`wai_font.batch.cache`: a glyph's key includes the group it was optimised with).
+cache entries (:mod:`wai_font.store.cache`: a glyph's key includes the group it was optimised with).
 A group whose glyphs are all cached is not sent anywhere.
 
 **One font, every concept.** A font's concepts are written one after the other, each on the previous
@@ -19,7 +19,7 @@ own outline, before anything is optimised, so a font that could not be written f
 **Checkpoints.** With a cache folder, a group saves a checkpoint there every ``checkpoint_every`` steps
 (:data:`CHECKPOINT_EVERY` unless the manifest says otherwise; 0: never), named after its cache keys. A
 worker that takes a group over from a dead one, or a rerun after a crash, continues from it: the loop's
-whole state is in it (:mod:`wai_font.checkpoint`), so the result is the same bytes. A checkpoint that does
+whole state is in it (:mod:`wai_font.store.checkpoint`), so the result is the same bytes. A checkpoint that does
 not fit is ignored with a warning and the group starts again; it is removed once the group is cached.
 
 **Failures.** A mistake in the manifest or the fonts stops the run before it starts. A group that fails
@@ -31,27 +31,23 @@ from __future__ import annotations
 
 import json
 import logging
-import tempfile
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
-import numpy as np
 
-from wai_font.batch.cache import GlyphCache, GlyphEntry, store_group
-from wai_font.batch.manifest import FIELDS, FontEntry, Manifest, manifest_key
-from wai_font.build import (BuildConfig, BuildPlan, canvas_outlines, check_build, glyph_cache_keys, load_guidance,
-                            optimise_group, outlines_to_write, proof_text, resolve_device, resume_state,
-                            settings_fingerprint, write_checkpoint)
-from wai_font.checkpoint import read_checkpoint
-from wai_font.errors import OutputError, WaiFontError
-from wai_font.fontio import FontSource, WriteReport, atomic_write_bytes, open_font, write_alternates
+from wai_font.batch.manifest import FontEntry, Manifest, manifest_key
+from wai_font.errors import WaiFontError
+from wai_font.fontio import atomic_write_bytes, open_font
 from wai_font.fontio.naming import default_output_path
-from wai_font.fontio.proof import proof_image, save_png
-from wai_font.fontio.svg import glyph_svg
-from wai_font.fontio.types import VaryingOutline
 from wai_font.fontio.variation import parse_location
+from wai_font.pipeline.finish import GroupOutcome, finish
+from wai_font.pipeline.job import BuildConfig, BuildPlan
+from wai_font.pipeline.optimise import (glyph_cache_keys, load_components_once, loop_settings, optimise_stored_group,
+                                        resolve_device, resume_if_fits, step_profile)
+from wai_font.pipeline.plan import plan_build, plan_font
+from wai_font.store.cache import GlyphCache, GlyphEntry
 
 log = logging.getLogger(__name__)
 
@@ -176,25 +172,20 @@ def _plan_font(entry: FontEntry, out: Path | None, cache: GlyphCache | None, for
     output = default_output_path(font, " ".join(c for c, _ in entry.concepts), family)  # type: ignore[arg-type]
     if out is not None:
         output = Path(out) / output.name
-    groups = []
-    for number, (concept, specs) in enumerate(entry.concepts):
-        config = BuildConfig(
-            font=entry.font, concept=concept, glyphs=specs, output=output,
-            family_name=family if number == 0 else None,  # type: ignore[arg-type]
-            keep_family=bool(options.get("keep_family", False)), preview_dir=options.get("preview_dir"),  # type: ignore[arg-type]
-            face=options.get("face"), force=force or bool(options.get("force", False)),  # type: ignore[arg-type]
-            cache=cache.folder if cache else None,
-            checkpoint_every=options.get("checkpoint_every", CHECKPOINT_EVERY),  # type: ignore[arg-type]
-            location=tuple(sorted(parse_location(str(options["location"])).items())) if "location" in options else (),
-            **{k: v for k, v in options.items() if k in _BUILD_FIELDS})  # type: ignore[arg-type]
-        groups.append(GroupPlan(where=f"{entry.where}.concepts.{concept}", config=config, plan=check_build(config)))
-    plan = FontPlan(entry=entry, output=output, groups=groups)
-    # The bases themselves stand in for their alternates, varying as they do in a variable font.
-    trial = [dict(zip(g.plan.names, g.plan.masters)) if g.plan.masters is not None else
-             outlines_to_write(g.config, g.plan, None, {glyph.name: glyph.contours for glyph in g.plan.glyphs})[0]
-             for g in groups]
-    write_font(plan, trial, dry_run=True)
-    return plan
+    configs = [BuildConfig(
+        font=entry.font, concept=concept, glyphs=specs, output=output,
+        family_name=family if number == 0 else None,  # type: ignore[arg-type]
+        keep_family=bool(options.get("keep_family", False)), preview_dir=options.get("preview_dir"),  # type: ignore[arg-type]
+        face=options.get("face"), force=force or bool(options.get("force", False)),  # type: ignore[arg-type]
+        cache=cache.folder if cache else None,
+        checkpoint_every=options.get("checkpoint_every", CHECKPOINT_EVERY),  # type: ignore[arg-type]
+        location=tuple(sorted(parse_location(str(options["location"])).items())) if "location" in options else (),
+        **{k: v for k, v in options.items() if k in _BUILD_FIELDS})  # type: ignore[arg-type]
+        for number, (concept, specs) in enumerate(entry.concepts)]
+    plans = plan_font(configs)
+    groups = [GroupPlan(where=f"{entry.where}.concepts.{config.concept}", config=config, plan=plan)
+              for config, plan in zip(configs, plans)]
+    return FontPlan(entry=entry, output=output, groups=groups)
 
 
 _BUILD_FIELDS = ("model", "allow_pickle", "seed", "device", "precision", "prompt", "negative_prompt", "vary",
@@ -202,46 +193,26 @@ _BUILD_FIELDS = ("model", "allow_pickle", "seed", "device", "precision", "prompt
 """Manifest options that are BuildConfig fields under their own name."""
 
 
-def loop_configs(options: Mapping[str, object]):
-    """The OptimizeConfig and SDSConfig of a manifest entry's options (imports torch)."""
-    from wai_font.augment import AugmentConfig
-    from wai_font.guidance import SDSConfig
-    from wai_font.optimize import OptimizeConfig
-
-    loop = OptimizeConfig(**{FIELDS.get(key, key): options[key] for key in ("steps", "lr", "acap_weight", "tone_weight",
-                                                                           "views") if key in options})
-    if "augment_fill" in options:
-        loop = replace(loop, augment=AugmentConfig(fill=options["augment_fill"]))  # type: ignore[arg-type]
-    sds = SDSConfig(**({"guidance_scale": options["guidance_scale"]} if "guidance_scale" in options else {}))
-    return loop, sds
+_LOOP_KEYS = ("steps", "lr", "acap_weight", "tone_weight", "views", "augment_fill", "guidance_scale")
+"""Manifest options of the loop and the guidance (:func:`wai_font.pipeline.optimise.loop_settings`)."""
 
 
 def look_up(batch: BatchPlan) -> None:
     """Give every group its loop settings, its cache keys and what the cache already holds (imports torch)."""
     for font in batch.fonts:
         try:
-            loop, sds = loop_configs(font.entry.options)
+            loop, sds = loop_settings(**{key: font.entry.options[key] for key in _LOOP_KEYS  # type: ignore[arg-type]
+                                         if key in font.entry.options})
         except WaiFontError as error:
             raise _in_entry(batch.manifest, font.entry, error) from None
         for group in font.groups:
             group.config = replace(group.config, optimize=loop, sds=sds)
             device = resolve_device(group.config.device)
             group.keys = glyph_cache_keys(group.config, loop, group.plan, device) if batch.cache else None
-            group.profile = _profile(batch.cache, group, device) if batch.cache else None
+            group.profile = step_profile(batch.cache, group.config, group.plan, device) if batch.cache else None
             group.entries = ([batch.cache.get(k) for k in group.keys] if batch.cache and group.keys
                              else [None] * len(group.plan.names))
             group.cached = all(e is not None for e in group.entries)
-
-
-def _profile(cache: GlyphCache, group: GroupPlan, device) -> dict[str, object] | None:
-    """What decides how long a step takes: the model's weights, the device type, the precision."""
-    from wai_font.guidance import resolve_precision
-
-    identity = cache.model_identity(group.plan.model) if group.plan.model else None
-    if group.plan.model and identity is None:
-        return None
-    return {"model": identity, "device": device.type,
-            "precision": [str(dtype) for dtype in resolve_precision(group.config.precision, device)]}
 
 
 def glyph_view_steps(group: GroupPlan) -> int:
@@ -287,66 +258,26 @@ def tasks(batch: BatchPlan) -> list[GroupTask]:
             for i, g in enumerate(batch.groups()) if not g.cached]
 
 
-_LOADED: dict[tuple, object] = {}
-"""This process's loaded model (one at a time): a worker loads it once and keeps it between groups."""
-
-
-def _load_once(model: str, *, device, dtype, allow_pickle: bool):
-    from wai_font.guidance import load_components
-
-    key = (model, str(device), str(dtype), allow_pickle)
-    if key not in _LOADED:
-        _LOADED.clear()
-        _LOADED[key] = load_components(model, device=device, dtype=dtype, allow_pickle=allow_pickle)
-    return _LOADED[key]
-
-
 def run_group(task: GroupTask, plan: BuildPlan | None = None) -> GroupResult:
     """Optimise one group and store each glyph in the cache at once; runs on whichever worker got it.
 
     ``plan``: the group's checked plan when it is at hand (the local executor); a worker checks again.
-    The group continues from its checkpoint in the cache folder when an earlier attempt left one.
+    The group continues from its checkpoint in the cache folder when an earlier attempt left one, and the
+    worker keeps the model loaded for its next group.
     """
     config = task.config
-    plan = plan or check_build(config)
+    plan = plan or plan_build(config)
     loop = config.optimize
     assert loop is not None, "look_up() sets the loop settings"
     device = resolve_device(config.device)
     cache = GlyphCache(config.cache) if config.cache and task.keys else None
     checkpoint = cache.checkpoint_path(task.keys) if cache and task.keys and config.checkpoint_every else None
-    settings = settings_fingerprint(config, loop)
-    resume = _resume(checkpoint, plan, settings, loop, device) if checkpoint else None
-    guidance = load_guidance(config, device, load=_load_once) if loop.sds_weight != 0 else None
-
-    def save(state) -> None:
-        checkpoint.parent.mkdir(parents=True, exist_ok=True)  # type: ignore[union-attr]
-        write_checkpoint(checkpoint, plan.input_fingerprint, settings, loop.steps, state)  # type: ignore[arg-type]
-
-    entries, history = optimise_group(config, plan, loop, guidance, device, resume=resume,
-                                      on_checkpoint=save if checkpoint else None)
-    if cache and task.profile is not None:
-        # The first step also warms the kernels up; the later ones are what a long run is made of.
-        timed = history[1:] or history
-        cache.record_steps(task.profile, sum(h.seconds for h in timed), len(timed) * len(plan.names) * loop.views)
-    if cache and task.keys:
-        store_group(cache, task.keys, entries, plan.names, config.concept)
-        if checkpoint:
-            checkpoint.unlink(missing_ok=True)
-    return GroupResult(entries=tuple(entries), resumed_from=resume.step if resume else 0)
-
-
-def _resume(path: Path, plan: BuildPlan, settings: str, loop, device):
-    """The loop state of the group's checkpoint at ``path``; None when there is none or it does not fit."""
-    if not path.is_file():
-        return None
-    try:
-        checkpoint = read_checkpoint(path, input_fingerprint=plan.input_fingerprint, glyphs=len(plan.names))
-        state = resume_state(checkpoint, settings, loop.steps, canvas_outlines(plan, loop, device)[1], device)
-    except OutputError as error:
-        log.warning("%s; the group starts again", error)
-        return None
-    log.info("continuing %s from step %d of its checkpoint %s", ", ".join(plan.names), state.step, path)
-    return state
+    resume = resume_if_fits(checkpoint, config, plan, loop, device) if checkpoint else None
+    optimised = optimise_stored_group(config, plan, loop, device, keys=task.keys, checkpoint=checkpoint, resume=resume,
+                                      load=load_components_once, profile=task.profile if cache else None)
+    if checkpoint:
+        checkpoint.unlink(missing_ok=True)
+    return GroupResult(entries=optimised.entries, resumed_from=resume.step if resume else 0)
 
 
 def run_batch(batch: BatchPlan, execute: Callable[[Sequence[GroupTask], Mapping[int, BuildPlan]],
@@ -401,84 +332,14 @@ def _finish_font_if_done(font: FontPlan, emit: Callable[[Event], None]) -> None:
         emit({"event": "font", "font": str(font.entry.font), "status": "failed", "output": None})
         return
     try:
-        contours = {name: list(e.contours) for g in font.groups for name, e in zip(g.plan.names, g.entries) if e}
-        prepared = [outlines_to_write(g.config, g.plan, g.config.optimize, {n: contours[n] for n in g.plan.names})
-                    for g in font.groups]
-        reports = write_font(font, [outlines for outlines, _ in prepared])
-        _previews(font, reports, contours, [records for _, records in prepared])
+        finish([GroupOutcome(g.config, g.plan, g.entries, cached=g.cached, seconds=g.seconds, keys=g.keys)  # type: ignore[arg-type]
+                for g in font.groups], entry=font.entry.where)
         font.written = font.output
         emit({"event": "font", "font": str(font.entry.font), "status": "ok", "output": str(font.output)})
     except WaiFontError as error:
         font.error = error
         emit({"event": "font", "font": str(font.entry.font), "status": "failed", "output": None,
               "error": f"{font.entry.where}: {error.describe(manifest_key)}"})
-
-
-def write_font(font: FontPlan, outlines: Sequence[Mapping[str, Sequence[np.ndarray] | VaryingOutline]], *,
-               dry_run: bool = False) -> list[WriteReport]:
-    """Write every concept into ``font.output``: each on the previous write's output (temporary files).
-
-    ``outlines`` holds, per group, what the writer gets for each glyph (:func:`wai_font.build.outlines_to_write`).
-
-    With ``dry_run`` the intermediate fonts are still written (to a temporary folder, to be read again)
-    and the last write is a dry run: what a real write would do, nothing at the output.
-    """
-    reports = []
-    with tempfile.TemporaryDirectory(prefix="wai-font-batch.") as scratch:
-        source: FontSource = font.groups[0].plan.font
-        for number, group in enumerate(font.groups):
-            last = number == len(font.groups) - 1
-            suffix = {"ufo": ".ufo", "ttf": ".ttf", "otf": ".otf", "designspace": ".designspace"}[source.format]
-            target = font.output if last else Path(scratch) / f"concept{number}{suffix}"
-            config = group.config
-            reports.append(write_alternates(source, config.concept, outlines[number], target,
-                                            family_name=config.family_name, keep_family=config.keep_family,
-                                            force=config.force or not last, dry_run=dry_run and last,
-                                            morph_axis=config.morph_axis and number == 0))
-            if not last:
-                source = open_font(target)
-    return reports
-
-
-def _previews(font: FontPlan, reports: Sequence[WriteReport], contours: Mapping[str, Sequence[np.ndarray]],
-              records: Sequence[Mapping[str, dict | None]]) -> None:
-    """The SVG of every alternate, one proof with every concept's set on, and the font's report."""
-    first = font.groups[0].plan
-    metrics = first.font.metrics
-    for group, written, group_records in zip(font.groups, reports, records):
-        for glyph, path in zip(group.plan.glyphs, group.plan.paths.svgs):
-            svg = glyph_svg(contours[glyph.name], ascender=metrics.ascender, descender=metrics.descender,
-                            advance=glyph.advance, name=written.alternates[glyph.name], record=group_records[glyph.name])
-            atomic_write_bytes(path, svg.encode())
-    from wai_font.evaluate import score_alternates, score_caption
-
-    # Every concept's alternates measured by the shipped letter classifier, as `build` measures its own.
-    written_font = open_font(font.output)
-    scores = [score_alternates(written_font, r.alternates, first.font.family) for r in reports]
-    features: dict[str, bool | int] = {r.feature_tag: True for r in reports if r.feature_tag} or {"salt": 1}
-    texts, unencoded = zip(*(proof_text(g.config.concept, g.plan.glyphs) for g in font.groups))
-    pairs = [(name, r.alternates[name]) for r, names in zip(reports, unencoded) for name in names]
-    image = proof_image(font.output, " ".join(t for t in texts if t), features,
-                        label=" + ".join(g.config.concept for g in font.groups), glyphs=pairs,
-                        notes=[score_caption(score) for group in scores for score in group.values() if score])
-    save_png(image, first.paths.proof)
-    report = {"font": str(font.entry.font), "entry": font.entry.where, "output": str(font.output),
-              "concepts": {g.config.concept: _group_report(g, r, s) for g, r, s in zip(font.groups, reports, scores)},
-              "warnings": sorted({w for r in reports for w in r.warnings})}
-    atomic_write_bytes(first.paths.report, (json.dumps(report, indent=2, default=str) + "\n").encode())
-
-
-def _group_report(group: GroupPlan, written: WriteReport, scores: Mapping[str, object]) -> dict[str, object]:
-    from dataclasses import asdict
-
-    config = asdict(replace(group.config, glyphs=list(group.config.glyphs)))  # type: ignore[arg-type]
-    return {"feature_tag": written.feature_tag, "cached": group.cached, "seconds": round(group.seconds, 3),
-            "config": config,
-            "glyphs": {name: {"alternate": written.alternates[name], "key": key, "acap_final": e.acap_final,
-                              "tone_final": e.tone_final, "steps": e.steps, "skipped_steps": e.skipped_steps,
-                              "scores": asdict(scores[name]) if scores.get(name) else None}
-                       for name, key, e in zip(group.plan.names, group.keys or [None] * len(group.entries),
-                                               group.entries) if e}}
 
 
 def _summary(batch: BatchPlan, groups: Sequence[GroupPlan], seconds: float,

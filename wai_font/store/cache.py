@@ -19,7 +19,7 @@ Glyph names, the font's other glyphs, its file name and its family are not in th
 letters of a renamed or extended font hit the same entries.
 
 A group that is still running keeps its checkpoint in ``checkpoints/<digest of its keys>.safetensors``
-(:mod:`wai_font.checkpoint`), so a worker that takes it over from a dead one continues where it stopped.
+(:mod:`wai_font.store.checkpoint`), so a worker that takes it over from a dead one continues where it stopped.
 
 ``timings/<digest>.json`` keeps how long optimisation steps took, per model, device and precision (the
 *profile*): the total seconds and the number of glyph-view steps (glyphs × views × steps) of every group
@@ -32,7 +32,7 @@ An entry is one JSON file ``entries/<k[:2]>/<k>.json`` holding the cleaned conto
 temporary sibling and a rename (a reader sees a whole file or none), and an existing valid entry is
 never replaced, so several processes or machines may share one folder. A file that does not parse is
 ignored (and replaced by the next writer). This module reads and writes files only; it imports neither
-torch nor anything above :mod:`wai_font.fontio`, so :mod:`wai_font.build` can use it.
+torch nor anything above :mod:`wai_font.fontio`, so the pipeline, ``build`` and ``batch`` all use it.
 """
 
 from __future__ import annotations
@@ -52,7 +52,9 @@ import numpy as np
 
 from wai_font.errors import ConfigError
 from wai_font.fontio import CubicGlyph, FontMetrics, atomic_write_bytes
-from wai_font.model_source import SUBFOLDERS, ModelSource
+from wai_font.model_source import ModelSource
+from wai_font.store.canonical import canonical_json
+from wai_font.store.model_identity import model_identity
 
 log = logging.getLogger(__name__)
 
@@ -91,11 +93,6 @@ class GlyphEntry:
     """The group's last SDS loss."""
     steps: int
     skipped_steps: int
-
-
-def canonical_json(value: object) -> bytes:
-    """JSON with sorted keys and no spaces; NaN and infinities refused (they have no canonical text)."""
-    return json.dumps(value, sort_keys=True, separators=(",", ":"), ensure_ascii=False, allow_nan=False).encode()
 
 
 def glyph_keys(group: Sequence[CubicGlyph], metrics: FontMetrics, settings: Mapping[str, object]) -> tuple[str, ...]:
@@ -225,57 +222,9 @@ class GlyphCache:
         return removed, freed
 
     def model_identity(self, source: ModelSource) -> dict[str, str] | None:
-        """What identifies a model's weights: see :func:`model_identity`; local digests memoised here."""
+        """What identifies a model's weights (:func:`wai_font.store.model_identity.model_identity`); local
+        digests memoised in the cache's ``models/``."""
         return model_identity(source, memo=self.folder / "models")
-
-
-def model_identity(source: ModelSource, *, memo: Path | None = None) -> dict[str, str] | None:
-    """``{"hub": id, "revision": commit}`` or ``{"folder_sha256": digest}``; None when not knowable yet.
-
-    A hub id is identified by the snapshot in the local Hugging Face cache (None when it has not been
-    downloaded: nothing can be cached for it before the first run). A local folder is identified by
-    the SHA-256 of every file the model loader reads (weights, configs, tokenizer), with their
-    relative paths; a digest is remembered in ``memo`` under the files' sizes and modification times,
-    so a multi-gigabyte folder is read once, not on every run.
-    """
-    if source.folder is None:
-        return _hub_revision(source.model)
-    files = sorted(p for sub in SUBFOLDERS for p in (source.folder / sub).rglob("*") if p.is_file())
-    files += [p for p in (source.folder / "model_index.json",) if p.is_file()]
-    stamp = hashlib.sha256(canonical_json([[p.relative_to(source.folder).as_posix(), p.stat().st_size,
-                                            p.stat().st_mtime_ns] for p in files])).hexdigest()
-    remembered = memo / stamp if memo is not None else None
-    if remembered is not None and remembered.is_file():
-        return {"folder_sha256": remembered.read_text().strip()}
-    digest = hashlib.sha256()
-    for file in files:
-        digest.update(file.relative_to(source.folder).as_posix().encode() + b"\0")
-        digest.update(_file_sha256(file).encode())
-    if remembered is not None:
-        remembered.parent.mkdir(parents=True, exist_ok=True)
-        atomic_write_bytes(remembered, digest.hexdigest().encode())
-    return {"folder_sha256": digest.hexdigest()}
-
-
-def _file_sha256(path: Path) -> str:
-    digest = hashlib.sha256()
-    with path.open("rb") as stream:
-        for block in iter(lambda: stream.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
-
-
-def _hub_revision(hub_id: str) -> dict[str, str] | None:
-    """The commit of the hub id's snapshot in the local Hugging Face cache, without network access."""
-    try:
-        import huggingface_hub
-
-        folder = Path(huggingface_hub.snapshot_download(hub_id, allow_patterns=["model_index.json"],
-                                                        local_files_only=True))
-    except Exception as error:  # not cached, or no huggingface_hub: nothing to key on yet
-        log.debug("no local snapshot of %s: %r", hub_id, error)
-        return None
-    return {"hub": hub_id, "revision": folder.name}
 
 
 def human_bytes(count: int) -> str:

@@ -1,7 +1,7 @@
 """A build report is a recipe: its ``config`` section loads back into the :class:`BuildConfig` that made it.
 
 ``wai-font build`` writes ``<output>.report.json`` whose ``config`` is the whole
-:class:`~wai_font.build.BuildConfig`, with the loop (:class:`~wai_font.optimize.OptimizeConfig`, its
+:class:`~wai_font.pipeline.job.BuildConfig`, with the loop (:class:`~wai_font.optimize.OptimizeConfig`, its
 :class:`~wai_font.augment.AugmentConfig`) and the score distillation
 (:class:`~wai_font.guidance.SDSConfig`) filled in, as JSON: paths as strings, tuples as lists.
 :func:`build_config_from_report` turns that back into the configs, so ``wai-font build --config
@@ -11,7 +11,7 @@ same bytes. Each config checks its own values when it is built; a report that is
 :class:`~wai_font.errors.ConfigError` naming the file and the field.
 
 A report says what was built, not how the run went: ``resume`` and ``force`` are not taken from it.
-This module imports torch (through the loop's config); it sits beside :mod:`wai_font.build`.
+This module imports torch (through the loop's config); it sits beside the job it describes (:mod:`wai_font.pipeline.job`).
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from collections.abc import Mapping
 from dataclasses import fields, replace
 from pathlib import Path
 
-from wai_font.build import BuildConfig
+from wai_font.pipeline.job import BuildConfig
 from wai_font.errors import ConfigError, WaiFontError
 
 _PATHS = ("font", "output", "preview_dir", "cache")
