@@ -153,6 +153,7 @@ def test_dry_run_lists_jobs_and_cache_hits(tiny_model_dir, tmp_path):
     assert f"({seconds:.0f} s): {record['seconds']:.3g} s per glyph-view step, measured with this cache over 1 steps" in again
 
 
+@pytest.mark.slow
 def test_dask_local_gives_the_same_bytes_as_local(tiny_model_dir, tmp_path):
     pytest.importorskip("distributed")
     jobs = manifest(tmp_path, tiny_model_dir, TWO_BY_TWO)

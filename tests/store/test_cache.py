@@ -38,6 +38,3 @@ def test_keys_follow_the_outline_not_the_name(tmp_path, monkeypatch):
     path = next((tmp_path / "entries").glob("*/*.json"))
     path.write_text("{not json")
     assert cache.get(key) is None  # a damaged entry is a miss
-
-
-@pytest.mark.slow

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from wai_font.errors import ConfigError, GlyphError, OutputError
+from wai_font.errors import ConfigError, GlyphError, OutputError, WaiFontError
 from wai_font.fontio import atomic_write_bytes
 from wai_font.pipeline.canvas import canvas_outlines, repeat, with_masters, y_limits
 from wai_font.pipeline.job import BuildConfig, BuildPlan, Device
@@ -76,12 +76,16 @@ def optimise_stored_group(config: BuildConfig, plan: BuildPlan, loop: OptimizeCo
                                       on_checkpoint=save if checkpoint else None)
     timings["optimize_s"] = time.perf_counter() - started
     cache = GlyphCache(config.cache) if config.cache and keys else None
-    if cache and profile is not None:
-        # The first step also warms the kernels up; the later ones are what a long run is made of.
-        timed = history[1:] or history
-        cache.record_steps(profile, sum(h.seconds for h in timed), len(timed) * len(plan.names) * loop.views)
-    if cache and keys:
-        store_group(cache, keys, entries, repeat(plan.names, config.candidates), config.concept)
+    try:
+        if cache and profile is not None:
+            # The first step also warms the kernels up; the later ones are what a long run is made of.
+            timed = history[1:] or history
+            cache.record_steps(profile, sum(h.seconds for h in timed), len(timed) * len(plan.names) * loop.views)
+        if cache and keys:
+            store_group(cache, keys, entries, repeat(plan.names, config.candidates), config.concept)
+    except (OSError, WaiFontError) as error:  # the optimisation is worth more than its cache entry
+        log.warning("the glyph cache %s could not be written (%s); the font is written without it", config.cache,
+                    getattr(error, "strerror", None) or error)
     return GroupRun(entries=tuple(entries), history=history, timings=timings)
 
 

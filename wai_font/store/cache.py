@@ -42,9 +42,11 @@ import importlib.metadata
 import json
 import logging
 import os
+import re
+import stat as stat_kind
 import sys
 import time
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -60,7 +62,16 @@ log = logging.getLogger(__name__)
 
 ALGORITHM = "wai-font glyph 1"
 """Part of every key; a change of what the optimisation computes must change it."""
-ENTRY_FORMAT = "wai-font glyph entry 1"
+ENTRY_FORMAT = "wai-font glyph entry 2"
+"""Entry format 2 holds a digest of its value; an entry of format 1 is a miss."""
+MAX_ENTRY_BYTES = 16 << 20
+"""An entry holds a few hundred points; a larger file is not one of ours."""
+MAX_COORDINATE = 32767.0
+"""The largest coordinate a font can store (glyf and CFF alike)."""
+_KEY_RE = re.compile(r"^[0-9a-f]{64}$")
+_SHARD_RE = re.compile(r"^[0-9a-f]{2}$")
+_TEMPORARY_RE = re.compile(r"^\.[^/]+\.[A-Za-z0-9_]{8}\.tmp$")
+"""What :func:`wai_font.fontio.atomic_write_bytes` names its temporary sibling: ``.NAME.XXXXXXXX.tmp``."""
 CACHE_ENV = "WAI_FONT_CACHE"
 """Environment variable naming the cache folder (below ``--cache``, above the platform default)."""
 
@@ -134,40 +145,37 @@ class GlyphCache:
         return self.folder / "entries" / key[:2] / f"{key}.json"
 
     def get(self, key: str) -> GlyphEntry | None:
-        """The entry for ``key``, or None when it is absent or unreadable (then it is a miss)."""
+        """The entry for ``key``, or None when it is absent, unreadable or not this cache's own (a miss).
+
+        The file must be a regular file (not a link, a device or a FIFO) of at most
+        :data:`MAX_ENTRY_BYTES`, in this cache's entry format, for this key, whose digest matches its
+        value and whose contours are closed cubic ones of finite coordinates a font can store.
+        """
         path = self._path(key)
         try:
-            data = json.loads(path.read_bytes())
-            if data.get("format") != ENTRY_FORMAT or data.get("key") != key:
-                raise ValueError("not an entry of this key")
-            contours = tuple(np.asarray(c, dtype=np.float64).reshape(-1, 2) for c in data["contours"])
-            if not contours or any(len(c) % 3 or not np.isfinite(c).all() for c in contours):
-                raise ValueError("contours are not closed cubic finite ones")
-            entry = GlyphEntry(contours=contours, acap_final=data["acap_final"], tone_final=data["tone_final"],
-                               sds_final=data["sds_final"], steps=int(data["steps"]),
-                               skipped_steps=int(data["skipped_steps"]))
+            data = json.loads(read_own_file(path, MAX_ENTRY_BYTES))
+            entry = _entry_of(data, key)
         except FileNotFoundError:
             return None
-        except (OSError, ValueError, KeyError, TypeError, AttributeError) as error:
-            log.warning("cache entry %s is unreadable (%s); the glyph is optimised again", path, error)
+        except (OSError, ValueError, KeyError, TypeError, AttributeError, RecursionError) as error:
+            log.warning("cache entry %s is not usable (%s); the glyph is optimised again", path, error)
             return None
         # The last use, for `wai-font cache prune --older-than`; the content stays as written.
         try:
-            os.utime(path)
-        except OSError:
+            os.utime(path, follow_symlinks=False)
+        except (OSError, NotImplementedError):
             pass
         return entry
 
     def put(self, key: str, entry: GlyphEntry, *, label: Mapping[str, str]) -> None:
         """Store ``entry`` under ``key`` unless a valid one is there already (entries never change)."""
         path = self._path(key)
-        if path.exists() and self.get(key) is not None:
+        if os.path.lexists(path) and self.get(key) is not None:
             return
         path.parent.mkdir(parents=True, exist_ok=True)
-        data = {"format": ENTRY_FORMAT, "key": key, "label": dict(label),
-                "contours": [np.asarray(c, dtype=np.float64).tolist() for c in entry.contours],
-                "acap_final": entry.acap_final, "tone_final": entry.tone_final, "sds_final": entry.sds_final,
-                "steps": entry.steps, "skipped_steps": entry.skipped_steps}
+        value = _entry_value(entry)
+        data = {"format": ENTRY_FORMAT, "key": key, "label": dict(label), **value,
+                "digest": hashlib.sha256(canonical_json(value)).hexdigest()}
         atomic_write_bytes(path, json.dumps(data, sort_keys=True).encode() + b"\n")
 
     def checkpoint_path(self, keys: Sequence[str]) -> Path:
@@ -196,29 +204,59 @@ class GlyphCache:
             return None
         return (seconds, count) if count > 0 and seconds >= 0 else None
 
+    def own_files(self) -> Iterator[tuple[str, Path, os.stat_result]]:
+        """``(kind, path, lstat)`` of every file of this cache's own naming: ``entry``, ``checkpoint``, ``temporary``.
+
+        Nothing is followed through a link, and nothing outside ``entries/<xx>/`` and ``checkpoints/`` is
+        listed: a link, a folder, a device or a file of another name there is passed over.
+        """
+        shards = [shard for entries in _real_dirs(self.folder, only="entries") for shard in _real_dirs(entries)]
+        for shard in shards:
+            if not _SHARD_RE.match(shard.name):
+                continue
+            for item, stat in _regular_files(shard):
+                if item.name.endswith(".json") and _KEY_RE.match(item.name[:-5]) and item.name.startswith(shard.name):
+                    yield "entry", item, stat
+                elif _TEMPORARY_RE.match(item.name):
+                    yield "temporary", item, stat
+        for folder in _real_dirs(self.folder, only="checkpoints"):
+            for item, stat in _regular_files(folder):
+                if item.name.endswith(".safetensors") and _KEY_RE.match(item.name[:-12]):
+                    yield "checkpoint", item, stat
+                elif _TEMPORARY_RE.match(item.name):
+                    yield "temporary", item, stat
+
     def entries(self) -> list[Path]:
-        return sorted((self.folder / "entries").glob("*/*.json")) if (self.folder / "entries").is_dir() else []
+        return sorted(path for kind, path, _ in self.own_files() if kind == "entry")
 
     def info(self) -> dict[str, object]:
         """Folder, entry count, total bytes, and the oldest and newest last use (seconds since the epoch)."""
-        files = self.entries()
-        stats = [f.stat() for f in files]
-        return {"folder": str(self.folder), "entries": len(files), "bytes": sum(s.st_size for s in stats),
+        stats = [stat for kind, _, stat in self.own_files() if kind == "entry"]
+        return {"folder": str(self.folder), "entries": len(stats), "bytes": sum(s.st_size for s in stats),
                 "oldest_use": min((s.st_mtime for s in stats), default=None),
                 "newest_use": max((s.st_mtime for s in stats), default=None)}
 
     def prune(self, *, older_than_s: float | None) -> tuple[int, int]:
-        """Remove entries unused for ``older_than_s`` seconds (None: all) and stale temporaries; (files, bytes)."""
+        """Remove entries unused for ``older_than_s`` seconds (None: all), their checkpoints and stale
+        temporaries; (files, bytes).
+
+        Only what this cache wrote goes: files of its own naming (:meth:`own_files`), an entry only when
+        it is in the entry format, never through a link and never outside the cache folder.
+        """
         now = time.time()
         removed = freed = 0
-        temporaries = (self.folder / "entries").glob("*/.*.tmp") if (self.folder / "entries").is_dir() else ()
-        checkpoints = sorted((self.folder / "checkpoints").glob("*")) if (self.folder / "checkpoints").is_dir() else []
-        for path in [*self.entries(), *temporaries, *checkpoints]:
-            stat = path.stat()
-            stale = path.name.endswith(".tmp") and now - stat.st_mtime > 3600
-            if older_than_s is None or now - stat.st_mtime > older_than_s or stale:
-                path.unlink(missing_ok=True)
-                removed, freed = removed + 1, freed + stat.st_size
+        for kind, path, stat in list(self.own_files()):
+            stale = kind == "temporary" and now - stat.st_mtime > 3600
+            if not (older_than_s is None or now - stat.st_mtime > older_than_s or stale):
+                continue
+            if kind == "entry" and not _in_entry_format(path):
+                continue
+            try:
+                _unlink_in(path, stat)
+            except OSError as error:
+                log.warning("%s was not removed: %s", path, error.strerror or error)
+                continue
+            removed, freed = removed + 1, freed + stat.st_size
         return removed, freed
 
     def model_identity(self, source: ModelSource) -> dict[str, str] | None:
@@ -252,3 +290,102 @@ def store_group(cache: GlyphCache, keys: Sequence[str], entries: Sequence[GlyphE
     """Store each glyph of an optimised group under its key, at once (``label`` only helps people reading)."""
     for key, entry, name in zip(keys, entries, names, strict=True):
         cache.put(key, entry, label={"glyph": name, "concept": concept})
+
+
+def _entry_value(entry: GlyphEntry) -> dict[str, object]:
+    """What an entry's digest covers: everything the writer and the report read of it."""
+    return {"contours": [np.asarray(c, dtype=np.float64).tolist() for c in entry.contours],
+            "acap_final": entry.acap_final, "tone_final": entry.tone_final, "sds_final": entry.sds_final,
+            "steps": entry.steps, "skipped_steps": entry.skipped_steps}
+
+
+def _entry_of(data: object, key: str) -> GlyphEntry:
+    """The entry ``data`` holds, once it is known to be this cache's own for ``key``; ValueError otherwise."""
+    if not isinstance(data, dict) or data.get("format") != ENTRY_FORMAT or data.get("key") != key:
+        raise ValueError("not an entry of this key in this cache's format")
+    value = {name: data[name] for name in ("contours", "acap_final", "tone_final", "sds_final", "steps",
+                                           "skipped_steps")}
+    if data.get("digest") != hashlib.sha256(canonical_json(value)).hexdigest():
+        raise ValueError("its digest does not match its contents")
+    contours = tuple(np.asarray(c, dtype=np.float64).reshape(-1, 2) for c in value["contours"])
+    if not contours or any(len(c) < 3 or len(c) % 3 or not np.isfinite(c).all() or np.abs(c).max() > MAX_COORDINATE
+                           for c in contours):
+        raise ValueError("its contours are not closed cubic ones of finite coordinates a font can store")
+    for name in ("acap_final", "tone_final", "sds_final"):
+        if value[name] is not None and not isinstance(value[name], (int, float)):
+            raise ValueError(f"its {name} is not a number")
+    return GlyphEntry(contours=contours, acap_final=value["acap_final"], tone_final=value["tone_final"],
+                      sds_final=value["sds_final"], steps=int(value["steps"]), skipped_steps=int(value["skipped_steps"]))
+
+
+def read_own_file(path: Path, limit: int) -> bytes:
+    """The bytes of the regular file at ``path`` (never through a link, a device or a FIFO), at most ``limit``.
+
+    Raises FileNotFoundError when there is none, OSError or ValueError when it is not a plain file of
+    at most ``limit`` bytes.
+    """
+    info = os.lstat(path)
+    if not stat_kind.S_ISREG(info.st_mode):
+        raise ValueError("it is not a plain file (a link, a folder, a device or a FIFO)")
+    if info.st_size > limit:
+        raise ValueError(f"it is {info.st_size} bytes, more than the {limit} an entry can be")
+    descriptor = os.open(path, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0))
+    with os.fdopen(descriptor, "rb") as stream:
+        data = stream.read(limit + 1)
+    if len(data) > limit:
+        raise ValueError(f"it holds more than the {limit} bytes an entry can be")
+    return data
+
+
+def _real_dirs(folder: Path, only: str | None = None) -> Iterator[Path]:
+    """The subfolders of ``folder`` (``only``: that one) that are folders themselves, not links to one."""
+    try:
+        with os.scandir(folder) as items:
+            found = sorted(Path(item.path) for item in items if (only is None or item.name == only)
+                           and item.is_dir(follow_symlinks=False))
+    except (FileNotFoundError, NotADirectoryError):
+        return
+    yield from found
+
+
+def _regular_files(folder: Path) -> list[tuple[Path, os.stat_result]]:
+    """The plain files directly in ``folder``, with their lstat; links, folders, devices and FIFOs left out."""
+    found = []
+    try:
+        with os.scandir(folder) as items:
+            for item in items:
+                try:
+                    info = item.stat(follow_symlinks=False)
+                except OSError:
+                    continue
+                if stat_kind.S_ISREG(info.st_mode):
+                    found.append((Path(item.path), info))
+    except (FileNotFoundError, NotADirectoryError):
+        return []
+    return sorted(found, key=lambda pair: pair[0])
+
+
+def _in_entry_format(path: Path) -> bool:
+    """Whether the file at ``path`` is an entry in this cache's format (of any key, whatever its digest)."""
+    try:
+        data = json.loads(read_own_file(path, MAX_ENTRY_BYTES))
+    except (OSError, ValueError, RecursionError):
+        return False
+    return isinstance(data, dict) and data.get("format") in (ENTRY_FORMAT, "wai-font glyph entry 1")
+
+
+def _unlink_in(path: Path, seen: os.stat_result) -> None:
+    """Remove ``path`` through a descriptor of its own folder (opened without following a link), only
+    when it is still the plain file that was listed."""
+    flags = os.O_RDONLY | getattr(os, "O_DIRECTORY", 0) | getattr(os, "O_NOFOLLOW", 0)
+    if os.unlink not in os.supports_dir_fd:
+        os.unlink(path)
+        return
+    folder = os.open(path.parent, flags)
+    try:
+        now = os.stat(path.name, dir_fd=folder, follow_symlinks=False)
+        if (now.st_ino, now.st_dev) != (seen.st_ino, seen.st_dev) or not stat_kind.S_ISREG(now.st_mode):
+            raise OSError(f"{path.name} changed since it was listed")
+        os.unlink(path.name, dir_fd=folder)
+    finally:
+        os.close(folder)
