@@ -219,13 +219,14 @@ def _from_report(path: Path, flags) -> object:
     from wai_font.augment import AugmentConfig
     from wai_font.guidance import SDSConfig
     from wai_font.optimize import OptimizeConfig
-    from wai_font.pipeline.recipe import build_config_from_report, read_report
+    from wai_font.pipeline.recipe import NOT_A_RECIPE, build_config_from_report, read_report
 
     ctx = click.get_current_context()
     given = {name for name in ctx.params
              if ctx.get_parameter_source(name) in (ParameterSource.COMMANDLINE, ParameterSource.ENVIRONMENT)}
     config = build_config_from_report(read_report(path), path)
-    own = {_FIELDS.get(name, name) for name in given} & {f.name for f in fields(config)}
+    # Outputs, the cache and pickles are the command line's (or its defaults), never the report's.
+    own = ({_FIELDS.get(name, name) for name in given} | set(NOT_A_RECIPE)) & {f.name for f in fields(config)}
     loop = replace(config.optimize or OptimizeConfig(), **{_LOOP[name]: ctx.params[name] for name in given & set(_LOOP)})
     if "augment_fill" in given:
         loop = replace(loop, augment=replace(loop.augment or AugmentConfig(), fill=ctx.params["augment_fill"]))

@@ -28,7 +28,7 @@ LAYERS = (
     ("wai_font.render",),
     ("wai_font.geometry",),
     ("wai_font.fontio", "wai_font.model_source"),
-    ("wai_font.errors", "wai_font.extras", "wai_font"),
+    ("wai_font.errors", "wai_font.extras", "wai_font.files", "wai_font"),
 )
 """Top to bottom: a module imports from its own layer or the layers below it, never from one above."""
 

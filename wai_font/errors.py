@@ -109,11 +109,15 @@ def check_number(field: str, value: object, *, low: float | None = None, high: f
     :class:`ConfigError` names the field (``{field:NAME}``) and carries it as ``option``.
     """
     kind = "an integer" if integer else "a number"
+
+    def shown(bound: float) -> str:
+        return str(bound) if isinstance(bound, int) else f"{bound:g}"
+
     if low is not None and high is not None:
-        wanted = f"{kind} from {low:g} to {high:g}"
+        wanted = f"{kind} from {shown(low)} to {shown(high)}"
     else:
-        bounds = [f">= {low:g}" if low is not None else "", f"> {above:g}" if above is not None else "",
-                  f"<= {high:g}" if high is not None else "", f"< {below:g}" if below is not None else ""]
+        bounds = [f">= {shown(low)}" if low is not None else "", f"> {shown(above)}" if above is not None else "",
+                  f"<= {shown(high)}" if high is not None else "", f"< {shown(below)}" if below is not None else ""]
         wanted = f"{kind} {' and '.join(b for b in bounds if b)}".strip()
     number = not isinstance(value, bool) and isinstance(value, int if integer else int | float)
     finite = number and abs(float(value)) != float("inf") and value == value  # type: ignore[arg-type]

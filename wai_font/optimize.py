@@ -69,6 +69,12 @@ class Guidance(Protocol):
     def __call__(self, images: torch.Tensor, generator: torch.Generator) -> torch.Tensor | SDSOutput: ...
 
 
+MAX_STEPS = 1_000_000
+"""Far beyond any run (the paper's is 500): a larger count is a mistake, not a plan."""
+MAX_VIEWS = 1024
+"""Augmented views per glyph and step; each is one UNet batch element."""
+
+
 @dataclass(frozen=True)
 class OptimizeConfig:
     """The loop's numbers; the defaults are the paper's (docs/method.md, section 2)."""
@@ -112,8 +118,8 @@ class OptimizeConfig:
 
     def __post_init__(self) -> None:
         # Each wrong value is one ConfigError naming its field (a front end shows its own flag for it).
-        for name in ("steps", "views"):
-            check_number(name, getattr(self, name), low=1, integer=True)
+        check_number("steps", self.steps, low=1, high=MAX_STEPS, integer=True)
+        check_number("views", self.views, low=1, high=MAX_VIEWS, integer=True)
         check_number("lr", self.lr, above=0, hint="the paper's peak is 1 canvas pixel")
         for name in ("lr_warmup_fraction", "lr_warmup_start"):
             check_number(name, getattr(self, name), low=0, high=1)

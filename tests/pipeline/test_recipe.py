@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import os
 import pickle
 from pathlib import Path
 
@@ -56,7 +57,7 @@ def test_a_rebuild_from_the_report_gives_the_same_bytes_and_flags_override_it(ti
     ('{"font": "x"}', ["has no config section"]),
     ('{"config": {"font": "x", "concept": "bear", "glyphs": ["B"], "colour": 3}}', ["config.colour", "not a BuildConfig field"]),
     ('{"config": {"font": "x", "concept": "bear", "glyphs": ["B"], "optimize": {"steps": 0}}}',
-     ["config.optimize", "steps must be an integer >= 1, got 0"]),
+     ["config.optimize", "steps must be an integer from 1 to 1000000, got 0"]),
 ])
 def test_a_bad_report_is_one_line(tmp_path, content, words):
     report = tmp_path / "r.report.json"
@@ -102,3 +103,60 @@ def test_errors_keep_class_and_fields_through_pickle():
     assert back.describe(lambda field: f"--{field.replace('_', '-')}") == "glyph 'c': lower --lr or --guidance-scale"
     moved = ConfigError("{field:steps} must be >= 1", option="steps").with_message("jobs.toml: {field:steps} too")
     assert type(moved) is ConfigError and moved.option == "steps" and str(moved) == "jobs.toml: steps too"
+
+
+def a_report(tmp_path: Path, **config) -> Path:
+    report = tmp_path / "r.report.json"
+    report.write_text(json.dumps({"config": {"font": str(QUICKSAND), "concept": "bear", "glyphs": ["B"], **config}}))
+    return report
+
+
+@pytest.mark.parametrize("config, words", [
+    ({"optimize": {"steps": 10**15}}, ["config.optimize", "steps must be an integer from 1 to 1000000"]),
+    ({"glyphs": 5}, ["config.glyphs", "expected a list"]),
+    ({"glyphs": [["B"]]}, ["config.glyphs", "expected a list"]),
+    ({"concept": None}, ["config.concept", "expected str, got null"]),
+    ({"concept": {"a": 1}}, ["config.concept", "expected str"]),
+    ({"location": [["wght", "bold"]]}, ["config.location", "[axis tag, number] pairs"]),
+    ({"location": [["wght", 700, 1]]}, ["config.location", "[axis tag, number] pairs"]),
+    ({"seed": 2**70}, ["config", "seed must be an integer"]),
+])
+def test_a_report_of_wrong_kinds_or_ranges_is_one_line(tmp_path, config, words):
+    result = build("--config", a_report(tmp_path, **config))
+    lines = result.stderr.strip().splitlines()
+    assert result.exit_code == 2 and len(lines) == 1 and "Traceback" not in result.output, result.output
+    assert all(word in lines[0] for word in words), lines[0]
+
+
+@pytest.mark.parametrize("text, words", [
+    ('{"config": {"seed": ' + "9" * 100_000 + "}}", ["not a JSON build report", "digits"]),
+    ('{"config": ' + "[" * 100_000 + "]" * 100_000 + "}", ["not a JSON build report", "nested too deeply"]),
+])
+def test_a_report_that_json_cannot_hold_is_one_line(tmp_path, text, words):
+    report = tmp_path / "r.report.json"
+    report.write_text(text)
+    result = build("--config", report)
+    lines = result.stderr.strip().splitlines()
+    assert result.exit_code == 2 and len(lines) == 1, result.output
+    assert all(word in lines[0] for word in words), lines[0]
+
+
+def test_a_report_that_is_a_device_or_a_fifo_is_refused_before_reading(tmp_path):
+    os.symlink("/dev/zero", tmp_path / "zero.report.json")
+    os.mkfifo(tmp_path / "fifo.report.json")
+    for name in ("zero.report.json", "fifo.report.json"):
+        result = build("--config", tmp_path / name)
+        assert result.exit_code == 2 and "not a plain file" in result.stderr, result.output
+
+
+def test_a_report_decides_neither_where_files_go_nor_the_cache_nor_pickles(tiny_model_dir, tmp_path):
+    elsewhere = tmp_path / "elsewhere"
+    report = a_report(tmp_path, model=str(tiny_model_dir), output=str(elsewhere / "Evil-Regular.ttf"),
+                      preview_dir=str(elsewhere), cache=str(elsewhere / "cache"), allow_pickle=True,
+                      optimize={"steps": 1})
+    out = tmp_path / "mine" / "QB-Regular.ttf"
+    result = build("--config", report, "-o", out, "--no-cache", "--quiet")
+    assert result.exit_code == 0, result.output
+    assert out.exists() and not elsewhere.exists()
+    config = json.loads(out.with_name("QB-Regular.report.json").read_text())["config"]
+    assert config["allow_pickle"] is False and config["cache"] is None and config["preview_dir"] is None

@@ -102,7 +102,8 @@ class BuildConfig:
             if getattr(self, name) not in choices:
                 raise ConfigError(f"{{field:{name}}} {getattr(self, name)!r} is not one of {', '.join(choices)}",
                                   option=name)
-        check_number("seed", self.seed, integer=True)
+        check_number("seed", self.seed, low=-(2**63), high=2**64 - 1, integer=True,
+                     hint="torch.Generator takes a 64-bit seed")
         check_number("candidates", self.candidates, low=1, integer=True)
         check_number("checkpoint_every", self.checkpoint_every, low=0, integer=True)
         check_number("simplify_em", self.simplify_em, low=0, hint="0 keeps the optimiser's points")

@@ -10,36 +10,51 @@ same bytes. Each config checks its own values when it is built; a report that is
 ``config``, a field this version does not know, a value of the wrong kind) is one
 :class:`~wai_font.errors.ConfigError` naming the file and the field.
 
-A report says what was built, not how the run went: ``resume`` and ``force`` are not taken from it.
-This module imports torch (through the loop's config); it sits beside the job it describes (:mod:`wai_font.pipeline.job`).
+A report says what was optimised, nothing else: how the run went (``resume``, ``force``), where it wrote
+(``output``, ``preview_dir``), the cache it used and its pickle permission are never taken from it
+(:data:`NOT_A_RECIPE`); they come from the command line or its defaults. This module imports torch (through the loop's config); it sits beside the job it describes (:mod:`wai_font.pipeline.job`).
 """
 
 from __future__ import annotations
 
 import json
 from collections.abc import Mapping
-from dataclasses import fields, replace
+from dataclasses import fields
 from pathlib import Path
 
 from wai_font.pipeline.job import BuildConfig
 from wai_font.errors import ConfigError, WaiFontError
+from wai_font.files import read_plain_file
 
 _PATHS = ("font", "output", "preview_dir", "cache")
-_NOT_A_RECIPE = ("resume", "force")
-"""How the first run went, not what it built: a rebuild starts afresh and refuses to overwrite."""
+NOT_A_RECIPE = ("resume", "force", "output", "preview_dir", "cache", "allow_pickle")
+"""Not taken from a report: how the first run went (a rebuild starts afresh and refuses to overwrite),
+and where it wrote, which cache it trusted and whether it ran pickles. A report received from someone
+else decides what is optimised, never where files go or what code runs."""
+MAX_REPORT_BYTES = 64 << 20
+"""A report holds settings and a few thousand diagnostics; a larger file is not one."""
+_KINDS: dict[str, tuple[type, ...]] = {
+    "font": (str,), "concept": (str,), "model": (str,), "negative_prompt": (str,), "device": (str,),
+    "precision": (str,), "vary": (str,), "prompt": (str, type(None)), "family_name": (str, type(None)),
+    "word": (str, type(None)), "keep_family": (bool,), "morph_axis": (bool,), "face": (int, type(None)),
+}
+"""What each BuildConfig field of a report must be in JSON (numbers are checked by the configs)."""
 
 
 def read_report(path: Path) -> dict:
-    """The JSON of the report at ``path``; one line when it is missing or not JSON."""
+    """The JSON of the report at ``path``; one line when it is missing, not a plain file, too big or not JSON."""
     path = Path(path)
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        data = json.loads(read_plain_file(path, MAX_REPORT_BYTES, follow_link=True).decode("utf-8"))
     except FileNotFoundError:
         raise ConfigError(f"--config {path}: no such file; give the .report.json a build wrote",
                           path=path, option="config") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise ConfigError(f"--config {path}: not a JSON build report ({type(error).__name__}); give the "
-                          ".report.json a build wrote", path=path, option="config") from None
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as error:
+        why = "nested too deeply" if isinstance(error, RecursionError) else type(error).__name__
+        if isinstance(error, ValueError) and not isinstance(error, (json.JSONDecodeError, UnicodeDecodeError)):
+            why = str(error)
+        raise ConfigError(f"--config {path}: not a JSON build report ({why}); give the .report.json a build wrote",
+                          path=path, option="config") from None
     if not isinstance(data, dict):
         raise ConfigError(f"--config {path}: not a build report (a JSON object with a config section)",
                           path=path, option="config")
@@ -79,15 +94,26 @@ def build_config_from_report(data: Mapping[str, object], source: str | Path = "t
 
     loop = section.get("optimize")
     sds = section.get("sds")
-    config = dict(section)
+    config = {name: value for name, value in section.items() if name not in NOT_A_RECIPE}
+    for name, kinds in _KINDS.items():
+        if name in config and (not isinstance(config[name], kinds) or (bool not in kinds and
+                                                                       isinstance(config[name], bool))):
+            wanted = " or ".join("null" if kind is type(None) else kind.__name__ for kind in kinds)
+            raise fail(name, f"expected {wanted}, got {json.dumps(config[name])[:40]}")
+    glyphs = config.get("glyphs")
+    if not isinstance(glyphs, list) or not all(isinstance(glyph, str) for glyph in glyphs):
+        raise fail("glyphs", "expected a list of characters or glyph names, e.g. [\"B\"]")
+    location = config.get("location", [])
+    if not isinstance(location, list) or not all(
+            isinstance(pair, list) and len(pair) == 2 and isinstance(pair[0], str)
+            and isinstance(pair[1], (int, float)) and not isinstance(pair[1], bool) for pair in location):
+        raise fail("location", "expected a list of [axis tag, number] pairs, e.g. [[\"wght\", 700]]")
     for name in _PATHS:
         if config.get(name) is not None:
             config[name] = Path(str(config[name]))
-    for name in ("glyphs",):
-        if isinstance(config.get(name), list):
-            config[name] = tuple(config[name])
-    if isinstance(config.get("location"), list):
-        config["location"] = tuple(tuple(pair) if isinstance(pair, list) else pair for pair in config["location"])
+    config["glyphs"] = tuple(glyphs)
+    if "location" in config:
+        config["location"] = tuple(tuple(pair) for pair in location)
     nested: dict[str, object] = {}
     if loop is not None:
         if not isinstance(loop, dict):
@@ -101,4 +127,4 @@ def build_config_from_report(data: Mapping[str, object], source: str | Path = "t
     if sds is not None:
         nested["sds"] = built(SDSConfig, sds, "sds")
     result = built(BuildConfig, config, "", nested)
-    return replace(result, **{name: False for name in _NOT_A_RECIPE})
+    return result

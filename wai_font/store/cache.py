@@ -53,6 +53,7 @@ from pathlib import Path
 import numpy as np
 
 from wai_font.errors import ConfigError
+from wai_font.files import read_plain_file
 from wai_font.fontio import CubicGlyph, FontMetrics, atomic_write_bytes
 from wai_font.model_source import ModelSource
 from wai_font.store.canonical import canonical_json
@@ -153,7 +154,7 @@ class GlyphCache:
         """
         path = self._path(key)
         try:
-            data = json.loads(read_own_file(path, MAX_ENTRY_BYTES))
+            data = json.loads(read_plain_file(path, MAX_ENTRY_BYTES))
             entry = _entry_of(data, key)
         except FileNotFoundError:
             return None
@@ -318,25 +319,6 @@ def _entry_of(data: object, key: str) -> GlyphEntry:
                       sds_final=value["sds_final"], steps=int(value["steps"]), skipped_steps=int(value["skipped_steps"]))
 
 
-def read_own_file(path: Path, limit: int) -> bytes:
-    """The bytes of the regular file at ``path`` (never through a link, a device or a FIFO), at most ``limit``.
-
-    Raises FileNotFoundError when there is none, OSError or ValueError when it is not a plain file of
-    at most ``limit`` bytes.
-    """
-    info = os.lstat(path)
-    if not stat_kind.S_ISREG(info.st_mode):
-        raise ValueError("it is not a plain file (a link, a folder, a device or a FIFO)")
-    if info.st_size > limit:
-        raise ValueError(f"it is {info.st_size} bytes, more than the {limit} an entry can be")
-    descriptor = os.open(path, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0))
-    with os.fdopen(descriptor, "rb") as stream:
-        data = stream.read(limit + 1)
-    if len(data) > limit:
-        raise ValueError(f"it holds more than the {limit} bytes an entry can be")
-    return data
-
-
 def _real_dirs(folder: Path, only: str | None = None) -> Iterator[Path]:
     """The subfolders of ``folder`` (``only``: that one) that are folders themselves, not links to one."""
     try:
@@ -368,7 +350,7 @@ def _regular_files(folder: Path) -> list[tuple[Path, os.stat_result]]:
 def _in_entry_format(path: Path) -> bool:
     """Whether the file at ``path`` is an entry in this cache's format (of any key, whatever its digest)."""
     try:
-        data = json.loads(read_own_file(path, MAX_ENTRY_BYTES))
+        data = json.loads(read_plain_file(path, MAX_ENTRY_BYTES))
     except (OSError, ValueError, RecursionError):
         return False
     return isinstance(data, dict) and data.get("format") in (ENTRY_FORMAT, "wai-font glyph entry 1")
