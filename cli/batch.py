@@ -54,6 +54,11 @@ def batch(manifest: Path, out: Path | None, cache_dir: Path | None, executor: st
     shown = BatchProgress(total, mode=progress, quiet=quiet)
     try:
         summary = run_batch(plan, run, on_event=shown)
+    except KeyboardInterrupt:
+        written = [str(font.written) for font in plan.fonts if font.written]
+        done = (f"{len(written)} of {len(plan.fonts)} fonts were written before it ({', '.join(written)})" if written
+                else "no font was written")
+        raise KeyboardInterrupt(f"{done}; every finished glyph is in the cache, so a rerun continues from there") from None
     finally:
         shown.close()
     for where, message in summary.failed:

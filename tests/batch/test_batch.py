@@ -161,3 +161,27 @@ def test_dask_local_gives_the_same_bytes_as_local(tiny_model_dir, tmp_path):
     dask = batch(jobs, tmp_path / "dask", tmp_path / "cache-dask", "-q", "--executor", "dask-local:2")
     assert local.exit_code == 0 and dask.exit_code == 0, dask.output
     assert digests(tmp_path / "local") == digests(tmp_path / "dask") and len(digests(tmp_path / "dask")) == 2
+
+
+def test_a_ctrl_c_after_one_font_says_which_fonts_were_written(tiny_model_dir, tmp_path, monkeypatch):
+    import wai_font.optimize as optimize_module
+
+    real, calls = optimize_module.optimize, []
+
+    def second_group_interrupted(*positional, **keywords):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(*positional, **keywords)
+
+    monkeypatch.setattr(optimize_module, "optimize", second_group_interrupted)
+    jobs = manifest(tmp_path, tiny_model_dir, f'[[fonts]]\npath = "{SAMPLES / "Quicksand-Regular.ttf"}"\n'
+                                              '[fonts.concepts]\nbear = "B"\n\n'
+                                              f'[[fonts]]\npath = "{SAMPLES / "Cantarell-Regular.otf"}"\n'
+                                              '[fonts.concepts]\nbear = "B"\n')
+    result = batch(jobs, tmp_path / "out", tmp_path / "cache", "-q")
+    written = tmp_path / "out" / "QuicksandBear-Regular.ttf"
+    assert result.exit_code == 130 and written.exists()
+    assert result.stderr.strip().splitlines() == [
+        f"error: interrupted; 1 of 2 fonts were written before it ({written}); every finished glyph is in the "
+        "cache, so a rerun continues from there"]
