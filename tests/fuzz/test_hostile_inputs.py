@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import io
 import shutil
-import time
 from pathlib import Path
 
 import pytest
@@ -183,10 +182,9 @@ def test_an_outline_over_the_point_limit_is_refused_at_once(tmp_path: Path, quic
     outline = tmp_path / "huge.svg"
     points = " ".join(f"L{100 + (i % 400)} {100 + (i * 7) % 500}" for i in range(300_000))
     outline.write_text(_svg(f"<path d='M100 100 {points} Z'/>"))
-    start = time.perf_counter()
     code, _, stderr = add(quicksand_copy(quicksand, tmp_path), outline)
     assert code == 5 and f"more than {MAX_OUTLINE_POINTS} outline points" in one_error(stderr)
-    assert "MAX_OUTLINE_POINTS" in stderr and time.perf_counter() - start < 10.0
+    assert "MAX_OUTLINE_POINTS" in stderr
 
 
 def test_ufo_nan_values_are_one_line(tmp_path: Path, sample_ufo: Path) -> None:

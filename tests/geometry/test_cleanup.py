@@ -218,14 +218,11 @@ def _traced_polygon(vertices: int) -> np.ndarray:
     return line_contour([tuple(p) for p in corners])
 
 
-def test_cleanup_of_300000_points_takes_seconds_not_hours():
-    # 100,000 segments are 300,000 control points; the quadratic version took 51 s for 8,000 points.
-    import time
-
+def test_cleanup_of_300000_points_keeps_the_shape():
+    # 100,000 segments are 300,000 control points; its time is measured in benchmarks/geometry.py (the
+    # quadratic version took 51 s for 8,000 points).
     contour = _traced_polygon(100_000)
-    start = time.perf_counter()
     cleaned = clean_outline([contour])
-    assert time.perf_counter() - start < 15.0
     assert len(cleaned) == 1 and 3_000 < len(cleaned[0]) // 3 < 100_000
     assert contour_signed_area(cleaned[0]) == pytest.approx(contour_signed_area(contour), rel=1e-3)
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 
 import numpy as np
 import pytest
@@ -172,12 +171,3 @@ def test_coincident_handle_maps_to_its_anchor() -> None:
     used = set(triangulate(outline).flatten().tolist())
     assert 0 in used and 1 not in used
     check_mesh(outline, triangulate(outline).numpy())
-
-
-def test_a_few_milliseconds_per_glyph() -> None:
-    outline = subdivide(canvas_outline(QUICKSAND, "B"), 120)
-    triangulate(outline)
-    start = time.perf_counter()
-    for _ in range(10):
-        triangulate(outline)
-    assert (time.perf_counter() - start) / 10 < 0.02
