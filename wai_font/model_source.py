@@ -32,6 +32,7 @@ from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 
 from wai_font.errors import ModelError
+from wai_font.files import read_plain_file
 
 DEFAULT_MODEL = "stable-diffusion-v1-5/stable-diffusion-v1-5"
 """SD v1-5 on the hub (``runwayml/stable-diffusion-v1-5`` is gone)."""
@@ -120,11 +121,35 @@ def check_model_folder(folder: Path, *, allow_pickle: bool, shown_as: str | None
 
 
 def weights_kind(subfolder: Path, files: tuple[str, str]) -> str | None:
-    """``"safetensors"``, ``"bin"`` (a pickle) or None: the weights format of one network (sharded too)."""
+    """``"safetensors"``, ``"bin"`` (a pickle) or None: the weights format of one network (sharded too).
+
+    A sharded network is of the kind of every shard its index names: an index called
+    ``*.safetensors.index.json`` that names a ``.bin`` shard is a pickle, since the loader unpickles
+    whatever the index names.
+    """
     for kind, file in zip(("safetensors", "bin"), files):
-        if (subfolder / file).is_file() or (subfolder / f"{file}.index.json").is_file():
+        if (subfolder / file).is_file():
             return kind
+        index = subfolder / f"{file}.index.json"
+        if index.is_file():
+            shards = _index_shards(index)
+            return "safetensors" if shards and all(shard.endswith(".safetensors") for shard in shards) else "bin"
     return None
+
+
+def _index_shards(index: Path) -> set[str]:
+    """The shard files a sharded checkpoint's index names (refused when one lies outside its folder)."""
+    value = _read_json(index, "weights index")
+    weight_map = value.get("weight_map")
+    if not isinstance(weight_map, dict) or not all(isinstance(v, str) for v in weight_map.values()):
+        raise ModelError(f"{index} is not a weights index (no weight_map of file names); replace the folder with a "
+                         f"complete copy, or pass --model DIR pointing at {FOLDER_HINT}.")
+    shards = set(weight_map.values())
+    outside = sorted(shard for shard in shards if "/" in shard or "\\" in shard or shard.startswith("."))
+    if outside:
+        raise ModelError(f"{index} names a shard outside its folder ({outside[0][:80]!r}); replace the folder with a "
+                         f"complete copy, or pass --model DIR pointing at {FOLDER_HINT}.")
+    return shards
 
 
 def check_pickle_safe_torch() -> None:
@@ -148,12 +173,38 @@ def looks_like_path(model: str) -> bool:
     return model.startswith(("/", ".", "~")) or "\\" in model or model.count("/") > 1 or model.endswith("/")
 
 
+MAX_CONFIG_BYTES = 64 << 20
+"""A config, tokenizer or weights index is at most a few MiB (tokenizer.json: 3.6 MB); more is not one."""
+
+
+def _read_json(path: Path, what: str) -> dict:
+    """The JSON object at ``path``: a plain file (a link to one, as in the hub's cache, is followed) of at
+    most :data:`MAX_CONFIG_BYTES`; never a device or a FIFO; one ModelError otherwise."""
+    try:
+        value = json.loads(read_plain_file(path, MAX_CONFIG_BYTES, follow_link=True))
+    except FileNotFoundError:
+        raise
+    except RecursionError:
+        raise ModelError(f"{path} ({what}) is nested too deeply to be one; replace the folder with a complete copy, "
+                         f"or pass --model DIR pointing at {FOLDER_HINT}.") from None
+    except (OSError, ValueError) as error:
+        raise ModelError(f"{path} ({what}) cannot be read: {_first_line(error)}; replace the folder with a complete "
+                         f"copy, or pass --model DIR pointing at {FOLDER_HINT}.") from None
+    if not isinstance(value, dict):
+        raise ModelError(f"{path} ({what}) is not a JSON object; replace the folder with a complete copy, or pass "
+                         f"--model DIR pointing at {FOLDER_HINT}.")
+    return value
+
+
 def _check_json(path: Path, name: str, sub: str) -> None:
     try:
-        value = json.loads(path.read_bytes())
+        value = json.loads(read_plain_file(path, MAX_CONFIG_BYTES, follow_link=True))
     except FileNotFoundError:
         raise ModelError(f"{name} has an unreadable {sub}/ (no {path.name}); replace it with a complete copy, or "
                          f"pass --model DIR pointing at {FOLDER_HINT}.") from None
+    except RecursionError:
+        raise ModelError(f"{name} has an unreadable {sub}/ ({path.name} is nested too deeply to be a config); "
+                         f"replace it with a complete copy, or pass --model DIR pointing at {FOLDER_HINT}.") from None
     except (OSError, ValueError) as error:
         raise ModelError(f"{name} has an unreadable {sub}/ ({path.name} is not valid JSON: {_first_line(error)}); "
                          f"replace it with a complete copy, or pass --model DIR pointing at {FOLDER_HINT}.") from None

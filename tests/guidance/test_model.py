@@ -215,3 +215,73 @@ def test_parts_that_do_not_fit_each_other(model_copy: Path) -> None:
     with pytest.raises(ModelError, match=r"parts that do not fit together \(text encoder width 48, UNet "
                                          r"cross-attention width 32"):
         load(model_copy)
+
+
+# every file the loaders may unpickle passes the gate; configs are read bounded; loader failures are one line
+
+
+def test_a_safetensors_index_naming_bin_shards_is_a_pickle(model_copy: Path) -> None:
+    import json
+
+    from safetensors.torch import load_file
+
+    unet = model_copy / "unet"
+    torch.save(load_file(unet / "diffusion_pytorch_model.safetensors"), unet / "evil-00001-of-00001.bin")
+    keys = load_file(unet / "diffusion_pytorch_model.safetensors").keys()
+    (unet / "diffusion_pytorch_model.safetensors").unlink()
+    (unet / "diffusion_pytorch_model.safetensors.index.json").write_text(
+        json.dumps({"metadata": {}, "weight_map": {key: "evil-00001-of-00001.bin" for key in keys}}))
+    with pytest.raises(ModelError, match=r"stores unet/ as \.bin pickles, which can run code when loaded"):
+        load(model_copy)
+
+
+def test_an_index_naming_a_shard_outside_its_folder_is_refused(model_copy: Path) -> None:
+    import json
+
+    unet = model_copy / "unet"
+    (unet / "diffusion_pytorch_model.safetensors").unlink()
+    (unet / "diffusion_pytorch_model.safetensors.index.json").write_text(
+        json.dumps({"weight_map": {"w": "../vae/diffusion_pytorch_model.safetensors"}}))
+    with pytest.raises(ModelError, match=r"names a shard outside its folder"):
+        load(model_copy)
+
+
+@pytest.mark.parametrize("kind", ["devzero", "fifo", "deep"])
+def test_a_config_that_is_a_device_a_fifo_or_too_deep_is_one_error(model_copy: Path, kind: str) -> None:
+    import os
+
+    config = model_copy / "unet" / "config.json"
+    config.unlink()
+    match kind:
+        case "devzero":
+            os.symlink("/dev/zero", config)
+        case "fifo":
+            os.mkfifo(config)
+        case "deep":
+            config.write_text("[" * 100_000 + "]" * 100_000)
+    with pytest.raises(ModelError, match=r"has an unreadable unet/ \(config\.json "):
+        load(model_copy)
+
+
+def test_a_tokenizer_file_linked_to_dev_zero_is_one_error(model_copy: Path) -> None:
+    import os
+
+    tokenizer = next((model_copy / "tokenizer").glob("*.json"))
+    tokenizer.unlink()
+    os.symlink("/dev/zero", tokenizer)
+    with pytest.raises(ModelError, match=r"has an unreadable tokenizer/"):
+        load(model_copy)
+
+
+def test_a_pickle_that_is_not_one_is_one_error_even_when_allowed(pickled_model: Path, tmp_path: Path) -> None:
+    broken = Path(shutil.copytree(pickled_model, tmp_path / "broken"))
+    (broken / "text_encoder" / "pytorch_model.bin").write_bytes(b"\x80\x04not a pickle at all")
+    with pytest.raises(ModelError, match=r"has an unreadable text_encoder/"):
+        load_components(str(broken), device=CPU, dtype=torch.float32, allow_pickle=True)
+
+
+def test_weights_of_another_network_are_one_error(model_copy: Path) -> None:
+    shutil.copy(model_copy / "vae" / "diffusion_pytorch_model.safetensors",
+                model_copy / "unet" / "diffusion_pytorch_model.safetensors")
+    with pytest.raises(ModelError, match=r"has an unreadable unet/"):
+        load(model_copy)

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import contextlib
 import logging
+import pickle
 import warnings
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -55,8 +56,10 @@ __all__ = ["DEFAULT_MODEL", "SUBFOLDERS", "SDComponents", "load_components"]
 
 _LIBRARIES = ("huggingface_hub", "diffusers", "transformers")
 """Libraries whose log lines (through handlers of their own) stay off the terminal while loading."""
-_LOAD_ERRORS = (OSError, ValueError, TypeError, KeyError, AttributeError, RuntimeError)
-"""What diffusers and transformers raise for a missing file, a bad config value or a shape mismatch."""
+_LOAD_ERRORS = (OSError, ValueError, TypeError, KeyError, AttributeError, RuntimeError, NotImplementedError,
+                pickle.UnpicklingError, EOFError, RecursionError)
+"""What diffusers and transformers raise for a missing file, a bad config value, a shape mismatch, weights
+of another network (``Cannot copy out of meta tensor``: NotImplementedError) or a pickle that is not one."""
 
 
 def _hub_patterns(pickles: bool) -> list[str]:
@@ -158,7 +161,11 @@ def _load(folder: Path, name: str, pickled: tuple[str, ...], *, device: torch.de
     text_encoder = _load_part(CLIPTextModel, folder, name, "text_encoder", **weights("text_encoder"))
     tokenizer = _load_part(CLIPTokenizer, folder, name, "tokenizer")
     scheduler = _load_part(DDPMScheduler, folder, name, "scheduler")
-    for network in (unet, vae, text_encoder):
+    for subfolder, network in (("unet", unet), ("vae", vae), ("text_encoder", text_encoder)):
+        if any(parameter.is_meta for parameter in network.parameters()):  # weights that lack what the config needs
+            raise ModelError(f"{name} has an unreadable {subfolder}/ (its weights lack parameters its config asks "
+                             "for: weights of another network?); replace it with a complete copy, or pass --model "
+                             f"DIR pointing at {FOLDER_HINT}, or a hub id such as {DEFAULT_MODEL}.")
         network.to(device).eval().requires_grad_(False)
     return SDComponents(unet=unet, vae=vae, text_encoder=text_encoder, tokenizer=tokenizer, scheduler=scheduler)
 
