@@ -116,10 +116,14 @@ def test_a_diverging_entry_fails_alone(tiny_model_dir, tmp_path):
     ("[[fonts]]\npath = \"{q}\"\n[fonts.concepts]\n\"teddy bear\" = \"B\"\nteddy-bear = \"e\"\n",
      ["fonts[1].concepts.teddy-bear", "same stylistic set"]),
     ("[[fonts]]\npath = \"{q}\"\n[fonts.concepts]\nbear = 3\n", ["fonts[1].concepts.bear", "int"]),
+    ("[[fonts]]\npath = \"{q}\"\n[fonts.concepts]\n" + "".join(f"c{i} = \"B\"\n" for i in range(30)),
+     ["fonts[1].concepts", "30 concepts", "20 stylistic sets"]),
+    ("[[fonts]]\npath = \"{c}\"\n[fonts.concepts]\n" + "".join(f"c{i} = \"B\"\n" for i in range(20)),
+     ["fonts[1]", "20 new concepts", "19 free stylistic sets"]),
 ])
 def test_a_bad_manifest_is_one_line_and_writes_nothing(tiny_model_dir, tmp_path, body, words):
     jobs = tmp_path / "jobs.toml"
-    text = body.replace("{q}", str(SAMPLES / "Quicksand-Regular.ttf"))
+    text = body.replace("{q}", str(SAMPLES / "Quicksand-Regular.ttf")).replace("{c}", str(SAMPLES / "Cantarell-Regular.otf"))
     jobs.write_text(text if text.startswith("[defaults]") else f'[defaults]\nmodel = "{tiny_model_dir}"\n' + text)
     out = tmp_path / "out"
     result = batch(jobs, out, tmp_path / "cache")
@@ -185,3 +189,22 @@ def test_a_ctrl_c_after_one_font_says_which_fonts_were_written(tiny_model_dir, t
     assert result.stderr.strip().splitlines() == [
         f"error: interrupted; 1 of 2 fonts were written before it ({written}); every finished glyph is in the "
         "cache, so a rerun continues from there"]
+
+
+@pytest.mark.parametrize("kind, words", [("deep", ["nested too deeply"]), ("devzero", ["cannot be read", "plain file"]),
+                                         ("fifo", ["cannot be read", "plain file"])])
+def test_a_manifest_that_is_no_plain_toml_file_is_one_line(tmp_path, kind, words):
+    import os
+
+    jobs = tmp_path / "jobs.toml"
+    match kind:
+        case "deep":
+            jobs.write_text("a = " + "[" * 100_000 + "]" * 100_000 + "\n")
+        case "devzero":
+            os.symlink("/dev/zero", jobs)
+        case "fifo":
+            os.mkfifo(jobs)
+    result = batch(jobs, tmp_path / "out", tmp_path / "cache")
+    lines = result.stderr.strip().splitlines()
+    assert result.exit_code == 2 and len(lines) == 1 and "Traceback" not in result.output, result.output
+    assert all(word in lines[0] for word in words), lines[0]

@@ -34,7 +34,9 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from wai_font.errors import ConfigError, WaiFontError
+from wai_font.files import read_plain_file
 from wai_font.fontio.naming import concept_suffix
+from wai_font.fontio.policy import STYLISTIC_SETS
 
 Check = Callable[[object], object]
 
@@ -104,6 +106,9 @@ def manifest_key(field: str) -> str:
     return _KEYS.get(field, field)
 
 
+MAX_MANIFEST_BYTES = 16 << 20
+"""A manifest lists fonts and concepts; a larger file is not one."""
+
 @dataclass(frozen=True)
 class FontEntry:
     """One font to run: a file matched by an entry's ``path``, with its concepts and options."""
@@ -127,13 +132,17 @@ def read_manifest(path: Path) -> Manifest:
     """Read and check ``path`` (see the module docstring); every font path exists and is listed once."""
     path = Path(path)
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        data = tomllib.loads(read_plain_file(path, MAX_MANIFEST_BYTES, follow_link=True).decode("utf-8"))
     except FileNotFoundError:
         raise ConfigError(f"{path}: no such manifest; give the path of a JOBS.toml") from None
-    except (OSError, UnicodeDecodeError) as error:
-        raise ConfigError(f"{path}: cannot be read ({error}); give a UTF-8 TOML file") from None
     except tomllib.TOMLDecodeError as error:
         raise ConfigError(f"{path}: not valid TOML ({error})") from None
+    except RecursionError:
+        raise ConfigError(f"{path}: nested too deeply to be a manifest; give a JOBS.toml of [defaults] and "
+                          "[[fonts]] tables") from None
+    except (OSError, ValueError) as error:
+        raise ConfigError(f"{path}: cannot be read ({getattr(error, 'strerror', None) or error}); give a UTF-8 "
+                          "TOML file") from None
     name = path.name
 
     def fail(where: str, message: str) -> ConfigError:
@@ -190,6 +199,9 @@ def _options(table: Mapping[str, object], where: str, folder: Path,
 def _concepts(table: object, where: str, fail: Callable[[str, str], ConfigError]) -> tuple[tuple[str, tuple[str, ...]], ...]:
     if not isinstance(table, dict) or not table:
         raise fail(f"{where}.concepts", "expected a table [fonts.concepts] of concept = \"B,e\" or [\"B\", \"e\"]")
+    if len(table) > len(STYLISTIC_SETS):
+        raise fail(f"{where}.concepts", f"{len(table)} concepts, and a font has {len(STYLISTIC_SETS)} stylistic sets "
+                                        "(ss01-ss20), one per concept; give it at most that many")
     concepts = []
     folded: dict[str, str] = {}
     for concept, glyphs in table.items():

@@ -19,7 +19,8 @@ from dataclasses import replace
 from pathlib import Path
 
 from wai_font.errors import ConfigError
-from wai_font.fontio import FontSource, check_output_kind, check_output_path, open_font, read_glyph, resolve_glyph
+from wai_font.fontio import (FontSource, check_output_kind, check_output_path, inspect_font, open_font, read_glyph,
+                             resolve_glyph)
 from wai_font.fontio.morph import check_morphable, with_morph
 from wai_font.fontio.naming import alternate_glyph_name, check_family_options, concept_suffix, default_output_path
 from wai_font.fontio.varying import interpolate_masters
@@ -79,6 +80,13 @@ def plan_font(configs: Sequence[BuildConfig]) -> list[BuildPlan]:
 
     ``configs`` share the font and the output; the first one's family options rename the family.
     """
+    font = open_font(configs[0].font, configs[0].face)
+    info = inspect_font(font)
+    new = [c.concept for c in configs if c.concept not in {concept.concept for concept in info.concepts}]
+    if len(new) > len(info.free_stylistic_sets):
+        raise ConfigError(f"{len(new)} new concepts for {font.path.name}, which has {len(info.free_stylistic_sets)} "
+                          "free stylistic sets (one per concept); give it fewer concepts, or split them over "
+                          "copies of the font with another family", path=font.path)
     plans = [plan_build(config) for config in configs]
     # The bases themselves stand in for their alternates, varying as they do in a variable font.
     trial = [ConceptWrite(config, dict(zip(plan.names, plan.masters)) if plan.masters is not None else
