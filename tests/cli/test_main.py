@@ -50,3 +50,29 @@ def test_only_our_warnings_take_the_warning_form(monkeypatch):
     logging.getLogger("wai_font.fontio.reader").warning("dropping an open contour")
     logging.getLogger("huggingface_hub.utils").warning("Retrying in 8s")  # it prints through its own handler
     assert stderr.getvalue() == "warning: dropping an open contour\n"
+
+
+def test_a_ctrl_c_while_the_command_line_imports_is_one_line():
+    # The interrupt arrives while `wai_font_cli.main` (click, fontTools, the commands) is being imported,
+    # as a Ctrl-C in the first second of any command does; the console script is `wai_font_cli:run`.
+    code = ("import builtins, sys\n"
+            "real = builtins.__import__\n"
+            "def stopped(name, *a, **k):\n"
+            "    if name == 'wai_font_cli.main':\n"
+            "        raise KeyboardInterrupt\n"
+            "    return real(name, *a, **k)\n"
+            "builtins.__import__ = stopped\n"
+            "from wai_font_cli import run\n"
+            "run()\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 130
+    assert done.stderr.strip().splitlines() == ["error: interrupted; no font was written"]
+
+
+def test_the_console_script_is_the_guarded_entry_point():
+    import tomllib
+
+    scripts = tomllib.loads((Path(__file__).resolve().parents[2] / "pyproject.toml").read_text())["project"]["scripts"]
+    assert scripts == {"wai-font": "wai_font_cli:run"}
+    done = subprocess.run([sys.executable, "-m", "wai_font", "--version"], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0 and "wai-font" in done.stdout
