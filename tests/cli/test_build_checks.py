@@ -295,3 +295,23 @@ def test_a_failed_final_write_keeps_the_optimised_outlines(quicksand, tiny_model
     monkeypatch.setattr(finish_module, "write_alternates", real_write)
     added = invoke("add", str(quicksand), "--glyph", "B", "--concept", "bear", "--outline", str(svg), "-o", str(out))
     assert added.exit_code == 0, added.output
+
+
+def test_a_build_failing_at_its_proof_writes_no_font_and_keeps_the_outlines(quicksand, tiny_model_dir, tmp_path,
+                                                                             monkeypatch):
+    import wai_font.pipeline.finish as finish_module
+    from wai_font.errors import OutputError
+
+    def full_disk(image, path):
+        raise OutputError(f"Cannot write {path}: No space left on device; choose another output path.")
+
+    monkeypatch.setattr(finish_module, "save_png", full_disk)
+    stale = tmp_path / ".wai-font-stage.999999999.abcdefgh"  # left by a build killed with SIGKILL
+    (stale / "QB-Regular.ttf").mkdir(parents=True)
+    out = tmp_path / "QB-Regular.ttf"
+    result = CliRunner().invoke(cli, build_args(quicksand, out, tiny_model_dir))
+    svg = tmp_path / "QB-Regular.B.bear.svg"
+    assert result.exit_code == 6
+    one_error_line(result, "No space left on device", "nothing else was written",
+                   f"the optimised outlines are kept in {svg}")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [svg.name]

@@ -2,8 +2,9 @@
 
     optimised entries (font units) -> candidates ranked -> outlines as the writer takes them
       -> the SVG of every alternate (first: they survive a font that fails to write)
-      -> the font: each concept written on the previous one's output, the last one the real output
-      -> scores of the written alternates -> proof (HarfBuzz + FreeType) -> specimen page -> report
+      -> staged (:mod:`wai_font.pipeline.staging`), renamed into place together at the end:
+         the font (each concept written on the previous one's output), scores of the written
+         alternates, proof (HarfBuzz + FreeType), specimen page, report
 
 ``wai-font build`` finishes its one concept here, a batch each font with all its concepts, through
 the same :func:`finish`. Scores are measures of what was written (the letter classifier of
@@ -38,6 +39,7 @@ from wai_font.fontio.types import VaryingOutline
 from wai_font.fontio.varying import SplitPlan, apply_split_plan, carry_displacement
 from wai_font.pipeline.canvas import glyph_frame, glyph_split_plan
 from wai_font.pipeline.job import BuildConfig, BuildPlan
+from wai_font.pipeline.staging import Staging
 from wai_font.store.cache import GlyphEntry
 
 if TYPE_CHECKING:
@@ -110,19 +112,33 @@ def finish(groups: Sequence[GroupOutcome], *, run: BuildRun | None = None, entry
     writes = [ConceptWrite(g.config, {name: ranks[name][0].outline for name in g.plan.names},
                            {name: [c.outline for c in ranks[name][1:]] for name in g.plan.names}
                            if g.config.candidates > 1 else None) for g, ranks in zip(groups, ranked)]
-    written = write_keeping_svgs(first.font, writes, first.paths.font, [p for g in groups for p in g.plan.paths.svgs])
-    output = Path(written[-1].output)
-    scores = score_concepts(output, written, first.font.family)
-    save_png(proof_of(groups, written, scores, output), first.paths.proof)
-    write_specimen(output, first.paths.specimen, groups[0].config.concept if len(groups) == 1 else None)
     chosen = tuple(tuple(ranks[name][0].entry for name in g.plan.names) for g, ranks in zip(groups, ranked))
-    if run is not None:
-        run.timings["write_s"] = time.perf_counter() - started
-        report = build_report(groups[0], run, written[0], chosen[0], scores[0], ranked[0])
-    else:
-        report = font_report(groups, written, chosen, scores, entry)
-    atomic_write_bytes(first.paths.report, (json.dumps(report, indent=2, default=str) + "\n").encode())
-    return Finished(font=output, written=tuple(written), entries=chosen)
+    paths = first.paths
+    # The font, proof, specimen and report appear together or not at all; the SVGs are kept either way.
+    staging = Staging([paths.font, paths.proof, paths.specimen, paths.report])
+    try:
+        font = staging.path(paths.font)
+        written = write_concepts(first.font, writes, font)
+        scores = score_concepts(font, written, first.font.family)
+        save_png(proof_of(groups, written, scores, font), staging.path(paths.proof))
+        write_specimen(font, staging.path(paths.specimen), groups[0].config.concept if len(groups) == 1 else None)
+        written = [replace(report, output=str(paths.font)) for report in written]
+        if run is not None:
+            run.timings["write_s"] = time.perf_counter() - started
+            report = build_report(groups[0], run, written[0], chosen[0], scores[0], ranked[0])
+        else:
+            report = font_report(groups, written, chosen, scores, entry)
+        atomic_write_bytes(staging.path(paths.report), (json.dumps(report, indent=2, default=str) + "\n").encode())
+        staging.commit()
+    except WaiFontError as error:
+        staging.discard()
+        kept = ", ".join(str(path) for g in groups for path in g.plan.paths.svgs)
+        raise error.with_message(f"{error.template.rstrip('.')}; nothing else was written, and the optimised outlines "
+                                 f"are kept in {kept} (`wai-font add` puts them into a font)") from error
+    except BaseException:
+        staging.discard()
+        raise
+    return Finished(font=paths.font, written=tuple(written), entries=chosen)
 
 
 def write_concepts(source: FontSource, writes: Sequence[ConceptWrite], output: Path, *,
@@ -148,17 +164,6 @@ def write_concepts(source: FontSource, writes: Sequence[ConceptWrite], output: P
             if not last:
                 source = open_font(target)
     return reports
-
-
-def write_keeping_svgs(source: FontSource, writes: Sequence[ConceptWrite], output: Path,
-                       svgs: Sequence[Path]) -> list[WriteReport]:
-    """:func:`write_concepts`; when it fails, the error says where the optimised outlines are kept."""
-    try:
-        return write_concepts(source, writes, output)
-    except WaiFontError as error:
-        kept = ", ".join(str(path) for path in svgs)
-        raise type(error)(f"{str(error).rstrip('.')}; the optimised outlines are kept in {kept} "
-                          "(`wai-font add` puts them into a font)") from error
 
 
 @dataclass(frozen=True)
