@@ -89,7 +89,7 @@ def _choose_glyph(font):
     """
     from wai_font.errors import WaiFontError
     from wai_font.fontio import read_glyph, resolve_glyph
-    from wai_font.fontio.features import GsubShaper
+    from wai_font.fontio.binary.features import GsubShaper
 
     names = []
     for spec in FIRST_CHOICES:

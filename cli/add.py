@@ -57,7 +57,7 @@ def add(
     from wai_font.fontio import (check_output_path, default_output_path, inspect_font, open_font, read_glyph,
                                  resolve_glyph, write_alternates)
     from wai_font.fontio.naming import check_family_options
-    from wai_font.fontio.sanitize import check_input_with_ots
+    from wai_font.fontio.binary.sanitize import check_input_with_ots
     from wai_font.fontio.svg import read_glyph_svg, read_svg_record
     from wai_font.fontio.varying import from_master_drawings, from_svg_record
     from wai_font.geometry import clean_outline, simplify_outline
@@ -80,7 +80,7 @@ def add(
         read_glyph(source, base)  # refuses a base with no outline (space) before anything is written
         drawn = read_glyph_svg(outline, source.metrics.ascender)
         if source.is_variable:
-            from wai_font.fontio.variation import normalize_location, parse_location, read_glyph_masters
+            from wai_font.fontio import normalize_location, parse_location, read_glyph_masters
 
             base_masters = read_glyph_masters(source, base)
             drawings = [(normalize_location(source, parse_location(where)), read_glyph_svg(Path(path), source.metrics.ascender),
@@ -128,7 +128,7 @@ def add(
             reach = "salt only" if found and found.salt_index else "not reached by any feature"
         click.echo(f"  {base} -> {name}  ({reach}, {salt})")
     if specimen:
-        from wai_font.fontio.specimen import write_specimen
+        from wai_font.proof import write_specimen
 
         click.echo(f"wrote {write_specimen(Path(report.output), specimen_path, concept)}")
 

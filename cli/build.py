@@ -16,19 +16,8 @@ from pathlib import Path
 
 import click
 
+from wai_font_cli.fields import glyph_list as _glyph_list
 from wai_font_cli.progress import StepPrinter
-
-
-def _glyph_list(ctx: click.Context, param: click.Parameter, value: tuple[str, ...]) -> tuple[str, ...]:
-    """``--glyphs B,E`` and ``--glyphs B --glyphs E`` both work; ``comma`` names the comma glyph."""
-    if not value:  # not given: required unless --config brings them (checked in the command)
-        return ()
-    items: list[str] = []
-    for chunk in value:
-        items.extend(item for item in chunk.split(",") if item)
-    if not items:
-        raise click.BadParameter("give at least one character or glyph name, e.g. --glyphs B", param=param)
-    return tuple(items)
 
 
 def deterministic_torch() -> None:
@@ -121,7 +110,7 @@ def build(font: Path, concept: str, word: str | None, glyphs: tuple[str, ...], o
         _show_progress_lines()
     location = ()
     if location_text:
-        from wai_font.fontio.variation import parse_location
+        from wai_font.fontio import parse_location
 
         location = tuple(sorted(parse_location(location_text).items()))
     checked = BuildConfig(font=font, concept=concept, glyphs=glyphs, output=output, family_name=family_name,

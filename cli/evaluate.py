@@ -15,12 +15,12 @@ from pathlib import Path
 
 import click
 
-from wai_font_cli.build import _glyph_list
+from wai_font_cli.fields import glyph_list
 
 
 def _optional_glyph_list(ctx: click.Context, param: click.Parameter, value: tuple[str, ...]) -> tuple[str, ...]:
     """No ``--glyphs``: score the alternates; otherwise the list as ``build`` reads it."""
-    return _glyph_list(ctx, param, value) if value else ()
+    return glyph_list(ctx, param, value) if value else ()
 
 
 @click.command()

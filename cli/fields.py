@@ -5,6 +5,9 @@ since it knows nothing of flags. Before an error is printed, the command that ra
 to what its user typed: ``build``'s option (the click parameter, so a renamed flag stays right),
 ``batch``'s manifest key (:func:`wai_font.batch.manifest.manifest_key`). A field no option sets keeps
 its name.
+
+The option values several commands read alike are parsed here too: ``--glyphs`` as ``build`` and
+``evaluate`` take it (:func:`glyph_list`).
 """
 
 from __future__ import annotations
@@ -36,3 +39,15 @@ def option_namer(command: click.Command | None) -> Callable[[str], str]:
         return max(param.opts, key=len)
 
     return name
+
+
+def glyph_list(ctx: click.Context, param: click.Parameter, value: tuple[str, ...]) -> tuple[str, ...]:
+    """``--glyphs B,E`` and ``--glyphs B --glyphs E`` both work; ``comma`` names the comma glyph."""
+    if not value:  # not given: required unless --config brings them (checked in the command)
+        return ()
+    items: list[str] = []
+    for chunk in value:
+        items.extend(item for item in chunk.split(",") if item)
+    if not items:
+        raise click.BadParameter("give at least one character or glyph name, e.g. --glyphs B", param=param)
+    return tuple(items)

@@ -42,8 +42,7 @@ from wai_font.errors import ConfigError, GlyphError, WaiFontError, check_number
 from wai_font.fontio import (CubicGlyph, FontMetrics, FontSource, WriteReport, atomic_write_bytes, check_output_kind,
                              check_output_path, open_font, read_glyph, resolve_glyph, write_alternates)
 from wai_font.fontio.naming import alternate_glyph_name, check_family_options, concept_suffix, default_output_path
-from wai_font.fontio.proof import proof_image, save_png, word_proof_image
-from wai_font.fontio.specimen import write_specimen
+from wai_font.proof import proof_image, save_png, word_proof_image, write_specimen
 from wai_font.fontio.morph import check_morphable, with_morph
 from wai_font.fontio.varying import SplitPlan, apply_split_plan, carry_displacement, interpolate_masters, stroke_weight
 from wai_font.fontio.svg import glyph_svg
@@ -219,7 +218,7 @@ def check_build(config: BuildConfig) -> BuildPlan:
         raise ConfigError(f"{{field:vary}} joint optimises the masters of a variable font together; {font.path.name} is "
                           "static: leave it out", path=font.path, option="vary")
     if font.is_variable or config.location or config.morph_axis:
-        from wai_font.fontio.variation import normalize_location, read_glyph_masters
+        from wai_font.fontio import normalize_location, read_glyph_masters
 
         location = normalize_location(font, dict(config.location))
         masters = tuple(read_glyph_masters(font, name) for name in names)

@@ -19,11 +19,11 @@ The menu callbacks only ask for paths and names; the work is done by :func:`impo
 (``fontforge -lang=py -script``) as in the application. FontForge's Python must be able to import
 wai-font (``pip install wai-font`` for the Python FontForge uses).
 
-Outlines reach FontForge through the pen protocol: :func:`wai_font.fontio.ufo_writer.draw_alternate`
+Outlines reach FontForge through the pen protocol: :func:`wai_font.fontio.ufo.writer.draw_alternate`
 draws the contours as the UFO writer stores them (integer points, straight segments as lines) into
 FontForge's glyph pen, through fontTools' cu2qu pen on a quadratic (TrueType) layer. The features come
 from the same OpenType policy as every other writer (:mod:`wai_font.fontio.policy`,
-:func:`wai_font.fontio.ufo_features.alternate_feature_blocks`), as feature-file text FontForge merges.
+:func:`wai_font.fontio.ufo.features.alternate_feature_blocks`), as feature-file text FontForge merges.
 """
 
 from __future__ import annotations
@@ -40,8 +40,8 @@ from wai_font.errors import GlyphError, InputFontError, OutputError, WaiFontErro
 from wai_font.fontio.naming import alternate_glyph_name, concept_suffix
 from wai_font.fontio.policy import first_free_set
 from wai_font.fontio.svg import read_glyph_svg
-from wai_font.fontio.ufo_features import alternate_feature_blocks
-from wai_font.fontio.ufo_writer import draw_alternate
+from wai_font.fontio.ufo.features import alternate_feature_blocks
+from wai_font.fontio.ufo.writer import draw_alternate
 from wai_font.geometry import clean_outline
 
 log = logging.getLogger(__name__)

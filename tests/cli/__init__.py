@@ -22,7 +22,7 @@ def write_outline_svg(font_path: Path, glyph: str, path: Path, amplitude: float 
     outline = read_glyph(font, resolve_glyph(font, glyph))
     drawn = outline.contours
     if master is not None:
-        from wai_font.fontio.variation import read_glyph_masters
+        from wai_font.fontio import read_glyph_masters
 
         drawn = next(m.contours for m in read_glyph_masters(font, outline.name).masters if m.location == master)
     contours = warped(drawn, font.metrics.units_per_em, amplitude=amplitude)

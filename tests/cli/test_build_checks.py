@@ -15,7 +15,7 @@ import pytest
 from click.testing import CliRunner
 from PIL import Image
 
-from wai_font.fontio.proof import proof_image
+from wai_font.proof import proof_image
 from wai_font_cli.main import cli
 
 from tests.cli import write_outline_svg

@@ -47,6 +47,6 @@ def test_only_our_warnings_take_the_warning_form(monkeypatch):
     stderr = io.StringIO()
     monkeypatch.setattr(sys, "stderr", stderr)
     _configure_logging(0)
-    logging.getLogger("wai_font.fontio.reader").warning("dropping an open contour")
+    logging.getLogger("wai_font.fontio.pens").warning("dropping an open contour")
     logging.getLogger("huggingface_hub.utils").warning("Retrying in 8s")  # it prints through its own handler
     assert stderr.getvalue() == "warning: dropping an open contour\n"

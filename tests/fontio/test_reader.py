@@ -220,7 +220,7 @@ def test_notdef_cannot_be_chosen(quicksand):
 def test_ufo_outline_over_the_point_limit_is_refused(tmp_path):
     import ufoLib2
 
-    from wai_font.fontio.reader import MAX_OUTLINE_POINTS
+    from wai_font.fontio.pens import MAX_OUTLINE_POINTS
 
     ufo = ufoLib2.Font()
     ufo.info.familyName, ufo.info.unitsPerEm = "Many", 1000

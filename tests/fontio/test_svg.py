@@ -164,7 +164,7 @@ def test_what_cannot_be_drawn_faithfully_is_named(tmp_path: Path, body: str, wor
 
 
 def test_point_limit_is_named(tmp_path: Path) -> None:
-    from wai_font.fontio.reader import MAX_OUTLINE_POINTS
+    from wai_font.fontio.pens import MAX_OUTLINE_POINTS
 
     below = " ".join(f"L{i % 300} {i % 7}" for i in range(MAX_OUTLINE_POINTS - 10))
     assert len(read_glyph_svg(_write(tmp_path, f"<path d='M0 0 {below} Z'/>", "ok.svg"), ascender=0)) == 1

@@ -28,7 +28,7 @@ from fontTools.ttLib import TTFont
 
 from tests.fuzz import mutators
 from wai_font import errors
-from wai_font.fontio.sanitize import sanitize_bytes
+from wai_font.fontio.binary.sanitize import sanitize_bytes
 
 SAMPLES = Path(__file__).resolve().parents[2] / "sample_fonts"
 BINARY_SAMPLES = ("Quicksand-Regular.ttf", "Cantarell-Regular.otf", "InterSubset-Roman.var.ttf")

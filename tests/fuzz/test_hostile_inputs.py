@@ -19,8 +19,9 @@ from fontTools.ttLib import TTFont
 from tests.cli import write_outline_svg
 from tests.fontio.helpers import freetype_render
 from tests.fuzz.mutators import BOWTIE, _composite, _svg
-from wai_font.fontio.reader import MAX_COMPONENT_DEPTH, MAX_OUTLINE_POINTS
-from wai_font.fontio.sanitize import sanitize_bytes
+from wai_font.fontio.binary.sanitize import sanitize_bytes
+from wai_font.fontio.glyphs import MAX_COMPONENT_DEPTH
+from wai_font.fontio.pens import MAX_OUTLINE_POINTS
 from wai_font_cli.main import cli
 
 

@@ -1,4 +1,4 @@
-"""The HarfBuzz + FreeType PNG proof of a written font (wai_font.fontio.proof)."""
+"""The HarfBuzz + FreeType PNG proof of a written font (wai_font.proof.image)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 from PIL import Image
 
 from wai_font.errors import ConfigError, InputFontError, OutputError
-from wai_font.fontio.proof import proof_image, save_png
+from wai_font.proof import proof_image, save_png
 
 
 @pytest.fixture(scope="module")

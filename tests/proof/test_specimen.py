@@ -1,4 +1,4 @@
-"""The HTML specimen (wai_font.fontio.specimen): self-contained page, drawn by headless Chromium.
+"""The HTML specimen (wai_font.proof.specimen): self-contained page, drawn by headless Chromium.
 
 In a screenshot the default cell and the stylistic-set cell of the word row must differ where the
 alternate's letter is and be pixel-identical everywhere else; a font Chromium rejects falls back to a
@@ -24,7 +24,7 @@ from PIL import Image
 
 from tests.cli import write_outline_svg
 from wai_font.errors import ConfigError
-from wai_font.fontio.specimen import CELL_PX, PAD_PX, WORD_SIZES, sample_pangram, sample_word, specimen_html
+from wai_font.proof.specimen import CELL_PX, PAD_PX, WORD_SIZES, sample_pangram, sample_word, specimen_html
 from wai_font_cli.main import cli
 
 CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
@@ -173,7 +173,7 @@ def test_build_writes_the_specimen_and_scores_into_report_and_proof(quicksand: P
     import json
 
     from wai_font.build import BuildConfig, build
-    from wai_font.fontio.proof import proof_image
+    from wai_font.proof import proof_image
     from wai_font.optimize import OptimizeConfig
 
     out = tmp_path / "QB-Regular.ttf"

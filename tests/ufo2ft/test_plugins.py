@@ -26,7 +26,8 @@ from ufo2ft.featureWriters import CursFeatureWriter, GdefFeatureWriter, KernFeat
 from wai_font.errors import OutlineFileError, OutputError
 from wai_font.fontio import open_font, read_glyph
 from wai_font.fontio.policy import FEATURE_WRITERS_KEY
-from wai_font.fontio.ufo_writer import compile_ufo, write_ufo_alternates
+from wai_font.fontio.ufo.compile import compile_ufo
+from wai_font.fontio.ufo.writer import write_ufo_alternates
 from wai_font.ufo2ft.alternates import AlternatesFilter
 from wai_font.ufo2ft.features import AlternatesFeatureWriter
 

@@ -48,10 +48,10 @@ from wai_font.checkpoint import read_checkpoint
 from wai_font.errors import OutputError, WaiFontError
 from wai_font.fontio import FontSource, WriteReport, atomic_write_bytes, open_font, write_alternates
 from wai_font.fontio.naming import default_output_path
-from wai_font.fontio.proof import proof_image, save_png
+from wai_font.proof import proof_image, save_png
 from wai_font.fontio.svg import glyph_svg
 from wai_font.fontio.types import VaryingOutline
-from wai_font.fontio.variation import parse_location
+from wai_font.fontio.location import parse_location
 
 log = logging.getLogger(__name__)
 

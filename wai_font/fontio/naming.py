@@ -29,7 +29,7 @@ if TYPE_CHECKING:
     from fontTools.ttLib import TTFont
     from fontTools.ttLib.tables._n_a_m_e import NameRecord
 
-    from wai_font.fontio.reader import FontSource
+    from wai_font.fontio.types import FontSource
 
 GLYPH_NAME_RE = re.compile(r"^(?![.0-9])[a-zA-Z._0-9]{1,63}$")
 """Valid production glyph names (AGL, as fontbakery checks them)."""

@@ -9,10 +9,12 @@ first and restored if the swap fails.
 
 What kind of file is written follows from the output's extension, checked against the input by
 :func:`check_output_kind` before anything else happens (the build command calls it before an hour of
-optimisation). wai-font keeps a binary font's outline format: glyf input gives ``.ttf``, CFF or CFF2
-input gives ``.otf``, and either can also be written as a web font of the same outlines (``.woff``,
-``.woff2``). A UFO source gives a UFO, or a ``.ttf``/``.otf`` compiled from it as fontmake would; a
-``.designspace`` gives a ``.designspace`` beside its new master UFOs (:mod:`wai_font.fontio.designspace`).
+optimisation); each format says which extensions it writes
+(:attr:`FormatHandler.output_kinds <wai_font.fontio.registry.FormatHandler.output_kinds>`).
+wai-font keeps a binary font's outline format: glyf input gives ``.ttf``, CFF or CFF2 input gives
+``.otf``, and either can also be written as a web font of the same outlines (``.woff``, ``.woff2``). A
+UFO source gives a UFO, or a ``.ttf``/``.otf`` compiled from it as fontmake would; a ``.designspace``
+gives a ``.designspace`` beside its new master UFOs (:mod:`wai_font.fontio.designspace.writer`).
 """
 
 from __future__ import annotations
@@ -22,23 +24,10 @@ import shutil
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
-from typing import TYPE_CHECKING, Literal
 
 from wai_font.errors import OutputError
-
-if TYPE_CHECKING:
-    from wai_font.fontio.reader import FontSource
-
-OutputKind = Literal["ttf", "otf", "ufo", "woff", "woff2", "designspace"]
-"""What a writer produces: a binary font, a UFO directory, a WOFF/WOFF2 web font, or a designspace with its UFOs."""
-
-_OUTPUT_KINDS: dict[str, dict[str, OutputKind]] = {
-    "ttf": {".ttf": "ttf", ".woff": "woff", ".woff2": "woff2"},
-    "otf": {".otf": "otf", ".woff": "woff", ".woff2": "woff2"},
-    "ufo": {".ufo": "ufo", ".ttf": "ttf", ".otf": "otf"},
-    "designspace": {".designspace": "designspace"},
-}
-"""Input format -> output extension -> kind. Binary outlines are never converted (glyf <-> CFF)."""
+from wai_font.fontio.registry import format_of
+from wai_font.fontio.types import FontSource, OutputKind
 
 
 def check_output_path(input_path: Path, output: Path, force: bool, *, parent_may_be_missing: bool = False) -> None:
@@ -81,7 +70,8 @@ def check_output_kind(font: FontSource, output: Path) -> OutputKind:
             or ``.woff2`` is asked for without the ``brotli`` package.
     """
     output = Path(output)
-    kinds = _OUTPUT_KINDS[font.format]
+    handler = format_of(font)
+    kinds = handler.output_kinds[font.format]
     extension = output.suffix.lower()
     extensions = _either(list(kinds))
     kind = kinds.get(extension)
@@ -90,17 +80,10 @@ def check_output_kind(font: FontSource, output: Path) -> OutputKind:
             f"Output {output}: wai-font writes one font, not a collection (a face of a .ttc/.otc input is written "
             f"on its own); name the output {extensions}."
         )
-    if kind is None and font.format == "designspace":
-        raise OutputError(
-            f"Output {output}: a designspace is written as a new .designspace with its master UFOs; name the "
-            "output .designspace (fontmake -m builds the variable font from it)."
-        )
-    if kind is None and font.format != "ufo" and extension in (".ttf", ".otf", ".ufo"):
-        outlines = "TrueType (glyf)" if font.format == "ttf" else font.flavor
-        raise OutputError(
-            f"Output {output} cannot hold the {outlines} outlines of {Path(font.path).name}: wai-font keeps binary "
-            f"fonts binary and does not convert outline formats; name the output {extensions}."
-        )
+    if kind is None and handler.refuse_output is not None:
+        refusal = handler.refuse_output(font, output, extensions)
+        if refusal is not None:
+            raise OutputError(refusal)
     if kind is None:
         found = f"the extension {output.suffix}" if output.suffix else "no extension"
         raise OutputError(

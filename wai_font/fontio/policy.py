@@ -1,7 +1,7 @@
 """The OpenType policy every wai-font writer follows, in one place.
 
-Three writers put alternates into fonts: the binary merge (:mod:`wai_font.fontio.features`), the UFO
-writer (:mod:`wai_font.fontio.ufo_writer`) and, at compile time, the ufo2ft feature writer
+Three writers put alternates into fonts: the binary merge (:mod:`wai_font.fontio.binary.features`), the UFO
+writer (:mod:`wai_font.fontio.ufo.writer`) and, at compile time, the ufo2ft feature writer
 (:mod:`wai_font.ufo2ft.features`). They agree on these rules, which is why they live here:
 
 * **Which stylistic set.** Each run takes the first of ``ss01``..``ss20`` that neither the font's own

@@ -1,8 +1,9 @@
 """Segments of closed cubic contours as the writers see them: lines, direction, flattening.
 
-Both writers (:mod:`wai_font.fontio.binary_writer`, :mod:`wai_font.fontio.ufo_writer`) receive the
-optimiser's outline as closed cubic contours, ``(3k, 2)`` arrays ``[p0, c1, c2, p1, c1, c2, ...]``.
-Two decisions about them must come out the same in every output format, so they live here:
+Every writer (:mod:`wai_font.fontio.binary.writer`, :mod:`wai_font.fontio.ufo.writer`,
+:mod:`wai_font.fontio.designspace.writer`) receives the optimiser's outline as closed cubic contours,
+``(3k, 2)`` arrays ``[p0, c1, c2, p1, c1, c2, ...]``. The decisions about them that must come out the
+same in every output format live here:
 
 * **Lines stay lines.** The reader raises every straight segment to a cubic with handles on its
   chord, and the optimiser keeps moving them. A segment that is still straight when the outline is
@@ -12,7 +13,10 @@ Two decisions about them must come out the same in every output format, so they 
   which designers see as a mistake and hinting cannot snap.
 * **Direction from nesting.** :func:`orient_contours` turns outer contours and holes to the format's
   convention by how many other contours contain each one, never trusting the input direction (the
-  optimiser's y-down canvas reverses every contour).
+  optimiser's y-down canvas reverses every contour); :func:`reversals` says which contours that
+  reverses, so the writers of varying outlines can decide on the default master and apply it to all.
+* **Whole font units.** The UFO and designspace writers store integer points (:func:`storable`), and
+  refuse a coordinate no font can hold (:data:`MAX_COORDINATE`) rather than let it wrap around.
 """
 
 from __future__ import annotations
@@ -21,6 +25,8 @@ from collections.abc import Sequence
 
 import numpy as np
 import shapely
+
+from wai_font.errors import GlyphError
 
 LINE_TOLERANCE = 0.5
 """A cubic whose handles lie within this many font units of its chord (and project onto it, to within
@@ -116,3 +122,25 @@ def orient_contours(contours: Sequence[np.ndarray], outer_clockwise: bool) -> li
     """
     return [reversed_contour(contour) if flip else contour
             for contour, flip in zip(contours, reversals(contours, outer_clockwise))]
+
+
+MAX_COORDINATE = 32767
+"""Largest coordinate magnitude a point may have: what the int16 glyf/CFF data compiled from a UFO holds."""
+
+
+def storable(points_font: np.ndarray, glyph: str) -> np.ndarray:
+    """``points_font`` rounded to whole font units, after refusing what no font can store.
+
+    Raises:
+        GlyphError: a coordinate is NaN, infinite or beyond +-32767 font units, where rounding to an
+            integer would wrap around (1e300 becomes -9223372036854775808) instead of failing.
+    """
+    if not np.all(np.isfinite(points_font)):
+        raise GlyphError(f"The alternate {glyph!r} has a coordinate that is not a finite number (NaN or infinity); "
+                         "fix its outline, nothing was written.")
+    rounded = np.rint(points_font)
+    peak = float(np.abs(rounded).max(initial=0.0))
+    if peak > MAX_COORDINATE:
+        raise GlyphError(f"The alternate {glyph!r} has a coordinate of {peak:g} font units, beyond the "
+                         f"+-{MAX_COORDINATE} a font can hold; draw it within the glyph's em, nothing was written.")
+    return rounded

@@ -32,7 +32,7 @@ hiding (whose children may show again). Colours and strokes are ignored: every s
 filled outline.
 
 The walk is an explicit stack, so 5,000 nested groups cost nothing special. An outline may have at most
-:data:`wai_font.fontio.reader.MAX_OUTLINE_POINTS` points and coordinates within
+:data:`wai_font.fontio.pens.MAX_OUTLINE_POINTS` points and coordinates within
 :data:`MAX_COORDINATE` font units of the origin (what a binary font can store); past either the file is
 refused with a line that says which.
 """
@@ -56,7 +56,7 @@ from fontTools.svgLib.path import parse_path
 from fontTools.svgLib.path.shapes import PathBuilder
 
 from wai_font.errors import OutlineFileError
-from wai_font.fontio.reader import CubicContourPen, OutlineTooLargeError
+from wai_font.fontio.pens import CubicContourPen, OutlineTooLargeError
 
 SHAPES = {"path", "rect", "circle", "ellipse", "polygon", "polyline"}
 RECORD_NAMESPACE = "urn:wai-font:svg-record"
@@ -269,7 +269,7 @@ def read_glyph_svg(path: Path, ascender: float) -> tuple[np.ndarray, ...]:
         OutlineFileError: the file cannot be read, is not XML, uses a transform that is not SVG or an
             element wai-font does not draw (named), has a viewBox, width, height or preserveAspectRatio
             that cannot be read, has coordinates no font can store, more than
-            :data:`wai_font.fontio.reader.MAX_OUTLINE_POINTS` points, or no shape with drawable outline data.
+            :data:`wai_font.fontio.pens.MAX_OUTLINE_POINTS` points, or no shape with drawable outline data.
     """
     try:
         root = ElementTree.parse(path).getroot()

@@ -14,13 +14,24 @@ from geometry, so callers never have to care about direction.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Literal
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import ufoLib2
+    from fontTools.ttLib import TTFont
 
 FontFormat = Literal["ttf", "otf", "ufo", "designspace"]
 """``ttf``: glyf outlines; ``otf``: CFF or CFF2 outlines; ``ufo``: a UFO source directory; ``designspace``: a
 ``.designspace`` document with its UFO masters."""
+
+OutputKind = Literal["ttf", "otf", "ufo", "woff", "woff2", "designspace"]
+"""What a writer produces: a binary font, a UFO directory, a WOFF/WOFF2 web font, or a designspace with its UFOs."""
+
+Axis = tuple[str, float, float, float]
+"""An axis as ``(tag, minimum, default, maximum)`` in user coordinates."""
 
 
 @dataclass(frozen=True)
@@ -41,6 +52,61 @@ class FontMetrics:
     """OS/2 usWinAscent: Windows clips ink above it (UFO: openTypeOS2WinAscent, else the ink's top)."""
     win_descent: int
     """OS/2 usWinDescent, positive below the baseline: Windows clips ink below -win_descent."""
+
+
+@dataclass(frozen=True)
+class FontSource:
+    """An opened font: its format, names, metrics and the loaded fontTools or ufoLib2 object.
+
+    Exactly one of ``ttfont`` and ``ufo`` is set. Writers never modify these objects; they
+    reload the file and edit the copy.
+    """
+
+    path: Path
+    """The font file or UFO directory as given."""
+    format: FontFormat
+    """``ttf``, ``otf``, ``ufo`` or ``designspace``, from the outline data (a .ttf holding CFF is ``otf``)."""
+    flavor: str
+    """``glyf``, ``CFF``, ``CFF2``, ``UFO`` or ``designspace``."""
+    is_variable: bool
+    """True for a font with an ``fvar`` table."""
+    family: str
+    """Typographic family (name ID 16, else 1; UFO familyName)."""
+    style: str
+    """Typographic style (name ID 17, else 2; UFO styleName)."""
+    metrics: FontMetrics
+    """Vertical metrics in font units."""
+    ttfont: TTFont | None
+    """The loaded binary font, or None for a UFO."""
+    ufo: ufoLib2.Font | None
+    """The loaded ``ufoLib2.Font``, or None for a binary font."""
+    face: int | None = None
+    """The face's index in a ``.ttc``/``.otc`` collection, or None for a single font. Writers load this
+    face again and write it as a single font."""
+    designspace: Any = None
+    """A ``.designspace`` input's document and master UFOs (``ufo`` is then its default master), else None:
+    a :class:`wai_font.fontio.designspace.masters.DesignspaceMasters`, typed loosely here because the core
+    knows no format."""
+
+    @property
+    def glyph_names(self) -> list[str]:
+        """Glyph names in glyph order (UFO: ``public.glyphOrder`` first, then the rest)."""
+        if self.ttfont is not None:
+            return list(self.ttfont.getGlyphOrder())
+        order = list(self.ufo.lib.get("public.glyphOrder", []))
+        known = set(self.ufo.keys())
+        listed = [name for name in order if name in known]
+        return listed + sorted(known.difference(listed))
+
+    def character_map(self) -> dict[int, str]:
+        """Code point -> glyph name."""
+        if self.ttfont is not None:
+            return dict(self.ttfont.getBestCmap() or {})
+        mapping: dict[int, str] = {}
+        for glyph in self.ufo:
+            for code in glyph.unicodes:
+                mapping.setdefault(code, glyph.name)
+        return mapping
 
 
 @dataclass(frozen=True)

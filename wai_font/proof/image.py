@@ -41,9 +41,10 @@ import uharfbuzz as hb
 from PIL import Image
 
 from wai_font.errors import ConfigError, InputFontError
-from wai_font.fontio.output import atomic_write_bytes
+from wai_font.fontio import atomic_write_bytes
+from wai_font.proof.preview import compile_ufo_for_preview, is_source
 
-__all__ = ["compile_ufo_for_preview", "proof_image", "save_png", "word_proof_image"]
+__all__ = ["proof_image", "save_png", "word_proof_image"]
 
 
 @dataclass(frozen=True)
@@ -65,38 +66,6 @@ class _Line:
     top: int
     bottom: int
     has_missing_glyphs: bool
-
-
-def is_source(font_path: Path) -> bool:
-    """A UFO folder or a designspace: proofed as what it compiles to (:func:`compile_ufo_for_preview`)."""
-    return Path(font_path).is_dir() or Path(font_path).suffix.lower() == ".designspace"
-
-
-def compile_ufo_for_preview(ufo_path: Path) -> bytes:
-    """A UFO is proofed as the TTF the UFO writer compiles from it (ufo2ft, as fontmake would), in memory; a
-    designspace as the variable TTF ``fontmake -m ... -o variable`` would build (``ufo2ft.compileVariableTTF``).
-
-    Raises:
-        InputFontError: the source does not compile.
-    """
-    import ufoLib2
-
-    from wai_font.fontio.ufo_writer import compile_ufo
-
-    try:
-        if Path(ufo_path).suffix.lower() == ".designspace":
-            import ufo2ft
-            from fontTools.designspaceLib import DesignSpaceDocument
-
-            buffer = io.BytesIO()
-            document = DesignSpaceDocument.fromfile(ufo_path)
-            document.loadSourceFonts(ufoLib2.Font.open)
-            ufo2ft.compileVariableTTF(document).save(buffer)
-            return buffer.getvalue()
-        return compile_ufo(ufoLib2.Font.open(ufo_path), "ttf", ufo_path)
-    except Exception as error:
-        cause = error.__cause__ or error
-        raise InputFontError(f"Cannot compile the UFO {ufo_path} for the proof: {cause}.") from error
 
 
 def _unpacked(data: bytes) -> bytes:

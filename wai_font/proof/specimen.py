@@ -1,6 +1,6 @@
 """A specimen page of a written font: one HTML file a designer opens in any browser, offline.
 
-The proof PNG (:mod:`wai_font.fontio.proof`) shows what HarfBuzz and FreeType make of the font; the
+The proof PNG (:mod:`wai_font.proof.image`) shows what HarfBuzz and FreeType make of the font; the
 specimen shows what a browser makes of it, at the sizes text is read at. The font is embedded in the
 page (a base64 ``data:`` URL in ``@font-face``), so the page needs no network, no other file and no
 external script, and moving it keeps it working. For every wai-font alternate of the concept it has::
@@ -36,10 +36,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from wai_font.errors import ConfigError
-from wai_font.fontio.inspect import inspect_font
-from wai_font.fontio.output import atomic_write_bytes
-from wai_font.fontio.reader import open_font
-from wai_font.fontio.types import WaiAlternate
+from wai_font.fontio import WaiAlternate, atomic_write_bytes, inspect_font, open_font
+from wai_font.proof.preview import compile_ufo_for_preview, is_source
 
 __all__ = ["SpecimenAxis", "specimen_html", "write_specimen"]
 
@@ -70,8 +68,6 @@ class SpecimenAxis:
 
 def _font_bytes(font_path: Path) -> bytes:
     """The bytes a browser loads: the file itself, or a UFO compiled to TTF as the proof compiles it."""
-    from wai_font.fontio.proof import compile_ufo_for_preview, is_source
-
     if is_source(font_path):
         return compile_ufo_for_preview(font_path)
     return font_path.read_bytes()

@@ -43,7 +43,8 @@ from wai_font.errors import OutlineFileError
 from wai_font.fontio.naming import concept_suffix
 from wai_font.fontio.policy import ALTERNATE_GLYPH_LIB_KEY
 from wai_font.fontio.svg import read_glyph_svg
-from wai_font.fontio.ufo_writer import fill_alternate, inherit_from_base, wai_records
+from wai_font.fontio.ufo.records import wai_records
+from wai_font.fontio.ufo.writer import fill_alternate, inherit_from_base
 from wai_font.geometry import clean_outline
 
 REPORT_SUFFIX = ".report.json"

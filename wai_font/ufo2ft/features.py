@@ -1,4 +1,4 @@
-"""The ufo2ft feature writer for wai-font alternates (see :mod:`wai_font.fontio.ufo_features`).
+"""The ufo2ft feature writer for wai-font alternates (see :mod:`wai_font.fontio.ufo.features`).
 
 Which alternates: those the UFO lib records (``org.waifont.alternates``) and those
 :class:`wai_font.ufo2ft.alternates.AlternatesFilter` added to the glyph set (each carries its record
@@ -21,8 +21,8 @@ from pathlib import Path
 from ufo2ft.featureWriters import BaseFeatureWriter
 
 from wai_font.fontio.policy import ALTERNATE_GLYPH_LIB_KEY, STYLISTIC_SETS
-from wai_font.fontio.ufo_features import alternate_feature_blocks, feature_file_tags
-from wai_font.fontio.ufo_writer import wai_records
+from wai_font.fontio.ufo.features import alternate_feature_blocks, feature_file_tags
+from wai_font.fontio.ufo.records import wai_records
 
 # The feature files this writer already added to: one compile's features are written once.
 _WRITTEN: weakref.WeakSet = weakref.WeakSet()

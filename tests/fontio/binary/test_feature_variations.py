@@ -18,7 +18,7 @@ from fontTools.varLib.featureVars import addFeatureVariations
 
 from tests.fontio.helpers import ots_passes, shape_names
 from wai_font.fontio import open_font, write_alternates
-from wai_font.fontio.variation import read_glyph_masters
+from wai_font.fontio import read_glyph_masters
 
 
 @pytest.fixture(scope="module")

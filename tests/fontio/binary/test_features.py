@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from fontTools.ttLib import TTFont
 
-from wai_font.fontio.features import (
+from wai_font.fontio.binary.features import (
     add_alternate_features,
     alternate_list,
     ensure_gsub,

@@ -16,8 +16,9 @@ from fontTools.ttLib import TTCollection, TTFont
 from tests.cli import write_outline_svg
 from tests.fontio.helpers import ots_passes, shape_names, warped
 from wai_font.errors import GlyphError, InputFontError, OutputError
-from wai_font.fontio import binary_writer, inspect_font, open_font, read_glyph, write_alternates
-from wai_font.fontio.features import FeatureMerge
+from wai_font.fontio import inspect_font, open_font, read_glyph, write_alternates
+from wai_font.fontio.binary import writer as binary_writer
+from wai_font.fontio.binary.features import FeatureMerge
 from wai_font_cli.main import cli
 
 

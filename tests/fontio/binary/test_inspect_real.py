@@ -15,7 +15,7 @@ from fontTools.ttLib import TTFont
 from tests.conftest import system_font
 from tests.fontio.helpers import shape_names, warped
 from wai_font.fontio import inspect_font, open_font, read_glyph, write_alternates
-from wai_font.fontio.features import MARKER_PREFIX, read_markers
+from wai_font.fontio.binary.features import MARKER_PREFIX, read_markers
 
 DEJAVU_SERIF = "/usr/share/fonts/truetype/dejavu/DejaVuSerif.ttf"
 DESIGNER_ALTERNATES = [

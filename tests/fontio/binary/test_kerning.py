@@ -10,7 +10,7 @@ from fontTools.ttLib.tables._k_e_r_n import KernTable_format_0
 
 from tests.fontio.helpers import kerning_mismatches, shape, warped
 from wai_font.fontio import open_font, read_glyph, write_alternates
-from wai_font.fontio import kerning as kerning_module
+from wai_font.fontio.binary import kerning as kerning_module
 
 
 def _write(source: Path, output: Path) -> str:
@@ -20,7 +20,7 @@ def _write(source: Path, output: Path) -> str:
 
 
 def test_mismatches_without_inheritance_are_detected(quicksand, tmp_path, monkeypatch):
-    monkeypatch.setattr("wai_font.fontio.binary_writer.inherit_positioning", lambda ttfont, pairs: [])
+    monkeypatch.setattr("wai_font.fontio.binary.writer.inherit_positioning", lambda ttfont, pairs: [])
     output = _write(quicksand, tmp_path / "NoKern.ttf")
     assert len(kerning_mismatches(quicksand, output, "B", {"ss01": True})) >= 10
 

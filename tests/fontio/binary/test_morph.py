@@ -15,8 +15,8 @@ from fontTools.ttLib import TTFont
 from fontTools.varLib import instancer
 
 from tests.fontio.helpers import freetype_coverage as ink
-from tests.fontio.test_specimen import DARK, b_end_px, bands, cells, needs_chromium, screenshot
-from wai_font.fontio.specimen import PAD_PX, WORD_SIZES
+from tests.proof.test_specimen import DARK, b_end_px, bands, cells, needs_chromium, screenshot
+from wai_font.proof.specimen import PAD_PX, WORD_SIZES
 from wai_font_cli.main import cli
 
 

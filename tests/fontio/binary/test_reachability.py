@@ -20,7 +20,7 @@ from fontTools.ttLib import TTFont
 from tests.conftest import system_font
 from tests.fontio.helpers import ots_passes, warped
 from wai_font.fontio import inspect_font, open_font, read_glyph, write_alternates
-from wai_font.fontio.features import add_alternate_features, features_with_tag, lookup_subtables
+from wai_font.fontio.binary.features import add_alternate_features, features_with_tag, lookup_subtables
 
 ROBOTO = "/usr/share/fonts/truetype/roboto/unhinted/RobotoTTF/Roboto-Regular.ttf"
 NOTO_ARABIC = "/usr/share/fonts/truetype/noto/NotoSansArabic-Regular.ttf"
@@ -144,7 +144,7 @@ def test_math_and_aat_fonts_warn(tmp_path):
     ttfont, names = _with_copies(system_font(NOTO_MATH), ["A"])
     assert add_alternate_features(ttfont, names, "bear").warnings == ()
 
-    source = TTFont(Path(__file__).resolve().parents[2] / "sample_fonts" / "Quicksand-Regular.ttf")
+    source = TTFont(Path(__file__).resolve().parents[3] / "sample_fonts" / "Quicksand-Regular.ttf")
     del source["GSUB"]
     (tmp_path / "morx.ttx").write_text(MORX_TTX)
     source.importXML(tmp_path / "morx.ttx")
@@ -175,7 +175,7 @@ def test_plain_latin_base_has_no_warning(quicksand):
 @pytest.mark.slow
 def test_corpus_script_on_three_fonts():
     fonts = [system_font(path) for path in (ROBOTO, NOTO_ARABIC, "/usr/share/fonts/opentype/cantarell/Cantarell-Regular.otf")]
-    script = Path(__file__).resolve().parents[2] / "benchmarks" / "corpus.py"
+    script = Path(__file__).resolve().parents[3] / "benchmarks" / "corpus.py"
     done = subprocess.run(
         [sys.executable, str(script), "--fonts", *map(str, fonts)], capture_output=True, text=True, timeout=600, check=False
     )

@@ -17,7 +17,7 @@ from tests.conftest import system_font
 from tests.fontio.helpers import freetype_coverage, ots_passes, shape
 from wai_font.fontio import open_font, write_alternates
 from wai_font.fontio.types import MasterOutline, VaryingOutline
-from wai_font.fontio.variation import read_glyph_masters
+from wai_font.fontio import read_glyph_masters
 
 INTER = "/usr/share/fonts/truetype/inter-vf/Inter.var.ttf"
 

@@ -33,7 +33,7 @@ from wai_font.fontio import (
     write_alternates,
 )
 
-SAMPLES = Path(__file__).resolve().parents[2] / "sample_fonts"
+SAMPLES = Path(__file__).resolve().parents[3] / "sample_fonts"
 FONTS = {"ttf": SAMPLES / "InterSubset-Roman.var.ttf", "cff2": SAMPLES / "InterSampleVF.otf"}
 WEIGHTS = (100.0, 400.0, 900.0)
 """wght min, default and max of both samples."""

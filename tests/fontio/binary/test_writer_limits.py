@@ -47,7 +47,7 @@ def test_a_tangled_outline_keeps_its_overlaps_instead_of_hanging(quicksand, tmp_
 def test_too_many_truetype_points_is_one_line(quicksand, tmp_path, monkeypatch) -> None:
     # 5,100 S-curves: fine as cubics, over 65,535 points once cu2qu makes them quadratic. (Overlap removal
     # is switched off here: skia would cut this self-touching wave into a thousand smaller contours.)
-    import wai_font.fontio.binary_writer as binary_writer
+    import wai_font.fontio.binary.writer as binary_writer
 
     monkeypatch.setattr(binary_writer, "MAX_SELF_CROSSINGS", -1)
     x = np.arange(5100) * 6.0

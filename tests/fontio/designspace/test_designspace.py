@@ -26,9 +26,10 @@ from fontTools.ttLib import TTFont
 
 from wai_font.errors import GlyphError, InputFontError, OutputError
 from wai_font.fontio import check_output_kind, inspect_font, open_font, read_glyph, write_alternates
-from wai_font.fontio.designspace import compatible_points, designspace_glyph_masters
+from wai_font.fontio.designspace.reader import designspace_glyph_masters
+from wai_font.fontio.designspace.writer import compatible_points
 from wai_font.fontio.types import MasterOutline, VaryingOutline
-from wai_font.fontio.variation import normalize_location
+from wai_font.fontio import normalize_location
 from wai_font_cli.main import cli
 
 from tests.conftest import SAMPLES

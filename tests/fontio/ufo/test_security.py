@@ -18,7 +18,7 @@ import ufoLib2
 from tests.cli import write_outline_svg
 from tests.cli.test_add import digest, run
 from tests.fontio.helpers import shape_names
-from wai_font.fontio.ufo_writer import LIB_KEY
+from wai_font.fontio.ufo.records import LIB_KEY
 
 SECRET = "wai-font-secret-line-that-must-never-be-printed"
 

@@ -16,8 +16,10 @@ from fontTools.pens.areaPen import AreaPen
 from wai_font.errors import GlyphError, InputFontError, OutputError
 from wai_font.fontio import open_font, read_glyph
 from wai_font.fontio.policy import FEATURE_WRITER, FEATURE_WRITERS_KEY, UFO2FT_DEFAULT_WRITERS
-from wai_font.fontio.ufo_features import fea_string
-from wai_font.fontio.ufo_writer import LIB_KEY, inspect_ufo, write_ufo_alternates
+from wai_font.fontio.ufo.features import fea_string
+from wai_font.fontio.ufo.inspect import inspect_ufo
+from wai_font.fontio.ufo.records import LIB_KEY
+from wai_font.fontio.ufo.writer import write_ufo_alternates
 
 from tests.fontio.helpers import LANGUAGES, kerning_mismatches, ots_passes, shape_names, warped
 
@@ -95,7 +97,7 @@ def test_glyph_inherits_width_anchors_and_is_integer_cubic_ccw(bear) -> None:
 
 def test_reversed_input_gets_the_same_directions(tmp_path: Path, sample_ufo: Path) -> None:
     font = open_font(sample_ufo)
-    from wai_font.fontio.binary_writer import orient_contours
+    from wai_font.fontio.segments import orient_contours
 
     flipped = orient_contours(read_glyph(font, "B").contours, outer_clockwise=True)
     write_ufo_alternates(font, "bear", {"B": flipped}, tmp_path / "out.ufo")
@@ -288,7 +290,8 @@ def test_dry_run_finds_what_only_the_compile_finds(tmp_path: Path, sample_ufo: P
 
 
 def test_compile_failure_of_our_own_making_does_not_blame_the_source(tmp_path: Path, sample_ufo: Path) -> None:
-    from wai_font.fontio.ufo_writer import compile_ufo, ufo_with_alternates
+    from wai_font.fontio.ufo.compile import compile_ufo
+    from wai_font.fontio.ufo.writer import ufo_with_alternates
 
     font = open_font(sample_ufo)
     ufo, _ = ufo_with_alternates(font, "bear", {"B": warped_b(font)}, tmp_path / "out.ttf")

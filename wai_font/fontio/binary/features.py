@@ -22,7 +22,7 @@ stylistic set's name. Instead new lookups are appended with ``fontTools.otlLib``
   OTS yet does nothing for Latin text. A font without GSUB (or without scripts) gets ``DFLT`` and
   ``latn``; one whose only script is ``math`` gets ``DFLT``, the script other text falls back to. ``sortFeatureList`` restores tag order and remaps every feature index afterwards.
 * **marker.** A name record (ID >= 256) ``wai-font alternates for "bear": B.bear g.bear; made by wai-font
-  0.1.0`` says which glyphs this run added, and which version, so :mod:`wai_font.fontio.inspect` tells them from a designer's ``.alt`` glyphs.
+  0.1.0`` says which glyphs this run added, and which version, so :mod:`wai_font.fontio.binary.inspect` tells them from a designer's ``.alt`` glyphs.
 
 What the merge reports is what HarfBuzz does, not what the tables seem to say (:class:`GsubShaper`):
 the salt index is the first value of ``salt`` for which shaping the base's character (in every

@@ -1,6 +1,6 @@
-"""What ``wai-font inspect`` reports about a font, including alternates earlier runs added.
+"""What ``wai-font inspect`` reports about a binary font, including alternates earlier runs added.
 
-wai-font alternates are recognised by the marker each run writes (see :mod:`wai_font.fontio.features`):
+wai-font alternates are recognised by the marker each run writes (see :mod:`wai_font.fontio.binary.features`):
 a name record (ID >= 256) ``wai-font alternates for "bear": B.bear g.bear; made by wai-font 0.1.0``.
 Only glyphs a marker names, that are still in the font, count; the version is None for markers written
 before it was recorded. Structure alone cannot tell them apart from a designer's:
@@ -8,19 +8,20 @@ DejaVu Serif's salt lists ``g -> g.alt``, and Scheherazade's lists ``uni06DD.alt
 ``uni06DD.altB``, unencoded glyphs reached by no other feature, exactly as a salt-only run of ours.
 
 A font written before markers existed is read by the stricter of the old rules (a font compiled from
-a UFO gets the markers from the UFO's own record, see :mod:`wai_font.fontio.ufo_writer`): an ``ssNN`` whose ``FeatureParams`` UI name is a concept, with a
+a UFO gets the markers from the UFO's own record, see :mod:`wai_font.fontio.ufo.compile`): an ``ssNN`` whose ``FeatureParams`` UI name is a concept, with a
 single substitution ``base -> base.<concept_suffix(concept)>`` to an unencoded glyph. A designer's set
 named "Closed S" mapping ``S -> S.closed`` is not one (``S.Closed_S`` would be).
 
 The stylistic set and salt index reported are what HarfBuzz does with the font
-(:class:`wai_font.fontio.features.GsubShaper`): the ``ssNN`` that shapes the base to the alternate, and
-the first ``salt`` value that does (``"salt" N`` in CSS and design apps), or None. :attr:`FontInfo.concepts`
-groups the alternates by concept: one entry per concept (and set and version), with its glyphs.
+(:class:`wai_font.fontio.binary.features.GsubShaper`): the ``ssNN`` that shapes the base to the
+alternate, and the first ``salt`` value that does (``"salt" N`` in CSS and design apps), or None.
+:attr:`FontInfo.concepts` groups the alternates by concept (:func:`wai_font.fontio.inspect.group_concepts`):
+one entry per concept (and set and version), with its glyphs.
 """
 
 from __future__ import annotations
 
-from wai_font.fontio.features import (
+from wai_font.fontio.binary.features import (
     STYLISTIC_SETS,
     GsubShaper,
     font_feature_tags,
@@ -28,9 +29,9 @@ from wai_font.fontio.features import (
     read_marker_records,
     single_substitutions,
 )
+from wai_font.fontio.inspect import group_concepts
 from wai_font.fontio.naming import candidate_root, concept_suffix
-from wai_font.fontio.reader import FontSource
-from wai_font.fontio.types import FontInfo, WaiAlternate, WaiConcept
+from wai_font.fontio.types import FontInfo, FontSource, WaiAlternate
 
 
 def _stylistic_sets_of(ttfont, gsub) -> dict[str, list[tuple[str, str]]]:
@@ -90,14 +91,6 @@ def written_by_wai_font(ttfont) -> bool:
     return bool(_unmarked(ttfont, ttfont["GSUB"].table))
 
 
-def group_concepts(alternates: tuple[WaiAlternate, ...]) -> tuple[WaiConcept, ...]:
-    """The alternates grouped by concept, stylistic set and version, in the order they were added."""
-    groups: dict[tuple[str, str | None, str | None], list[WaiAlternate]] = {}
-    for alt in alternates:
-        groups.setdefault((alt.concept, alt.feature_tag, alt.version), []).append(alt)
-    return tuple(WaiConcept(concept, tag, version, tuple(alts)) for (concept, tag, version), alts in groups.items())
-
-
 def wai_alternates(font: FontSource) -> tuple[WaiAlternate, ...]:
     """Alternates added by earlier wai-font runs, in the order the runs added them."""
     ttfont = font.ttfont
@@ -118,16 +111,9 @@ def wai_alternates(font: FontSource) -> tuple[WaiAlternate, ...]:
     return tuple(alternates)
 
 
-def inspect_font(font: FontSource) -> FontInfo:
-    """Format, names, glyph count, features, free stylistic sets and earlier wai-font alternates."""
-    if font.format == "designspace":
-        from wai_font.fontio.designspace import inspect_designspace
-
-        return inspect_designspace(font)
-    if font.format == "ufo":
-        from wai_font.fontio.ufo_writer import inspect_ufo
-
-        return inspect_ufo(font)
+def inspect_binary(font: FontSource) -> FontInfo:
+    """A binary font's format, names, glyph count, axes, features, free stylistic sets and earlier wai-font
+    alternates: the binary format's :attr:`~wai_font.fontio.registry.FormatHandler.inspect`."""
     ttfont = font.ttfont
     axes = tuple(axis.axisTag for axis in ttfont["fvar"].axes) if "fvar" in ttfont else ()
     alternates = wai_alternates(font)

@@ -1,115 +1,38 @@
-"""Reading fonts and glyph outlines as closed cubic contours in font units.
+"""Opening a binary font: TTF, OTF (CFF or CFF2), their WOFF/WOFF2 wrappers and one face of a collection.
 
-:func:`open_font` loads a TTF (glyf), OTF (CFF or CFF2), variable TTF or UFO source and checks it up
-front, so that a truncated or foreign file fails here with one clear sentence rather than deep inside a
-later stage. :func:`read_glyph` then draws one glyph through fontTools pens:
+:func:`open_binary` reads the file's bytes once and checks everything a later stage relies on, so that a
+truncated or foreign file fails here with one sentence (:func:`wai_font.fontio.opening.not_a_font`)
+rather than deep inside the writer:
 
-1. ``DecomposingRecordingPen(glyphset, reverseFlipped=True)`` flattens composites. ``reverseFlipped``
-   matters: a component mirrored by its transform (``ɘ`` built from a flipped ``e``) would otherwise
-   come out with its winding reversed.
-2. :class:`CubicContourPen`, a ``BasePen``, receives the result. BasePen splits TrueType quadratic
-   runs at their implied on-curve points and raises each quadratic to the exact cubic
-   (``c1 = p0 + 2/3 (q - p0)``, ``c2 = p1 + 2/3 (q - p1)``); lines become cubics with handles at 1/3
-   and 2/3, so the optimiser sees one uniform segment type.
+* a ``.ttc``/``.otc`` collection (``ttcf``) needs ``--face`` when it has several faces, and the error lists
+  them (:func:`collection_faces`); a single font has no face but 0;
+* every table is decompiled at once (:func:`decompile_tables`, glyf records excepted), the required tables
+  are there, and the outlines are glyf, CFF or CFF2 (the font's :attr:`~wai_font.fontio.types.FontSource.format`
+  is ``ttf`` or ``otf`` by its outlines, whatever the extension says);
+* the last glyph is drawn (forcing the outline data to be parsed), GSUB/GPOS indices point inside their
+  lists and ``name`` records decode (:class:`FontDataError`);
+* the vertical metrics are read and ``unitsPerEm`` checked
+  (:data:`~wai_font.fontio.opening.UNITS_PER_EM_RANGE`); a font without OS/2 cap and x heights gets
+  the heights of its H and x.
 
-Coordinates stay in font units with y up and no hinting; a variable font is read at its default
-location. Contour direction is kept as stored: the writer restores each format's convention from
-geometry, never from the order or direction the source happened to use.
+Glyphs are then read by :mod:`wai_font.fontio.glyphs` from the font's glyph set, as any format's.
 """
 
 from __future__ import annotations
 
 import io
-import logging
-import math
-import os
-import re
-from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
-import numpy as np
-from fontTools.pens.basePen import BasePen
-from fontTools.pens.recordingPen import DecomposingRecordingPen, RecordingPen
+from fontTools.pens.recordingPen import DecomposingRecordingPen
 from fontTools.ttLib import TTFont
 
-from wai_font.errors import GlyphError, InputFontError, WaiFontError
-from wai_font.fontio.types import CubicGlyph, FontFormat, FontMetrics
+from wai_font.errors import InputFontError
+from wai_font.fontio.glyphs import component_problem
+from wai_font.fontio.opening import UNITS_PER_EM_RANGE, not_a_font
+from wai_font.fontio.types import FontMetrics, FontSource
 
-if TYPE_CHECKING:
-    import ufoLib2
-
-    from wai_font.fontio.designspace import DesignspaceMasters
-
-log = logging.getLogger(__name__)
-
-BINARY_EXTENSIONS = (".ttf", ".otf", ".woff", ".woff2")
-COLLECTION_EXTENSIONS = (".ttc", ".otc")
-SUPPORTED_EXTENSIONS = (".ttf", ".otf", ".ttc", ".otc", ".woff", ".woff2", ".ufo", ".designspace")
-
-
-@dataclass(frozen=True)
-class FontSource:
-    """An opened font: its format, names, metrics and the loaded fontTools or ufoLib2 object.
-
-    Exactly one of ``ttfont`` and ``ufo`` is set. Writers never modify these objects; they
-    reload the file and edit the copy.
-    """
-
-    path: Path
-    """The font file or UFO directory as given."""
-    format: FontFormat
-    """``ttf``, ``otf``, ``ufo`` or ``designspace``, from the outline data (a .ttf holding CFF is ``otf``)."""
-    flavor: str
-    """``glyf``, ``CFF``, ``CFF2``, ``UFO`` or ``designspace``."""
-    is_variable: bool
-    """True for a font with an ``fvar`` table."""
-    family: str
-    """Typographic family (name ID 16, else 1; UFO familyName)."""
-    style: str
-    """Typographic style (name ID 17, else 2; UFO styleName)."""
-    metrics: FontMetrics
-    """Vertical metrics in font units."""
-    ttfont: TTFont | None
-    """The loaded binary font, or None for a UFO."""
-    ufo: ufoLib2.Font | None
-    """The loaded ``ufoLib2.Font``, or None for a binary font."""
-    face: int | None = None
-    """The face's index in a ``.ttc``/``.otc`` collection, or None for a single font. Writers load this
-    face again and write it as a single font."""
-    designspace: DesignspaceMasters | None = None
-    """A ``.designspace`` input's document and master UFOs (``ufo`` is then its default master), else None."""
-
-    @property
-    def glyph_names(self) -> list[str]:
-        """Glyph names in glyph order (UFO: ``public.glyphOrder`` first, then the rest)."""
-        if self.ttfont is not None:
-            return list(self.ttfont.getGlyphOrder())
-        order = list(self.ufo.lib.get("public.glyphOrder", []))
-        known = set(self.ufo.keys())
-        listed = [name for name in order if name in known]
-        return listed + sorted(known.difference(listed))
-
-    def character_map(self) -> dict[int, str]:
-        """Code point -> glyph name."""
-        if self.ttfont is not None:
-            return dict(self.ttfont.getBestCmap() or {})
-        mapping: dict[int, str] = {}
-        for glyph in self.ufo:
-            for code in glyph.unicodes:
-                mapping.setdefault(code, glyph.name)
-        return mapping
-
-
-def _not_a_font(path: Path, reason: str) -> InputFontError:
-    return InputFontError(
-        f"{path} is not a usable font ({reason}); give a valid .ttf, .otf, .ttc, .otc, .woff, .woff2 or .ufo font."
-    )
-
-
-UNITS_PER_EM_RANGE = (16, 16384)
-"""``head.unitsPerEm`` must lie in this range (the OpenType specification's); outside it every size
-derived from the em (tolerances, the canvas frame) is meaningless or a division by zero."""
+EXTENSIONS = (".ttf", ".otf", ".ttc", ".otc", ".woff", ".woff2")
+"""What a binary font's file may be called: single fonts, collections (``.ttc``, ``.otc``) and web fonts."""
 
 
 class FontDataError(ValueError):
@@ -185,7 +108,7 @@ def _binary_metrics(ttfont: TTFont) -> FontMetrics:
         pen = BoundsPen(glyphset)
         # A damaged H or x only costs the guess; reading that glyph later says what is wrong with it.
         try:
-            if _component_problem(glyphset, name) is not None:
+            if component_problem(glyphset, name) is not None:
                 return int(round(fallback))
             glyphset[name].draw(pen)
         except Exception:  # fontTools raises many kinds for damaged outline data
@@ -239,7 +162,7 @@ def collection_faces(path: Path, data: bytes) -> list[str]:
         collection = TTCollection(io.BytesIO(data), lazy=True)
         return [_name(face, 4, 1) or f"face {index}" for index, face in enumerate(collection.fonts)]
     except Exception as error:  # fontTools raises many kinds for damaged data
-        raise _not_a_font(path, "truncated or not a font collection") from error
+        raise not_a_font(path, "truncated or not a font collection") from error
 
 
 def _chosen_face(path: Path, data: bytes, face: int | None) -> int:
@@ -269,10 +192,10 @@ def _open_binary(path: Path, face: int | None) -> FontSource:
         # Decompiling every table here turns a truncated or corrupt file into one clear error now.
         decompile_tables(ttfont)
     except Exception as error:  # fontTools raises many kinds for damaged data
-        raise _not_a_font(path, "truncated or not an OpenType font") from error
+        raise not_a_font(path, "truncated or not an OpenType font") from error
     missing = [tag for tag in ("head", "hhea", "hmtx", "maxp", "cmap", "name", "post") if tag not in ttfont]
     if missing:
-        raise _not_a_font(path, f"missing tables {', '.join(missing)}")
+        raise not_a_font(path, f"missing tables {', '.join(missing)}")
     if "glyf" in ttfont:
         flavor, font_format = "glyf", "ttf"
     elif "CFF " in ttfont:
@@ -280,7 +203,7 @@ def _open_binary(path: Path, face: int | None) -> FontSource:
     elif "CFF2" in ttfont:
         flavor, font_format = "CFF2", "otf"
     else:
-        raise _not_a_font(path, "no glyf, CFF or CFF2 outlines")
+        raise not_a_font(path, "no glyf, CFF or CFF2 outlines")
     try:
         # Drawing one glyph forces the outline data itself to be parsed, which lazy tables defer.
         glyphset = ttfont.getGlyphSet()
@@ -289,7 +212,7 @@ def _open_binary(path: Path, face: int | None) -> FontSource:
         _check_font_data(ttfont)
         metrics = _binary_metrics(ttfont)
     except Exception as error:
-        raise _not_a_font(path, str(error) if isinstance(error, FontDataError) else "its outlines cannot be read") from error
+        raise not_a_font(path, str(error) if isinstance(error, FontDataError) else "its outlines cannot be read") from error
     return FontSource(
         path=path,
         format=font_format,
@@ -304,345 +227,13 @@ def _open_binary(path: Path, face: int | None) -> FontSource:
     )
 
 
-def _ufo_win_metrics(ufo, path: Path) -> dict[str, int]:
-    """The UFO's Windows clipping extent; unset, the ink's extent (what a compiler should derive)."""
-    info = ufo.info
-    ascender = info.ascender if info.ascender is not None else 0.8 * (info.unitsPerEm or 1000)
-    descender = info.descender if info.descender is not None else -0.2 * (info.unitsPerEm or 1000)
-    bounds = None
-    if info.openTypeOS2WinAscent is None or info.openTypeOS2WinDescent is None:
-        try:
-            bounds = ufo.bounds
-        except Exception as error:  # a missing component, a NaN point: ufoLib2 and fontTools pens raise many kinds
-            raise _not_a_font(path, f"its glyphs cannot be measured: {type(error).__name__} {error}") from error
-    top = info.openTypeOS2WinAscent if info.openTypeOS2WinAscent is not None else max(ascender, bounds.yMax if bounds else 0)
-    bottom = (info.openTypeOS2WinDescent if info.openTypeOS2WinDescent is not None
-              else max(-descender, -bounds.yMin if bounds else 0))
-    return {"win_ascent": _ufo_metric(path, "the Windows ascent", top),
-            "win_descent": _ufo_metric(path, "the Windows descent", bottom)}
-
-
-def _ufo_metric(path: Path, what: str, value: float) -> int:
-    """``value`` as integer font units, refused when it is not finite or a font cannot hold it."""
-    if not math.isfinite(value) or abs(value) > 32767:
-        raise _not_a_font(path, f"{what} in its fontinfo.plist is {value}, not a number of font units a font can hold")
-    return int(round(value))
-
-
-def _ufo_link_outside(path: Path) -> str | None:
-    """The first file or folder of the UFO that is a symbolic link leading out of it, relative to it."""
-    root = os.path.realpath(path)
-    for folder, dirs, files in os.walk(path):
-        for name in dirs + files:
-            entry = os.path.join(folder, name)
-            if os.path.islink(entry) and os.path.commonpath([root, os.path.realpath(entry)]) != root:
-                return os.path.relpath(entry, path)
-    return None
-
-
-def _ufo_error(path: Path, error: Exception) -> InputFontError:
-    """ufoLib's own sentence (it names the file and glyph), on one line, with the parser's reason."""
-    detail = " ".join(str(error).split()).rstrip(".") or type(error).__name__
-    cause = error.__cause__ or error.__context__
-    # An XML parser's reason says where in the file it stopped; ufoLib's sentence alone does not.
-    if isinstance(cause, SyntaxError) and str(cause):
-        detail = f"{detail} ({' '.join(str(cause).split())})"
-    if len(detail) > 400:
-        detail = detail[:397] + "..."
-    return InputFontError(f"{path} cannot be read as a UFO: {detail}; fix that file or export the UFO again.")
-
-
-def _open_ufo(path: Path) -> FontSource:
-    import ufoLib2
-
-    if not path.is_dir():
-        raise _not_a_font(path, "a .ufo must be a folder")
-    # ufoLib follows links; one leading out would let a UFO make wai-font read any file on the machine.
-    outside = _ufo_link_outside(path)
-    if outside is not None:
-        raise InputFontError(
-            f"{path} holds {outside}, a symbolic link to a place outside the UFO; replace the link with the file itself."
-        )
-    try:
-        ufo = ufoLib2.Font.open(path, lazy=False)
-    except Exception as error:  # ufoLib: UFOLibError/GlifLibError; expat and plistlib errors beneath them
-        raise _ufo_error(path, error) from error
-    info = ufo.info
-    low, high = UNITS_PER_EM_RANGE
-    if info.unitsPerEm is not None and not low <= info.unitsPerEm <= high:
-        raise _not_a_font(path, f"its fontinfo.plist sets unitsPerEm to {info.unitsPerEm}; OpenType allows {low} to {high}")
-    units_per_em = int(info.unitsPerEm or 1000)
-    defaults = {"ascender": 0.8, "descender": -0.2, "capHeight": 0.7, "xHeight": 0.5}
-    values = {key: getattr(info, key) if getattr(info, key) is not None else share * units_per_em
-              for key, share in defaults.items()}
-    metrics = FontMetrics(
-        units_per_em=units_per_em,
-        ascender=_ufo_metric(path, "the ascender", values["ascender"]),
-        descender=_ufo_metric(path, "the descender", values["descender"]),
-        cap_height=_ufo_metric(path, "the cap height", values["capHeight"]),
-        x_height=_ufo_metric(path, "the x-height", values["xHeight"]),
-        **_ufo_win_metrics(ufo, path),
-    )
-    return FontSource(
-        path=path,
-        format="ufo",
-        flavor="UFO",
-        is_variable=False,
-        family=str(info.familyName or path.stem),
-        style=str(info.styleName or "Regular"),
-        metrics=metrics,
-        ttfont=None,
-        ufo=ufo,
-    )
-
-
-def open_font(path: str | Path, face: int | None = None) -> FontSource:
-    """Open a font and check that its outlines and tables can be read.
-
-    Reads .ttf, .otf (CFF, CFF2, CID-keyed CFF), their web wrappers .woff and .woff2, collections
-    .ttc/.otc and UFO folders. ``face`` picks the font of a collection (0-based); a collection of
-    several faces needs it, and the error without it lists the faces.
-    """
-    path = Path(path)
-    if not path.exists():
-        raise InputFontError(f"{path} does not exist; give the path to a .ttf, .otf or .ufo font.")
-    extension = path.suffix.lower()
-    if extension == ".designspace":
-        from wai_font.fontio.designspace import open_designspace
-
-        if face is not None:
-            raise InputFontError(f"{path} is a designspace, not a collection; leave out --face.")
-        return open_designspace(path)
-    if extension == ".ufo":
-        if face is not None:
-            raise InputFontError(f"{path} is a UFO, not a collection; leave out --face.")
-        return _open_ufo(path)
-    if extension in BINARY_EXTENSIONS + COLLECTION_EXTENSIONS:
-        if path.is_dir():
-            raise _not_a_font(path, "it is a folder")
-        return _open_binary(path, face)
-    raise InputFontError(
-        f"{path} has an unknown extension {extension or '(none)'!r}; wai-font reads {', '.join(SUPPORTED_EXTENSIONS)} fonts."
-    )
-
-
-_CODE_POINT_RE = re.compile(r"^(?:[Uu]\+|uni|u)([0-9A-Fa-f]{4,6})$")
-
-
-def resolve_glyph(font: FontSource, spec: str) -> str:
-    """The glyph name for ``spec``: one character, a glyph name, or ``U+0042`` / ``uni0042``.
-
-    ``.notdef`` (glyph 0 of a binary font) is refused: it is the box shapers draw for characters the
-    font lacks, so no stylistic set or ``salt`` can ever reach an alternate of it.
-    """
-    names = font.glyph_names
-    known = set(names)
-    cmap = font.character_map()
-    if len(spec) == 1 and ord(spec) in cmap:
-        name = cmap[ord(spec)]
-    elif spec in known:
-        name = spec
-    elif (match := _CODE_POINT_RE.match(spec)) and int(match.group(1), 16) in cmap:
-        name = cmap[int(match.group(1), 16)]
-    else:
-        raise GlyphError(
-            f"{font.path.name} has no glyph or character {spec!r}; run `wai-font inspect {font.path}` to see the font."
-        )
-    if name == ".notdef" or (font.ttfont is not None and names and name == names[0]):
-        raise GlyphError(
-            f"{name!r} in {font.path.name} is the missing-character box (glyph 0), which no feature can "
-            "substitute; choose a glyph that a character maps to."
-        )
-    return name
-
-
-MAX_OUTLINE_POINTS = 65_535
-"""The most points (on- and off-curve, as the source stores them) one glyph outline may have: what a
-TrueType glyph can hold (16-bit point indices). Beyond it an outline is refused as soon as the reader
-has counted that many, which also bounds what cleanup and the writers spend on it."""
-
-MAX_COMPONENT_DEPTH = 32
-"""How deeply components may nest (a glyph built from a glyph built from a glyph...). Real fonts stay
-below 5; a deeper chain, or a cycle that never ends, is refused before anything is drawn."""
-
-
-class OutlineTooLargeError(Exception):
-    """Raised by :class:`CubicContourPen` past :data:`MAX_OUTLINE_POINTS`; readers name the file."""
-
-
-class CubicContourPen(BasePen):
-    """Collects closed cubic contours; BasePen hands quadratics over already raised to cubics.
+def open_binary(path: Path, face: int | None) -> FontSource:
+    """The binary font at ``path`` (``face``: which font of a collection), checked as the module docstring says.
 
     Raises:
-        OutlineTooLargeError: once more than :data:`MAX_OUTLINE_POINTS` points were drawn into it.
+        InputFontError: a folder, an unreadable or damaged file, a face the file does not have, missing
+            tables, no outlines wai-font reads, or metrics and tables no writer can use.
     """
-
-    def __init__(self) -> None:
-        super().__init__(glyphSet=None)
-        self.contours: list[np.ndarray] = []
-        self._segments: list[tuple[tuple[float, float], ...]] = []
-        self._start: tuple[float, float] | None = None
-        self._points = 0
-
-    def _count(self, points: int) -> None:
-        self._points += points
-        if self._points > MAX_OUTLINE_POINTS:
-            raise OutlineTooLargeError(
-                f"has more than {MAX_OUTLINE_POINTS} outline points (the most a glyph can hold, MAX_OUTLINE_POINTS)"
-            )
-
-    def moveTo(self, pt):
-        self._count(1)
-        super().moveTo(pt)
-
-    def lineTo(self, pt):
-        self._count(1)
-        super().lineTo(pt)
-
-    def curveTo(self, *points):
-        self._count(len(points))
-        super().curveTo(*points)
-
-    def qCurveTo(self, *points):
-        self._count(len(points))
-        super().qCurveTo(*points)
-
-    def _moveTo(self, pt):
-        self._segments = []
-        self._start = pt
-
-    def _lineTo(self, pt):
-        p0 = self._getCurrentPoint()
-        c1 = (p0[0] + (pt[0] - p0[0]) / 3.0, p0[1] + (pt[1] - p0[1]) / 3.0)
-        c2 = (p0[0] + 2.0 * (pt[0] - p0[0]) / 3.0, p0[1] + 2.0 * (pt[1] - p0[1]) / 3.0)
-        self._segments.append((p0, c1, c2, pt))
-
-    def _curveToOne(self, pt1, pt2, pt3):
-        self._segments.append((self._getCurrentPoint(), pt1, pt2, pt3))
-
-    def _closePath(self):
-        current = self._getCurrentPoint()
-        if self._start is not None and current is not None and tuple(current) != tuple(self._start):
-            self._lineTo(self._start)
-        # A segment whose four points coincide (a zero-length closing line) carries no outline.
-        segments = [seg for seg in self._segments if len({tuple(p) for p in seg}) > 1]
-        if segments:
-            points = [point for seg in segments for point in seg[:3]]
-            self.contours.append(np.asarray(points, dtype=np.float64).reshape(-1, 2))
-        self._segments = []
-        self._start = None
-
-    def _endPath(self):
-        # An open contour fills nothing in a font; it is dropped rather than silently closed.
-        if self._segments:
-            log.warning("dropping an open contour of %d segments", len(self._segments))
-        self._segments = []
-        self._start = None
-
-
-def _component_problem(glyphs, name: str) -> str | None:
-    """Why glyph ``name``'s components cannot be flattened, or None.
-
-    Refused: a cycle, a missing base, nesting deeper than :data:`MAX_COMPONENT_DEPTH`, or components
-    that expand to more than :data:`MAX_OUTLINE_POINTS` points (a glyph using another twice, that one
-    using the next twice, and so on, doubles with every level: 30 levels are a billion points). It is
-    a depth-first walk with an explicit stack that draws each glyph once into a ``RecordingPen`` and
-    memoises its height and expanded size: fontTools' decomposing pens recurse without limit, so a
-    cycle there is a RecursionError and a component bomb takes all memory. ``glyphs`` is a glyph set
-    (binary) or a ``ufoLib2.Font``: anything mapping a name to an object that draws.
-    """
-
-    def record(glyph: str) -> tuple[list[str], int]:
-        recording = RecordingPen()
-        glyphs[glyph].draw(recording)
-        components = [args[0] for operator, args in recording.value if operator == "addComponent"]
-        return components, sum(len(args) for operator, args in recording.value if operator != "addComponent")
-
-    height: dict[str, int] = {}
-    size: dict[str, int] = {}
-    path = [name]
-    stack = [(name, *record(name), 0)]
-    while stack:
-        glyph, children, own, done = stack[-1]
-        while done < len(children) and children[done] in height:
-            done += 1
-        if done == len(children):
-            stack.pop()
-            path.pop()
-            height[glyph] = 1 + max((height[base] for base in children), default=0)
-            size[glyph] = own + sum(size[base] for base in children)
-            if height[glyph] > MAX_COMPONENT_DEPTH:
-                return f"its components nest more than {MAX_COMPONENT_DEPTH} deep"
-            if children and size[glyph] > MAX_OUTLINE_POINTS:  # one outline alone: the pen says so
-                return (f"its components expand to more than {MAX_OUTLINE_POINTS} outline points "
-                        "(the most a glyph can hold, MAX_OUTLINE_POINTS)")
-            continue
-        base = children[done]
-        stack[-1] = (glyph, children, own, done + 1)
-        if base in path:
-            return f"its components form a cycle ({' -> '.join(path[path.index(base):] + [base])})"
-        if base not in glyphs:
-            return f"{glyph!r} uses the missing component {base!r}"
-        if len(stack) >= MAX_COMPONENT_DEPTH:
-            return f"its components nest more than {MAX_COMPONENT_DEPTH} deep"
-        path.append(base)
-        stack.append((base, *record(base), 0))
-    return None
-
-
-def _draw_glyph(font: FontSource, name: str, pen) -> None:
-    glyphs = font.ttfont.getGlyphSet() if font.ttfont is not None else font.ufo
-    problem = _component_problem(glyphs, name)
-    if problem is not None:
-        raise GlyphError(f"Glyph {name!r} in {font.path.name} cannot be drawn: {problem}; fix the font.")
-    decomposer = DecomposingRecordingPen(glyphs, reverseFlipped=True)
-    glyphs[name].draw(decomposer)
-    decomposer.replay(pen)
-
-
-def glyph_advance(font: FontSource, name: str) -> int:
-    """Advance width of ``name`` in font units (default location of a variable font)."""
-    if font.ttfont is not None:
-        return int(font.ttfont["hmtx"][name][0])
-    return int(round(font.ufo[name].width))
-
-
-def read_glyph(font: FontSource, name: str) -> CubicGlyph:
-    """The outline of glyph ``name`` as closed cubic contours in font units, y up.
-
-    Raises:
-        GlyphError: no such glyph, no outline, components in a cycle, too deep or missing, more than
-            :data:`MAX_OUTLINE_POINTS` points.
-        InputFontError: the glyph's outline data or advance is damaged (a CFF charstring that faults,
-            a coordinate or advance that is not a finite number).
-    """
-    if name not in set(font.glyph_names):
-        raise GlyphError(
-            f"{font.path.name} has no glyph {name!r}; run `wai-font inspect {font.path}` to see the font."
-        )
-    pen = CubicContourPen()
-    try:
-        _draw_glyph(font, name, pen)
-        advance = glyph_advance(font, name)
-    except OutlineTooLargeError as error:
-        raise GlyphError(f"Glyph {name!r} in {font.path.name} {error}; choose a simpler glyph.") from error
-    except WaiFontError:
-        raise
-    except Exception as error:  # fontTools and ufoLib2 raise many kinds for damaged glyph data
-        raise InputFontError(
-            f"Glyph {name!r} in {font.path.name} cannot be read: its data is damaged "
-            f"({type(error).__name__}: {error}); fix or regenerate the font."
-        ) from error
-    if not all(np.isfinite(contour).all() for contour in pen.contours):
-        raise InputFontError(
-            f"Glyph {name!r} in {font.path.name} has a coordinate that is not a finite number; fix the font."
-        )
-    if not pen.contours:
-        raise GlyphError(f"Glyph {name!r} in {font.path.name} has no outline; choose a glyph with contours.")
-    codes = [code for code, glyph in font.character_map().items() if glyph == name]
-    return CubicGlyph(
-        name=name,
-        contours=tuple(pen.contours),
-        advance=advance,
-        unicode=min(codes) if codes else None,
-    )
+    if path.is_dir():
+        raise not_a_font(path, "it is a folder")
+    return _open_binary(path, face)

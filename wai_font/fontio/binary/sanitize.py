@@ -7,7 +7,7 @@ write it without a word (``add`` and ``build`` warn, or refuse with ``--strict``
 
 :func:`sanitize_bytes` runs the ``ots-sanitize`` program shipped by the ``opentype-sanitizer``
 package on a font's bytes and returns OTS's reason, one line, or None when the font passes.
-:func:`ots_rejection` does that for an opened :class:`~wai_font.fontio.reader.FontSource` (a UFO is
+:func:`ots_rejection` does that for an opened :class:`~wai_font.fontio.types.FontSource` (a UFO is
 source code, not a font OTS reads, so it has no verdict). OTS works on a file, so the bytes go to a
 private temporary folder that is removed afterwards; the input itself is never touched.
 """
@@ -22,7 +22,7 @@ from pathlib import Path
 import ots
 
 from wai_font.errors import InputFontError
-from wai_font.fontio.reader import FontSource
+from wai_font.fontio.types import FontSource
 
 log = logging.getLogger(__name__)
 

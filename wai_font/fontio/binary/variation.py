@@ -10,14 +10,12 @@ only if every master has the same points: the masters are *point-compatible*.
 
 Reading (:func:`read_glyph_masters`): the glyph is drawn at the default and at the peak of every
 region its variations use, through the reader's decomposing path, so each master comes out in the
-same closed-cubic form as :func:`wai_font.fontio.reader.read_glyph` (the default master *is* that
+same closed-cubic form as :func:`wai_font.fontio.glyphs.read_glyph` (the default master *is* that
 outline). The reader drops zero-length segments; whether a segment has zero length can differ from
-master to master, so the choice is made once, on the default master, and applied to all of them.
-
-Locations (:func:`parse_location`, :func:`normalize_location`): ``--location wght=700`` is given in
-the font's user coordinates; it is normalised against ``fvar`` (min, default, max become -1, 0, 1,
-linear in between), then mapped through ``avar``, then rounded to F2Dot14 as the specification and
-renderers do.
+master to master, so the choice is made once, on the default master, and applied to all of them
+(:class:`~wai_font.fontio.pens.MasterContourPen`, :func:`~wai_font.fontio.pens.compatible_contours`).
+The axes a ``--location`` is normalised against are ``fvar``'s and ``avar``'s (:func:`binary_axes`;
+the arithmetic is :mod:`wai_font.fontio.location`'s).
 
 Writing (:func:`varying_glyf_glyph`, :func:`glyf_variations`, :func:`varying_cff2_charstring`,
 :func:`side_bearing_indices`): every decision the static writer takes from geometry is taken once, on
@@ -37,8 +35,6 @@ the default master, and applied to every master alike, so no step can give one m
 
 from __future__ import annotations
 
-import math
-import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -57,147 +53,35 @@ from fontTools.ttLib.tables import otTables as ot
 from fontTools.ttLib.tables import ttProgram
 from fontTools.ttLib.tables._g_l_y_f import Glyph, GlyphCoordinates, flagOnCurve, flagOverlapSimple
 from fontTools.ttLib.tables.TupleVariation import TupleVariation
-from fontTools.varLib.models import VariationModel, normalizeValue, piecewiseLinearMap
+from fontTools.varLib.models import VariationModel
 
-from wai_font.errors import ConfigError, GlyphError, InputFontError, WaiFontError
-from wai_font.fontio.reader import CubicContourPen, FontSource, OutlineTooLargeError, read_glyph
+from wai_font.errors import GlyphError, InputFontError, WaiFontError
+from wai_font.fontio.glyphs import read_glyph
+from wai_font.fontio.location import location_label
+from wai_font.fontio.pens import MasterContourPen, OutlineTooLargeError, compatible_contours
 from wai_font.fontio.segments import cubic_segments, is_line, reversals, reversed_contour
-from wai_font.fontio.types import AxisLocation, MasterOutline, VaryingOutline
+from wai_font.fontio.types import Axis, AxisLocation, FontSource, MasterOutline, VaryingOutline
 
-Axis = tuple[str, float, float, float]
-"""An axis as ``(tag, minimum, default, maximum)`` in user coordinates."""
 F2DOT14_STEP = 1.0 / 16384
 """Normalised coordinates are stored as F2Dot14: two locations closer than this are the same."""
 MAX_VAR_DATA_ITEMS = 0xFFFF
 """An ItemVariationStore's VarData holds at most this many delta rows (16-bit inner indices)."""
 
 
-# Locations -----------------------------------------------------------------------------------------
-
-_PAIR_RE = re.compile(r"^\s*([A-Za-z0-9_ ]{1,4}?)\s*=\s*(\S+)\s*$")
+# Axes ----------------------------------------------------------------------------------------------
 
 
-def parse_location(text: str) -> dict[str, float]:
-    """``"wght=700,opsz=12"`` -> ``{"wght": 700.0, "opsz": 12.0}``, user coordinates of the font's axes.
-
-    Raises:
-        ConfigError: an item that is not ``tag=number``, a value that is not a finite number, or an axis
-            named twice.
-    """
-    location: dict[str, float] = {}
-    for item in text.split(","):
-        match = _PAIR_RE.match(item)
-        if match is None:
-            raise ConfigError(
-                f"{{field:location}} {text!r} is not a list of axis=value pairs ({item.strip()!r} is not); "
-                "write it like wght=700,opsz=12.", option="location"
-            )
-        tag, value = match.group(1), match.group(2)
-        try:
-            number = float(value)
-        except ValueError:
-            number = math.nan
-        if not math.isfinite(number):
-            raise ConfigError(f"{{field:location}} {tag}={value} is not a finite number; write it like {tag}=700.", option="location")
-        if tag in location:
-            raise ConfigError(f"{{field:location}} names the axis {tag!r} twice; give each axis once.", option="location")
-        location[tag] = number
-    return location
-
-
-def _binary_axes(font: FontSource) -> tuple[list[Axis], dict[str, dict[float, float]]]:
+def binary_axes(font: FontSource) -> tuple[list[Axis], dict[str, dict[float, float]]]:
+    """The font's ``fvar`` axes (user coordinates) and ``avar`` maps (normalised -> normalised); none when static."""
     ttfont = font.ttfont
+    if ttfont is None or "fvar" not in ttfont:
+        return [], {}
     axes = [(axis.axisTag, axis.minValue, axis.defaultValue, axis.maxValue) for axis in ttfont["fvar"].axes]
     maps = dict(ttfont["avar"].segments) if "avar" in ttfont else {}
     return axes, maps
 
 
-def _font_axes(font: FontSource) -> tuple[list[Axis], dict[str, dict[float, float]]]:
-    """The font's axes (user coordinates) and each axis's ``avar`` map (normalised -> normalised)."""
-    if font.format == "designspace":
-        from wai_font.fontio.designspace import designspace_axes
-
-        return designspace_axes(font)
-    if font.ttfont is not None and "fvar" in font.ttfont:
-        return _binary_axes(font)
-    return [], {}
-
-
-def _location_text(user: Mapping[str, float]) -> str:
-    return ",".join(f"{tag}={value:g}" for tag, value in user.items())
-
-
-def _to_16_16(value: float) -> int:
-    return int(math.floor(value * 65536 + 0.5))
-
-
-def normalize_location(font: FontSource, user: Mapping[str, float]) -> AxisLocation:
-    """User coordinates (``{"wght": 700}``) -> the normalised :data:`AxisLocation` renderers use.
-
-    Each value is normalised against its ``fvar`` axis (min..default -> -1..0, default..max -> 0..1),
-    mapped through ``avar``, and rounded to F2Dot14 the way the OpenType specification says (16.16
-    first), so the location is the one HarfBuzz and FreeType draw; axes not named stay at their default. An empty
-    mapping is the default location ``()``.
-
-    Raises:
-        ConfigError: the font has no axes, an axis tag the font lacks (the message lists the font's
-            tags), or a value outside its axis's range.
-    """
-    if not user:
-        return ()
-    axes, maps = _font_axes(font)
-    if not axes:
-        raise ConfigError(
-            f"{{field:location}} {_location_text(user)} was given, but {font.path.name} is not a variable font (it has no "
-            "axes); leave out {field:location}.", option="location"
-        )
-    by_tag = {tag: (low, default, high) for tag, low, default, high in axes}
-    location = []
-    for tag, value in user.items():
-        if tag not in by_tag:
-            raise ConfigError(
-                f"{{field:location}} names the axis {tag!r}, which {font.path.name} does not have; its axes are "
-                f"{', '.join(by_tag)}: use one of those.", option="location"
-            )
-        low, default, high = by_tag[tag]
-        if not low <= value <= high:
-            raise ConfigError(
-                f"{{field:location}} {tag}={value:g} is outside the {tag} axis of {font.path.name} ({low:g}..{high:g}); "
-                "give a value in that range.", option="location"
-            )
-        normalised = _to_16_16(normalizeValue(value, (low, default, high)))
-        if tag in maps:
-            normalised = _to_16_16(piecewiseLinearMap(normalised / 65536, maps[tag]))
-        # The OpenType spec's rounding from 16.16 to F2Dot14 (add 2, shift right by 2), as HarfBuzz and
-        # FreeType do: rounding the float directly can land one step away from what they draw.
-        normalised = ((normalised + 2) >> 2) / 16384
-        if normalised != 0.0:
-            location.append((tag, normalised))
-    return tuple(sorted(location))
-
-
 # Reading -------------------------------------------------------------------------------------------
-
-
-class _MasterContourPen(CubicContourPen):
-    """A :class:`CubicContourPen` that keeps every segment of each contour, the closing one included.
-
-    The reader drops zero-length segments as it goes; a master cannot, since the same segment may
-    have a length in another master. ``raw`` holds each closed contour's segments, the zero-length
-    ones too, and :func:`_compatible_contours` drops what the default master says to drop.
-    """
-
-    def __init__(self) -> None:
-        super().__init__()
-        self.raw: list[list[tuple[tuple[float, float], ...]]] = []
-
-    def _closePath(self):
-        if self._start is not None:
-            # Always a closing segment, of zero length where the contour is already closed.
-            self._lineTo(self._start)
-            self.raw.append(self._segments)
-        self._segments = []
-        self._start = None
 
 
 def _glyph_variation_locations(ttfont: TTFont, name: str) -> list[AxisLocation]:
@@ -242,36 +126,6 @@ def _glyph_variation_locations(ttfont: TTFont, name: str) -> list[AxisLocation]:
     return peaks
 
 
-def _location_label(location: AxisLocation) -> str:
-    return ",".join(f"{tag}={value:g}" for tag, value in location) or "the default"
-
-
-def _compatible_contours(
-    font: FontSource, name: str, locations: Sequence[AxisLocation], raws: Sequence[list[list[tuple]]]
-) -> list[tuple[np.ndarray, ...]]:
-    """Each master's contours, with the segments the default master drops dropped from all of them."""
-    shape = [len(contour) for contour in raws[0]]
-    for location, raw in zip(locations[1:], raws[1:]):
-        other = [len(contour) for contour in raw]
-        if other != shape:
-            raise GlyphError(
-                f"Glyph {name!r} in {font.path.name}: its masters are not point-compatible (the default has "
-                f"{len(shape)} contours of {shape} segments, the master at {_location_label(location)} (normalised) "
-                f"{len(other)} of {other}); fix the font so every master has the same points."
-            )
-    # The reader's rule, on the default master: a segment whose four points coincide carries no outline.
-    keep = [[len({tuple(point) for point in segment}) > 1 for segment in contour] for contour in raws[0]]
-    masters = []
-    for raw in raws:
-        contours = []
-        for contour, mask in zip(raw, keep):
-            points = [point for segment, kept in zip(contour, mask) if kept for point in segment[:3]]
-            if points:
-                contours.append(np.asarray(points, dtype=np.float64).reshape(-1, 2))
-        masters.append(tuple(contours))
-    return masters
-
-
 def read_glyph_masters(font: FontSource, name: str) -> VaryingOutline:
     """Glyph ``name`` at each of its masters, point-compatible, the default master first.
 
@@ -279,17 +133,13 @@ def read_glyph_masters(font: FontSource, name: str) -> VaryingOutline:
     the default and the peak of every ``gvar`` tuple of the glyph (a composite: of every glyph it
     uses); a CFF2 font the peaks of the regions of the ``VarData`` its charstring's ``vsindex`` picks.
     Each master is drawn with its components decomposed, as :func:`read_glyph` draws the default,
-    and has the advance the font gives the glyph there (``HVAR``, else the phantom points). A
-    ``.designspace`` source is read by :func:`wai_font.fontio.designspace.designspace_glyph_masters`.
+    and has the advance the font gives the glyph there (``HVAR``, else the phantom points). The binary
+    format's :attr:`~wai_font.fontio.registry.FormatHandler.glyph_masters`.
 
     Raises:
         GlyphError: what :func:`read_glyph` raises, and masters that are not point-compatible.
         InputFontError: a master's outline data is damaged.
     """
-    if font.format == "designspace":
-        from wai_font.fontio.designspace import designspace_glyph_masters
-
-        return designspace_glyph_masters(font, name)
     default = read_glyph(font, name)
     default_master = MasterOutline(location=(), contours=default.contours, advance=float(default.advance))
     ttfont = font.ttfont
@@ -303,7 +153,7 @@ def read_glyph_masters(font: FontSource, name: str) -> VaryingOutline:
     try:
         for location in locations:
             glyphs = ttfont.getGlyphSet(location=dict(location), normalized=True) if location else ttfont.getGlyphSet()
-            pen = _MasterContourPen()
+            pen = MasterContourPen()
             decomposer = DecomposingRecordingPen(glyphs, reverseFlipped=True)
             glyphs[name].draw(decomposer)
             decomposer.replay(pen)
@@ -318,12 +168,12 @@ def read_glyph_masters(font: FontSource, name: str) -> VaryingOutline:
             f"Glyph {name!r} in {font.path.name} cannot be read at every master: its variation data is damaged "
             f"({type(error).__name__}: {error}); fix or regenerate the font."
         ) from error
-    masters = _compatible_contours(font, name, locations, raws)
+    masters = compatible_contours(font, name, locations, raws)
     for location, contours in zip(locations, masters):
         if not all(np.isfinite(contour).all() for contour in contours):
             raise InputFontError(
                 f"Glyph {name!r} in {font.path.name} has a coordinate that is not a finite number at "
-                f"{_location_label(location)}; fix the font."
+                f"{location_label(location)}; fix the font."
             )
     return VaryingOutline(masters=(default_master, *(
         MasterOutline(location=location, contours=contours, advance=advance)
@@ -357,7 +207,7 @@ def check_varying_outline(font_name: str, base: str, outline: VaryingOutline, ax
     """
     masters = outline.masters
     if any(value != 0 for _, value in masters[0].location):
-        raise GlyphError(f"The new outline for {base!r} starts with the master at {_location_label(masters[0].location)}; "
+        raise GlyphError(f"The new outline for {base!r} starts with the master at {location_label(masters[0].location)}; "
                          "the first master must be the default (location ()).")
     known = set(axis_tags)
     seen: set[AxisLocation] = set()
@@ -366,20 +216,20 @@ def check_varying_outline(font_name: str, base: str, outline: VaryingOutline, ax
         for tag, value in master.location:
             if tag not in known or not -1.0 <= value <= 1.0:
                 raise GlyphError(
-                    f"The new outline for {base!r} has a master at {_location_label(master.location)}, outside "
+                    f"The new outline for {base!r} has a master at {location_label(master.location)}, outside "
                     f"{font_name}'s design space (axes {', '.join(axis_tags)}, each -1..1 normalised); give masters "
                     "at the font's own locations (read_glyph_masters)."
                 )
         place = tuple(sorted((tag, value) for tag, value in master.location if value != 0))
         if place in seen:
-            raise GlyphError(f"The new outline for {base!r} has two masters at {_location_label(master.location)}; "
+            raise GlyphError(f"The new outline for {base!r} has two masters at {location_label(master.location)}; "
                              "give each location once.")
         seen.add(place)
         other = [np.shape(contour) for contour in master.contours]
         if other != shape:
             raise GlyphError(
                 f"The new outline for {base!r}: its masters are not point-compatible (the default has contours "
-                f"{[s[0] // 3 for s in shape]} segments long, the master at {_location_label(master.location)} "
+                f"{[s[0] // 3 for s in shape]} segments long, the master at {location_label(master.location)} "
                 f"{[s[0] // 3 for s in other]}); every master needs the same contours and segments."
             )
 

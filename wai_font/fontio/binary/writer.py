@@ -1,9 +1,13 @@
 """Writing alternates into a new binary font (TTF or OTF, or WOFF/WOFF2 of it), the input's outlines kept.
 
 A binary font stays binary: round-tripping it through a UFO loses hinting, kerning written as feature
-code and more. :func:`write_alternates` works on a fresh copy of the input file's bytes (one face of a
-``.ttc``/``.otc`` collection; a ``.woff``/``.woff2`` unwrapped) and, for each base glyph, appends an
-alternate glyph at the end of the glyph order.
+code and more. :func:`write_binary_alternates` (the binary format's writer, reached through
+:func:`wai_font.fontio.writing.write_alternates`) works on a fresh copy of the input file's bytes (one
+face of a ``.ttc``/``.otc`` collection; a ``.woff``/``.woff2`` unwrapped) and, for each base glyph,
+appends an alternate glyph at the end of the glyph order. It reads as its steps, in order: the request
+checked against the font (glyph names, counts, coordinates, masters), the copy loaded (and given the
+morph axis, :mod:`wai_font.fontio.binary.morph`), ``post`` names, the glyphs and their metrics, the
+variation data, empty tables and Graphite, GSUB, GPOS, the family name, compile, save.
 
 **Nothing of an existing glyph changes.** fontTools recomputes every glyph's stored bounding box on
 save by default, but a TrueType rasterizer places a glyph by its ``hmtx`` left side bearing measured
@@ -35,10 +39,10 @@ side bearings, ``maxp`` point and contour maxima. Everything else of the font is
    every axis. A static alternate (plain contours) also gets the base's phantom-point deltas in gvar
    and keeps one outline, with a warning. A varying one (a
    :class:`~wai_font.fontio.types.VaryingOutline`, the outline at each master) is written by
-   :mod:`wai_font.fontio.variation` instead of steps 1 to 3: direction decided on the default master
+   :mod:`wai_font.fontio.binary.variation` instead of steps 1 to 3: direction decided on the default master
    for all, overlaps kept, quadratics compatible across masters, gvar deltas (variable TTF) or CFF2
    blends, and rows of its own side bearings where HVAR maps them.
-5. GSUB (:mod:`wai_font.fontio.features`), GPOS/GDEF/kern (:mod:`wai_font.fontio.kerning`),
+5. GSUB (:mod:`wai_font.fontio.binary.features`), GPOS/GDEF/kern (:mod:`wai_font.fontio.binary.kerning`),
    the family name (:mod:`wai_font.fontio.naming`); ``post`` format 3 becomes 2 so shapers see the
    glyph names; DSIG, invalid after any edit, is dropped.
 6. **Graphite** tables (``Silf``, ``Glat``, ``Gloc``, ``Feat``, ``Sill``; SIL's Scheherazade) are kept
@@ -76,16 +80,12 @@ from fontTools.ttLib.tables import otTables as ot
 from fontTools.ttLib.tables.TupleVariation import TupleVariation
 
 from wai_font.errors import GlyphError, InputFontError, OutputError
-from wai_font.fontio.features import add_alternate_features
-from wai_font.fontio.kerning import inherit_positioning
-from wai_font.fontio.morph import add_morph_axis, check_morphable
-from wai_font.fontio.inspect import written_by_wai_font
-from wai_font.fontio.naming import alternate_glyph_name, candidate_glyph_name, concept_suffix, output_family, rename_binary
-from wai_font.fontio.output import atomic_write_bytes, check_output_kind, check_output_path
-from wai_font.fontio.reader import FontSource, decompile_tables
-from wai_font.fontio.segments import cubic_segments, flatten_contour, is_line, orient_contours
-from wai_font.fontio.types import VaryingOutline, WriteReport
-from wai_font.fontio.variation import (
+from wai_font.fontio.binary.features import FeatureMerge, add_alternate_features
+from wai_font.fontio.binary.inspect import written_by_wai_font
+from wai_font.fontio.binary.kerning import inherit_positioning
+from wai_font.fontio.binary.morph import add_morph_axis
+from wai_font.fontio.binary.reader import decompile_tables
+from wai_font.fontio.binary.variation import (
     WrittenMasters,
     check_varying_outline,
     glyf_variations,
@@ -93,6 +93,11 @@ from wai_font.fontio.variation import (
     varying_cff2_charstring,
     varying_glyf_glyph,
 )
+from wai_font.fontio.naming import alternate_glyph_name, candidate_glyph_name, concept_suffix, output_family, rename_binary
+from wai_font.fontio.output import atomic_write_bytes, check_output_path
+from wai_font.fontio.segments import cubic_segments, flatten_contour, is_line, orient_contours
+from wai_font.fontio.types import FontSource, OutputKind, VaryingOutline, WriteReport
+from wai_font.fontio.writing import static_or_varying
 
 log = logging.getLogger(__name__)
 
@@ -371,8 +376,8 @@ def _follow_base_metrics(
 
     A static alternate (not in ``varying``, keyed by alternate name) keeps one outline: gvar moves
     only its phantom points, as the base's do. A varying one gets gvar tuples from its masters
-    (:func:`wai_font.fontio.variation.glyf_variations`) and, where HVAR has side-bearing maps, rows
-    of its masters' own side bearings (:func:`wai_font.fontio.variation.side_bearing_indices`).
+    (:func:`wai_font.fontio.binary.variation.glyf_variations`) and, where HVAR has side-bearing maps, rows
+    of its masters' own side bearings (:func:`wai_font.fontio.binary.variation.side_bearing_indices`).
     """
     axis_tags = [axis.axisTag for axis in ttfont["fvar"].axes]
     if "gvar" in ttfont:
@@ -485,25 +490,6 @@ def _alternate_names(font: FontSource, ttfont: TTFont, ranks: Sequence[Sequence[
     return names
 
 
-def _static_or_varying(
-    font: FontSource, alternates: Mapping[str, Sequence[np.ndarray] | VaryingOutline], morph_axis: bool
-) -> dict[str, Sequence[np.ndarray] | VaryingOutline]:
-    """A one-master :class:`VaryingOutline` is a static outline; one of several masters needs a variable font
-    (or the morph axis, which makes one)."""
-    plain: dict[str, Sequence[np.ndarray] | VaryingOutline] = {}
-    for base, outline in alternates.items():
-        if isinstance(outline, VaryingOutline) and len(outline.masters) == 1:
-            plain[base] = outline.masters[0].contours
-        elif isinstance(outline, VaryingOutline) and not (font.is_variable or morph_axis):
-            raise GlyphError(
-                f"The new outline for {base!r} varies over {len(outline.masters)} masters, but {font.path.name} is not "
-                "a variable font; give one outline (its default master)."
-            )
-        else:
-            plain[base] = outline
-    return plain
-
-
 def _add_varying_glyph(
     ttfont: TTFont, base: str, name: str, outline: VaryingOutline
 ) -> tuple[tuple[int, int, int, int], WrittenMasters]:
@@ -526,11 +512,29 @@ _HOW_TO_VARY = ("An outline varies when it is the SVG `wai-font build` wrote (it
                 "with a drawing per master.")
 
 
-def write_alternates(
+OUTPUT_KINDS: dict[str, dict[str, OutputKind]] = {
+    "ttf": {".ttf": "ttf", ".woff": "woff", ".woff2": "woff2"},
+    "otf": {".otf": "otf", ".woff": "woff", ".woff2": "woff2"},
+}
+"""Input outline format -> output extension -> kind: TrueType stays TrueType and CFF stays CFF, either
+also as a web font of the same outlines."""
+
+
+def refuse_output(font: FontSource, output: Path, extensions: str) -> str | None:
+    """The sentence for a binary font asked for as a .ttf, .otf or .ufo its outlines are not: nothing is converted."""
+    if output.suffix.lower() not in (".ttf", ".otf", ".ufo"):
+        return None
+    outlines = "TrueType (glyf)" if font.format == "ttf" else font.flavor
+    return (f"Output {output} cannot hold the {outlines} outlines of {Path(font.path).name}: wai-font keeps binary "
+            f"fonts binary and does not convert outline formats; name the output {extensions}.")
+
+
+def write_binary_alternates(
     font: FontSource,
     concept: str,
     alternates: Mapping[str, Sequence[np.ndarray] | VaryingOutline],
-    output: str | Path,
+    output: Path,
+    kind: OutputKind,
     *,
     family_name: str | None = None,
     keep_family: bool = False,
@@ -539,74 +543,98 @@ def write_alternates(
     morph_axis: bool = False,
     more: Mapping[str, Sequence[Sequence[np.ndarray] | VaryingOutline]] | None = None,
 ) -> WriteReport:
-    """Write a new font holding one alternate per base glyph, reached by a free ssNN and salt.
+    """Write a new binary font holding the alternates (and candidates), in the steps the module docstring lists.
 
-    ``alternates`` maps base glyph names to closed cubic contours in font units (y up, any
-    direction), each of shape (3k, 2), or, in a variable font, to a
-    :class:`~wai_font.fontio.types.VaryingOutline` (the outline at each master, point-compatible):
-    that alternate varies along the axes like the rest of the font (:mod:`wai_font.fontio.variation`);
-    one of one master is a static outline. ``morph_axis`` first gives the font the private ``MRPH``
-    axis (:func:`wai_font.fontio.morph.add_morph_axis`; a static TrueType font becomes variable), so
-    masters may sit along it (:func:`wai_font.fontio.morph.with_morph`). TTF and OTF inputs (also one face of a collection, or a
-    WOFF/WOFF2) give a binary font with the same outline format, as ``.ttf``/``.otf`` or as
-    ``.woff``/``.woff2``; a UFO input is handed to
-    :func:`wai_font.fontio.ufo_writer.write_ufo_alternates` (``.ufo``, or ``.ttf``/``.otf`` compiled).
-    With ``dry_run`` every check and the whole compile run, and nothing is written: the returned
-    report says what a real write would give. ``more`` gives bases further candidates, best first
-    (``wai-font build --candidates``), binary outputs only: written as ``B.bear.2``, ``B.bear.3``
-    (:func:`~wai_font.fontio.naming.candidate_glyph_name`), after the alternates in the glyph order,
-    and reached as the salt values after the alternate's (:func:`add_alternate_features`).
+    The binary format's writer in the registry: :func:`wai_font.fontio.writing.write_alternates` has
+    checked the output kind (``kind``) and the morph axis, made one-master outlines static and left out
+    empty entries of ``more``. Arguments and errors as there; each step below refuses before anything
+    is written, and the file appears only once the whole font has compiled.
+    """
+    more = more or {}
+    check_output_path(font.path, output, force)
+    new_family = _new_family(font, concept, family_name, keep_family)
+    ranks, varying, contours = _ranked_outlines(font, alternates, more, morph_axis)
+    ttfont, glyf_bytes = _load_copy(font)
+    if morph_axis:
+        add_morph_axis(ttfont)
+    existing = _checked_against_font(font, ttfont, alternates, ranks, varying, more)
+    rank_names = _alternate_names(font, ttfont, [list(rank) for rank in ranks], concept, set(existing))
+    new_names = [name for rank in rank_names for name in rank.values()]
 
-    The family is renamed once (:func:`wai_font.fontio.naming.output_family`): to ``family_name`` when
-    given, else to family + concept unless wai-font wrote the input already; ``keep_family`` leaves
-    every name record and CFF name as the input has them (only the set's name and the marker are added).
+    warnings: list[str] = []
+    _store_glyph_names(ttfont, font, existing, new_names, warnings)
+    ttfont.setGlyphOrder(existing + new_names)
+    written = _add_glyphs(ttfont, font, rank_names, varying, contours, warnings)
+    _follow_axes(ttfont, font, rank_names, existing, new_names, written, warnings)
+    _drop_empty_tables(ttfont, font, warnings)
+    _warn_about_graphite(ttfont, font, warnings)
+    merge = _add_features(ttfont, font, concept, rank_names, more, warnings)
+    _inherit_positioning(ttfont, rank_names, warnings)
+    _finish_tables(ttfont, new_family, glyf_bytes)
+    data = _compiled(ttfont, kind, output)
+    _save(output, data, dry_run, new_names)
+    return WriteReport(
+        output=str(output),
+        feature_tag=merge.feature_tag,
+        alternates=dict(rank_names[0]),
+        salt_index=dict(merge.salt_index),
+        warnings=tuple(warnings),
+        candidates=dict(merge.candidate_salt_index),
+    )
+
+
+def _new_family(font: FontSource, concept: str, family_name: str | None, keep_family: bool) -> str | None:
+    """Step: the family the output is renamed to (:func:`output_family`), or None; the input's markers say
+    whether wai-font wrote it already."""
+    return output_family(font.family, concept, family_name=family_name, keep_family=keep_family,
+                         written_by_wai_font=font.ttfont is not None and written_by_wai_font(font.ttfont))
+
+
+def _ranked_outlines(
+    font: FontSource,
+    alternates: Mapping[str, Sequence[np.ndarray] | VaryingOutline],
+    more: Mapping[str, Sequence[Sequence[np.ndarray] | VaryingOutline]],
+    morph_axis: bool,
+) -> tuple[list[Mapping[str, Sequence[np.ndarray] | VaryingOutline]], list[dict[str, VaryingOutline]],
+           list[dict[str, list[np.ndarray]]]]:
+    """Step: the outlines by rank, each rank's varying ones, and each rank's static ones checked (:func:`_validated`).
+
+    Rank 1 is the alternates; rank k + 1 holds each base's k-th further candidate.
 
     Raises:
-        OutputError: the output's extension does not fit the input (:func:`check_output_kind`), it is
-            the input, or it exists without ``force``; checked before anything is read or written.
-        GlyphError: a base glyph is missing, an alternate's name is taken, an outline is not closed
-            cubic contours of coordinates a font can store, or a varying outline is given for a static
-            font or does not fit the font's masters (:func:`wai_font.fontio.variation.check_varying_outline`).
+        GlyphError: no alternates; candidates for a base without an alternate; a candidate of several
+            masters for a static font; a static outline a font cannot store.
     """
-    output = Path(output)
-    kind = check_output_kind(font, output)
-    if morph_axis:
-        check_morphable(font)
-    alternates = _static_or_varying(font, alternates, morph_axis)
-    more = {base: outlines for base, outlines in (more or {}).items() if outlines}
-    if more and font.format in ("designspace", "ufo"):
-        raise OutputError(f"Further candidates are written into binary fonts only, not into {font.path.name}'s "
-                          f"{font.format} output; write one alternate per glyph.")
-    if font.format == "designspace":
-        from wai_font.fontio.designspace import write_designspace_alternates
-
-        return write_designspace_alternates(font, concept, alternates, output, family_name=family_name,
-                                            keep_family=keep_family, force=force, dry_run=dry_run)
-    if font.format == "ufo":
-        from wai_font.fontio.ufo_writer import write_ufo_alternates
-
-        return write_ufo_alternates(
-            font, concept, alternates, output, family_name=family_name, keep_family=keep_family, force=force,
-            dry_run=dry_run,
-        )
-    check_output_path(font.path, output, force)
-    new_family = output_family(font.family, concept, family_name=family_name, keep_family=keep_family,
-                               written_by_wai_font=font.ttfont is not None and written_by_wai_font(font.ttfont))
     if not alternates:
         raise GlyphError("No alternates were given; name at least one glyph.")
     for base in more:
         if base not in alternates:
             raise GlyphError(f"Candidates were given for {base!r} but no alternate; give its alternate first.")
     # Rank 1 is the alternate; rank k + 1 holds each base's k-th further candidate.
-    ranks = [alternates] + [{base: _static_or_varying(font, {base: outlines[k]}, morph_axis)[base]
+    ranks = [alternates] + [{base: static_or_varying(font, {base: outlines[k]}, morph_axis)[base]
                              for base, outlines in more.items() if len(outlines) > k}
                             for k in range(max((len(outlines) for outlines in more.values()), default=0))]
     varying = [{base: outline for base, outline in rank.items() if isinstance(outline, VaryingOutline)} for rank in ranks]
     contours = [{base: _validated(base, outline) for base, outline in rank.items() if base not in moving}
                 for rank, moving in zip(ranks, varying)]
-    ttfont, glyf_bytes = _load_copy(font)
-    if morph_axis:
-        add_morph_axis(ttfont)
+    return ranks, varying, contours
+
+
+def _checked_against_font(
+    font: FontSource,
+    ttfont: TTFont,
+    alternates: Mapping[str, object],
+    ranks: Sequence[Mapping[str, object]],
+    varying: Sequence[Mapping[str, VaryingOutline]],
+    more: Mapping[str, object],
+) -> list[str]:
+    """Step: the copy's glyph order, once the request fits the font.
+
+    Raises:
+        GlyphError: a varying outline whose masters a font cannot store or that does not fit the font's
+            masters (:func:`check_varying_outline`); a base glyph the font lacks.
+        InputFontError: the new glyphs would take the font past :data:`MAX_GLYPHS`.
+    """
     existing = list(ttfont.getGlyphOrder())
     known = set(existing)
     axis_tags = [axis.axisTag for axis in ttfont["fvar"].axes] if "fvar" in ttfont else []
@@ -623,11 +651,12 @@ def write_alternates(
             f"{font.path.name} has {len(existing)} glyphs and OpenType allows {MAX_GLYPHS}; "
             f"{added} new glyphs do not fit, use a subset of the font" + (" or fewer candidates." if more else ".")
         )
-    rank_names = _alternate_names(font, ttfont, [list(rank) for rank in ranks], concept, known)
-    names = rank_names[0]
-    new_names = [name for rank in rank_names for name in rank.values()]
+    return existing
 
-    warnings: list[str] = []
+
+def _store_glyph_names(ttfont: TTFont, font: FontSource, existing: Sequence[str], new_names: Sequence[str],
+                       warnings: list[str]) -> None:
+    """Step: ``post`` format 3 (no glyph names) becomes format 2, so shapers and tools see the names, where they fit."""
     # CFF keeps names in its charset (and OTS rejects post 2 beside it); glyf and CFF2 need post 2.
     if ttfont["post"].formatType == 3.0 and "CFF " not in ttfont and len(existing) + len(new_names) > MAX_POST2_NAMES:
         warnings.append(f"{font.path.name} stores no glyph names (post format 3) and has too many glyphs for "
@@ -637,7 +666,18 @@ def write_alternates(
         post.formatType = 2.0
         post.extraNames = []
         post.mapping = {}
-    ttfont.setGlyphOrder(existing + new_names)
+
+
+def _add_glyphs(
+    ttfont: TTFont,
+    font: FontSource,
+    rank_names: Sequence[Mapping[str, str]],
+    varying: Sequence[Mapping[str, VaryingOutline]],
+    contours: Sequence[Mapping[str, list[np.ndarray]]],
+    warnings: list[str],
+) -> dict[str, WrittenMasters]:
+    """Step: every new glyph in the glyph order's order: its outline (static or varying), the base's advance,
+    its side bearing, and the aggregates and other metrics it widens. Returns the varying ones' masters."""
     outer_clockwise = "glyf" in ttfont
     written: dict[str, WrittenMasters] = {}
     for pairs, moving, fixed in zip(rank_names, varying, contours):
@@ -651,20 +691,39 @@ def write_alternates(
             _widen_aggregates(ttfont, advance, box)
             _fill_other_metrics(ttfont, font, base, name, box)
             _check_metrics(ttfont, name, box, warnings)
-    if "fvar" in ttfont:
-        for pairs in rank_names:
-            _follow_base_metrics(ttfont, pairs, existing, written)
-        static = [name for name in new_names if name not in written]
-        if len(static) == len(new_names):
-            warnings.append(
-                f"{font.path.name} is a variable font: the alternates' outlines stay the same at every axis position; "
-                f"only their advances follow the base glyphs. {_HOW_TO_VARY}"
-            )
-        elif static:
-            warnings.append(
-                f"{font.path.name} is a variable font: {', '.join(static)} stay the same at every axis position; "
-                f"only their advances follow the base glyphs. {_HOW_TO_VARY}"
-            )
+    return written
+
+
+def _follow_axes(
+    ttfont: TTFont,
+    font: FontSource,
+    rank_names: Sequence[Mapping[str, str]],
+    existing: list[str],
+    new_names: Sequence[str],
+    written: Mapping[str, WrittenMasters],
+    warnings: list[str],
+) -> None:
+    """Step, variable fonts only: each alternate's advance varies like its base's (:func:`_follow_base_metrics`),
+    and the report names the alternates whose outlines stay the same at every axis position."""
+    if "fvar" not in ttfont:
+        return
+    for pairs in rank_names:
+        _follow_base_metrics(ttfont, pairs, existing, written)
+    static = [name for name in new_names if name not in written]
+    if len(static) == len(new_names):
+        warnings.append(
+            f"{font.path.name} is a variable font: the alternates' outlines stay the same at every axis position; "
+            f"only their advances follow the base glyphs. {_HOW_TO_VARY}"
+        )
+    elif static:
+        warnings.append(
+            f"{font.path.name} is a variable font: {', '.join(static)} stay the same at every axis position; "
+            f"only their advances follow the base glyphs. {_HOW_TO_VARY}"
+        )
+
+
+def _drop_empty_tables(ttfont: TTFont, font: FontSource, warnings: list[str]) -> None:
+    """Step: leave out the tables the input stores with no bytes, which browsers reject."""
     # A zero-length table holds nothing, and OTS (every browser) rejects the whole font for it (Nanum
     # Gothic's empty VTT source table TSI3): dropping it loses nothing and makes the font load.
     # On the bytes as read; loca is skipped, as a WOFF2 stores it inside glyf (its directory says length 0).
@@ -674,6 +733,10 @@ def write_alternates(
     if empty:
         warnings.append(f"{font.path.name} has empty tables ({', '.join(empty)}) that browsers reject; the new font "
                         "leaves them out.")
+
+
+def _warn_about_graphite(ttfont: TTFont, font: FontSource, warnings: list[str]) -> None:
+    """Step: say that Graphite renderers, which keep the font's own rules, never show the alternates."""
     graphite = [tag for tag in GRAPHITE_TABLES if tag in ttfont]
     if graphite:
         warnings.append(
@@ -681,16 +744,36 @@ def write_alternates(
             "font's own Graphite rules and never show the alternates; OpenType shapers do."
         )
 
+
+def _add_features(
+    ttfont: TTFont,
+    font: FontSource,
+    concept: str,
+    rank_names: Sequence[Mapping[str, str]],
+    more: Mapping[str, object],
+    warnings: list[str],
+) -> FeatureMerge:
+    """Step: the stylistic set, salt and aalt that reach the alternates and their candidates, merged into GSUB
+    (:func:`add_alternate_features`), with what HarfBuzz makes of them."""
     more_names = {base: [pairs[base] for pairs in rank_names[1:] if base in pairs] for base in more}
-    merge = add_alternate_features(ttfont, names, concept, more=more_names)
+    merge = add_alternate_features(ttfont, rank_names[0], concept, more=more_names)
     warnings.extend(getattr(merge, "warnings", ()))
     if merge.feature_tag is None:
         warnings.append(
             f"All twenty stylistic sets (ss01-ss20) are taken in {font.path.name}; the alternates are reachable "
             "through salt only."
         )
+    return merge
+
+
+def _inherit_positioning(ttfont: TTFont, rank_names: Sequence[Mapping[str, str]], warnings: list[str]) -> None:
+    """Step: each new glyph kerns, takes marks and has the GDEF classes of its base (:func:`inherit_positioning`)."""
     for pairs in rank_names:  # each call appends its glyphs after those of the calls before, as they are ordered
         warnings.extend(inherit_positioning(ttfont, pairs))
+
+
+def _finish_tables(ttfont: TTFont, new_family: str | None, glyf_bytes: Mapping[str, bytes]) -> None:
+    """Step: the family renamed, DSIG (invalid after any edit) dropped, every existing glyf record put back as read."""
     if new_family is not None:
         rename_binary(ttfont, new_family)
     if "DSIG" in ttfont:
@@ -698,6 +781,13 @@ def write_alternates(
     if "glyf" in ttfont:
         _restore_glyf_records(ttfont, glyf_bytes)
 
+
+def _compiled(ttfont: TTFont, kind: OutputKind, output: Path) -> bytes:
+    """Step: the whole font compiled in memory, wrapped as WOFF/WOFF2 when the output's extension says so.
+
+    Raises:
+        OutputError: fontTools cannot compile it (a wai-font bug); nothing is written.
+    """
     # A WOFF/WOFF2 input is read unwrapped; the output's extension alone says whether to wrap it.
     ttfont.flavor = kind if kind in ("woff", "woff2") else None
     buffer = io.BytesIO()
@@ -705,16 +795,13 @@ def write_alternates(
         ttfont.save(buffer)
     except Exception as error:  # a compile failure is a bug; say where, write nothing
         raise OutputError(f"Could not compile the new font for {output}: {error}; nothing was written.") from error
+    return buffer.getvalue()
+
+
+def _save(output: Path, data: bytes, dry_run: bool, new_names: Sequence[str]) -> None:
+    """Step: the file appears atomically (:func:`atomic_write_bytes`); a dry run writes nothing."""
     if dry_run:
         log.debug("dry run: %s would be written with %s", output, ", ".join(new_names))
     else:
-        atomic_write_bytes(output, buffer.getvalue())
+        atomic_write_bytes(output, data)
         log.debug("wrote %s with %s", output, ", ".join(new_names))
-    return WriteReport(
-        output=str(output),
-        feature_tag=merge.feature_tag,
-        alternates=dict(names),
-        salt_index=dict(merge.salt_index),
-        warnings=tuple(warnings),
-        candidates=dict(merge.candidate_salt_index),
-    )

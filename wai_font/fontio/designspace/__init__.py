@@ -1,0 +1,68 @@
+"""Designspace sources: a ``.designspace`` document and its UFO masters, read and written as one family.
+
+A designspace varies along its axes like a variable font, but each master is a UFO a designer edits, so
+wai-font reads a glyph at every master and writes the alternate into every master UFO, compatibly, as
+``wai-font add`` writes into a single UFO (:mod:`wai_font.fontio.ufo`). The modules:
+
+* :mod:`~wai_font.fontio.designspace.masters`: the masters, their locations and the axes;
+* :mod:`~wai_font.fontio.designspace.reader`: the document and its UFOs opened as one font, a glyph at
+  every master;
+* :mod:`~wai_font.fontio.designspace.writer`: the new family, every master drawn compatibly;
+* :mod:`~wai_font.fontio.designspace.inspect`: what ``wai-font inspect`` shows of a designspace.
+
+Importing this package registers the format (:func:`wai_font.fontio.registry.register_format`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+from wai_font.fontio.designspace.inspect import inspect_designspace
+from wai_font.fontio.designspace.reader import designspace_axes, designspace_glyph_masters, open_designspace_source
+from wai_font.fontio.designspace.writer import (
+    OUTPUT_KINDS,
+    AlternateOutline,
+    refuse_output,
+    write_designspace_alternates,
+)
+from wai_font.fontio.registry import FormatHandler, register_format
+from wai_font.fontio.types import FontSource, OutputKind, WriteReport
+
+
+def _write(
+    font: FontSource,
+    concept: str,
+    alternates: Mapping[str, AlternateOutline],
+    output: Path,
+    kind: OutputKind,
+    *,
+    family_name: str | None = None,
+    keep_family: bool = False,
+    force: bool = False,
+    dry_run: bool = False,
+    morph_axis: bool = False,
+    more: Mapping[str, Sequence[object]] | None = None,
+) -> WriteReport:
+    """The registry's write call as :func:`write_designspace_alternates` takes it (which finds the kind again); a
+    designspace takes neither a morph axis nor candidates, which :func:`wai_font.fontio.writing.write_alternates`
+    refused."""
+    return write_designspace_alternates(font, concept, alternates, output, family_name=family_name,
+                                        keep_family=keep_family, force=force, dry_run=dry_run)
+
+
+DESIGNSPACE = FormatHandler(
+    name="designspace",
+    formats=("designspace",),
+    extensions=(".designspace",),
+    open=open_designspace_source,
+    inspect=inspect_designspace,
+    glyph_masters=designspace_glyph_masters,
+    axes=designspace_axes,
+    write_alternates=_write,
+    output_kinds=OUTPUT_KINDS,
+    refuse_output=refuse_output,
+)
+"""The designspace format as the registry knows it."""
+
+register_format(DESIGNSPACE)

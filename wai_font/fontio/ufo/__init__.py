@@ -1,0 +1,67 @@
+"""UFO sources: read, written with alternates the way a designer adds them, compiled as fontmake does.
+
+A UFO is the designer's source, so wai-font edits a copy of it and keeps features.fea byte for byte;
+what it adds is recorded in the lib and becomes features when ufo2ft compiles the UFO. The modules:
+
+* :mod:`~wai_font.fontio.ufo.reader`: opening and checking the folder;
+* :mod:`~wai_font.fontio.ufo.writer`: the new UFO (glyph, kerning, lib keys, family), saved or compiled;
+* :mod:`~wai_font.fontio.ufo.records`: the lib record of the alternates added;
+* :mod:`~wai_font.fontio.ufo.features`: the ssNN, salt and aalt the record becomes at compile time;
+* :mod:`~wai_font.fontio.ufo.includes`: ``include()`` statements resolved inside the UFO's folder, inlined;
+* :mod:`~wai_font.fontio.ufo.compile`: the UFO compiled in memory by ufo2ft;
+* :mod:`~wai_font.fontio.ufo.inspect`: what ``wai-font inspect`` shows of a UFO.
+
+A UFO has one master and no axes. Importing this package registers the format
+(:func:`wai_font.fontio.registry.register_format`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from wai_font.fontio.glyphs import static_masters
+from wai_font.fontio.location import no_axes
+from wai_font.fontio.registry import FormatHandler, register_format
+from wai_font.fontio.types import FontSource, OutputKind, WriteReport
+from wai_font.fontio.ufo.inspect import inspect_ufo
+from wai_font.fontio.ufo.reader import open_ufo
+from wai_font.fontio.ufo.writer import OUTPUT_KINDS, write_ufo_alternates
+
+
+def _write(
+    font: FontSource,
+    concept: str,
+    alternates: Mapping[str, Sequence[np.ndarray]],
+    output: Path,
+    kind: OutputKind,
+    *,
+    family_name: str | None = None,
+    keep_family: bool = False,
+    force: bool = False,
+    dry_run: bool = False,
+    morph_axis: bool = False,
+    more: Mapping[str, Sequence[object]] | None = None,
+) -> WriteReport:
+    """The registry's write call as :func:`write_ufo_alternates` takes it (which finds the kind again); a UFO
+    takes neither a morph axis nor candidates, which :func:`wai_font.fontio.writing.write_alternates` refused."""
+    return write_ufo_alternates(font, concept, alternates, output, family_name=family_name, keep_family=keep_family,
+                                force=force, dry_run=dry_run)
+
+
+UFO = FormatHandler(
+    name="ufo",
+    formats=("ufo",),
+    extensions=(".ufo",),
+    open=open_ufo,
+    inspect=inspect_ufo,
+    glyph_masters=static_masters,
+    axes=no_axes,
+    write_alternates=_write,
+    output_kinds=OUTPUT_KINDS,
+)
+"""The UFO format as the registry knows it."""
+
+register_format(UFO)

@@ -1,0 +1,27 @@
+"""Proofs of written fonts: what a shaper, a rasterizer and a browser make of them.
+
+A proof checks what was written rather than what was meant to be written, so everything here reads
+the output file (:mod:`wai_font.fontio` reads and writes fonts; this package only looks at them):
+
+* :mod:`~wai_font.proof.image`: a PNG of the same text shaped by HarfBuzz without and with the
+  features, rasterized by FreeType (:func:`proof_image`, :func:`word_proof_image`, :func:`save_png`);
+* :mod:`~wai_font.proof.specimen`: an HTML page that embeds the font and shows every alternate at
+  reading sizes, with a slider per axis (:func:`specimen_html`, :func:`write_specimen`);
+* :mod:`~wai_font.proof.preview`: a UFO or designspace compiled in memory for either
+  (:func:`compile_ufo_for_preview`).
+"""
+
+from wai_font.proof.image import proof_image, save_png, word_proof_image
+from wai_font.proof.preview import compile_ufo_for_preview, is_source
+from wai_font.proof.specimen import SpecimenAxis, specimen_html, write_specimen
+
+__all__ = [
+    "SpecimenAxis",
+    "compile_ufo_for_preview",
+    "is_source",
+    "proof_image",
+    "save_png",
+    "specimen_html",
+    "word_proof_image",
+    "write_specimen",
+]
