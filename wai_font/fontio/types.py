@@ -1,4 +1,7 @@
-"""The values fontio hands up to the rest of wai-font.
+"""The values fontio hands up to the rest of wai-font, and the opened font every format gives.
+
+An opened font is a :class:`FontSource`, whatever the format (:data:`FontFormat`): its names, metrics
+and the loaded fontTools ``TTFont`` or ufoLib2 ``Font``; every public call of fontio takes one.
 
 A glyph leaves fontio as :class:`CubicGlyph`: closed cubic contours in font units (y up), whatever the
 source format was (TrueType quadratics are raised exactly, lines become cubics with handles at 1/3 and
@@ -9,6 +12,10 @@ contour can go from a font to the rasterizer with only a change of frame.
 
 Contour direction is kept as the font stores it; the writer restores the output format's convention
 from geometry, so callers never have to care about direction.
+
+A variable font's or designspace's glyph is a :class:`VaryingOutline` (one :class:`MasterOutline` per
+master, at an :data:`AxisLocation`; axes are :data:`Axis` tuples); a write is described by a
+:class:`WriteReport` and its output's :data:`OutputKind`, a font by a :class:`FontInfo`.
 """
 
 from __future__ import annotations

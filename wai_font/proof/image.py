@@ -266,6 +266,22 @@ def proof_image(
     text = f"{text} " if text and glyphs else text
     lines = [_render_line(hb_font, ft_face, text, line_features, size_px, ids)
              for line_features, ids in zip(({}, features), _glyph_ids(hb_font, glyphs, font_path))]
+    stacks, note_px = _caption_stacks(hb_font, ft_face, features, size_px, caption=caption, label=label, notes=notes)
+    return _composed(lines, stacks, size_px, note_px)
+
+
+def _caption_stacks(
+    hb_font: hb.Font,
+    ft_face: freetype.Face,
+    features: Mapping[str, bool | int],
+    size_px: int,
+    *,
+    caption: bool,
+    label: str | None,
+    notes: Sequence[str],
+) -> tuple[list[list[_Line]], int]:
+    """The caption lines above each block's text (none when the font cannot render a caption, or without
+    captions), and the notes' size in pixels per em."""
     caption_px = max(12, size_px // 5)
     captions = [
         _render_line(hb_font, ft_face, words, {}, caption_px) for words in ("default", _feature_caption(features))
@@ -280,7 +296,12 @@ def proof_image(
     note_lines = [line for line in (_render_line(hb_font, ft_face, note, {}, note_px) for note in notes)
                   if not line.has_missing_glyphs]
     stacks: list[list[_Line]] = [[captions[0]], [captions[1], *note_lines]] if caption else [[], []]
+    return stacks, note_px
 
+
+def _composed(lines: Sequence[_Line], stacks: Sequence[Sequence[_Line]], size_px: int, note_px: int) -> Image.Image:
+    """The two blocks, each its captions over its line of text, of one size, a quarter em of margin around
+    each; black on white."""
     margin = max(4, size_px // 4)
     caption_gap = max(2, size_px // 10)
     offsets, caption_height = _caption_layout(stacks, note_gap=max(1, note_px // 4))
@@ -288,7 +309,7 @@ def proof_image(
         caption_height += caption_gap
     line_top = min(line.top for line in lines)
     line_height = max(line.bottom for line in lines) - line_top
-    shown = lines + [line for stack in stacks for line in stack]
+    shown = list(lines) + [line for stack in stacks for line in stack]
     left = min(line.left for line in shown)
     width = max(line.right for line in shown) - left + 2 * margin
     block_height = 2 * margin + caption_height + line_height

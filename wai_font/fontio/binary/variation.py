@@ -1,4 +1,4 @@
-"""Alternates that vary: a glyph's masters in a variable font, and alternates written to vary like them.
+"""Variation in a binary font: a glyph's masters read from gvar or CFF2, alternates written to vary like them.
 
 A variable font stores one outline (the *default master*) and, per glyph, deltas that move its points
 towards other *masters*: places in the design space, in normalised coordinates (each axis -1..1, 0 at

@@ -22,7 +22,7 @@ import os
 from pathlib import Path
 
 import numpy as np
-from fontTools.designspaceLib import DesignSpaceDocument, DiscreteAxisDescriptor
+from fontTools.designspaceLib import DesignSpaceDocument, DiscreteAxisDescriptor, SourceDescriptor
 from fontTools.misc.fixedTools import floatToFixedToFloat
 from fontTools.pens.recordingPen import DecomposingRecordingPen
 from fontTools.varLib.models import normalizeValue
@@ -99,6 +99,34 @@ def open_designspace(path: Path) -> FontSource:
     if path.is_dir():
         raise InputFontError(f"{path} is a folder; a .designspace is an XML file naming UFO masters.")
     document = read_document(path)
+    default = _default_source(path, document)
+    masters = _opened_masters(path, document, default)
+    default_font = masters[0].font
+    return FontSource(
+        path=path,
+        format="designspace",
+        flavor="designspace",
+        is_variable=True,
+        family=default_font.family,
+        style=default_font.style,
+        metrics=default_font.metrics,
+        ttfont=None,
+        ufo=default_font.ufo,
+        designspace=DesignspaceMasters(
+            tuple(masters),
+            tuple((axis.tag, float(axis.minimum), float(axis.default), float(axis.maximum)) for axis in document.axes),
+            _avar_maps(document),
+        ),
+    )
+
+
+def _default_source(path: Path, document: DesignSpaceDocument) -> SourceDescriptor:
+    """The document's default source, once the document is one wai-font can vary along.
+
+    Raises:
+        InputFontError: no axes, a discrete axis, no sources, no source at the default location, or a
+            default that is a layer.
+    """
     if not document.axes:
         raise InputFontError(f"{path} defines no axes; add the <axes> its masters vary along.")
     discrete = [axis.tag for axis in document.axes if isinstance(axis, DiscreteAxisDescriptor)]
@@ -120,6 +148,16 @@ def open_designspace(path: Path) -> FontSource:
             f"{path}: the default source {default.name or default.filename!r} is the layer {default.layerName!r}; "
             "the default master must be a UFO's default layer."
         )
+    return default
+
+
+def _opened_masters(path: Path, document: DesignSpaceDocument, default: SourceDescriptor) -> list[DesignspaceMaster]:
+    """Every source as a master, the default first, each UFO opened once however many sources name it.
+
+    Raises:
+        InputFontError: a source names no UFO, one that does not exist or is no ``.ufo``, one that does not
+            open, or a layer its UFO lacks.
+    """
     opened: dict[str, FontSource] = {}
     masters: list[DesignspaceMaster] = []
     for source in sorted(document.sources, key=lambda s: s is not default):
@@ -146,23 +184,7 @@ def open_designspace(path: Path) -> FontSource:
                 "fix the layer name."
             )
         masters.append(DesignspaceMaster(label, _location(document, source), font, source.layerName))
-    default_font = masters[0].font
-    return FontSource(
-        path=path,
-        format="designspace",
-        flavor="designspace",
-        is_variable=True,
-        family=default_font.family,
-        style=default_font.style,
-        metrics=default_font.metrics,
-        ttfont=None,
-        ufo=default_font.ufo,
-        designspace=DesignspaceMasters(
-            tuple(masters),
-            tuple((axis.tag, float(axis.minimum), float(axis.default), float(axis.maximum)) for axis in document.axes),
-            _avar_maps(document),
-        ),
-    )
+    return masters
 
 
 def designspace_axes(font: FontSource) -> tuple[list[Axis], dict[str, dict[float, float]]]:
