@@ -63,8 +63,9 @@ class FormatHandler:
     morph axis, static or varying outlines, candidates), with ``output`` a :class:`~pathlib.Path` and
     ``kind`` its :data:`~wai_font.fontio.types.OutputKind`."""
     output_kinds: Mapping[str, Mapping[str, OutputKind]]
-    """Per format of :attr:`formats`: output extension -> the kind written there, the default (the one a
-    default output path has) first. Binary outlines are never converted (glyf <-> CFF)."""
+    """Per format of :attr:`formats`: output extension -> the kind written there, in the order a refusal
+    lists them (:func:`wai_font.fontio.output.check_output_kind`). Binary outlines are never converted
+    (glyf <-> CFF)."""
     writes_candidates: bool = False
     """Whether further candidates per glyph (``--candidates``) can be written into this format."""
     refuse_output: Callable[[FontSource, Path, str], str | None] | None = None
