@@ -41,7 +41,7 @@ from wai_font.batch.manifest import FontEntry, Manifest, manifest_key
 from wai_font.errors import WaiFontError
 from wai_font.fontio import atomic_write_bytes, open_font
 from wai_font.fontio.naming import default_output_path
-from wai_font.fontio.variation import parse_location
+from wai_font.fontio.location import parse_location
 from wai_font.pipeline.finish import GroupOutcome, finish
 from wai_font.pipeline.job import BuildConfig, BuildPlan
 from wai_font.pipeline.optimise import (glyph_cache_keys, load_components_once, loop_settings, optimise_stored_group,

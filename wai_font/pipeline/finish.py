@@ -32,8 +32,7 @@ from wai_font import __version__
 from wai_font.errors import WaiFontError
 from wai_font.fontio import CubicGlyph, FontSource, WriteReport, atomic_write_bytes, open_font, write_alternates
 from wai_font.fontio.morph import with_morph
-from wai_font.fontio.proof import proof_image, save_png, word_proof_image
-from wai_font.fontio.specimen import write_specimen
+from wai_font.proof import proof_image, save_png, word_proof_image, write_specimen
 from wai_font.fontio.svg import glyph_svg
 from wai_font.fontio.types import VaryingOutline
 from wai_font.fontio.varying import SplitPlan, apply_split_plan, carry_displacement

@@ -122,7 +122,7 @@ class BuildResult:
     warnings: tuple[str, ...]
     skipped_steps: int
     specimen: Path
-    """The HTML specimen page (:mod:`wai_font.fontio.specimen`)."""
+    """The HTML specimen page (:mod:`wai_font.proof.specimen`)."""
 
 
 @dataclass(frozen=True)

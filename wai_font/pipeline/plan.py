@@ -54,7 +54,7 @@ def plan_build(config: BuildConfig) -> BuildPlan:
         raise ConfigError(f"{{field:vary}} joint optimises the masters of a variable font together; {font.path.name} is "
                           "static: leave it out", path=font.path, option="vary")
     if font.is_variable or config.location or config.morph_axis:
-        from wai_font.fontio.variation import normalize_location, read_glyph_masters
+        from wai_font.fontio import normalize_location, read_glyph_masters
 
         location = normalize_location(font, dict(config.location))
         masters = tuple(read_glyph_masters(font, name) for name in names)

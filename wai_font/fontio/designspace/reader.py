@@ -1,0 +1,265 @@
+"""Reading a designspace: the document and its master UFOs opened as one font, a glyph read at every master.
+
+:func:`open_designspace` parses the ``.designspace`` (fontTools.designspaceLib), refuses what wai-font
+cannot vary along (no axes or sources, a discrete axis, no source at the default location, a default
+that is a layer) and opens each master's UFO once (:func:`wai_font.fontio.ufo.reader.open_ufo`), however
+many sources name it. The result is a :class:`~wai_font.fontio.types.FontSource` of format
+``designspace``: its ``ufo`` is the default master (the source at every axis's default), so everything
+that reads one glyph (names, cmap, outlines, metrics) reads the default drawing, and its ``designspace``
+holds every master (:class:`~wai_font.fontio.designspace.masters.DesignspaceMasters`, with each
+master's normalised location and the axes' ``avar``-style maps, :func:`designspace_axes`).
+
+:func:`designspace_glyph_masters` returns one glyph at every master, default first, refusing a sparse
+master without the glyph and masters whose outlines are not point-compatible (the same contours with
+the same number of segments), since then nothing can vary. Each master is drawn in its own layer
+through :class:`~wai_font.fontio.pens.MasterContourPen`, and the segments the default master drops are
+dropped in all (:func:`~wai_font.fontio.pens.compatible_contours`), as for a variable binary font.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+from fontTools.designspaceLib import DesignSpaceDocument, DiscreteAxisDescriptor, SourceDescriptor
+from fontTools.misc.fixedTools import floatToFixedToFloat
+from fontTools.pens.recordingPen import DecomposingRecordingPen
+from fontTools.varLib.models import normalizeValue
+
+from wai_font.errors import GlyphError, InputFontError
+from wai_font.fontio.designspace.masters import (
+    DesignspaceMaster,
+    DesignspaceMasters,
+    describe_segments,
+    masters_of,
+    shown_location,
+)
+from wai_font.fontio.glyphs import read_glyph
+from wai_font.fontio.pens import MasterContourPen, compatible_contours
+from wai_font.fontio.types import Axis, AxisLocation, FontSource, MasterOutline, VaryingOutline
+from wai_font.fontio.ufo.includes import one_line
+from wai_font.fontio.ufo.reader import open_ufo
+
+
+def error_reason(error: BaseException) -> str:
+    """:func:`~wai_font.fontio.ufo.includes.one_line` without a closing full stop; the error's type when it says nothing."""
+    return one_line(str(error).rstrip().rstrip(".") or type(error).__name__)
+
+
+def read_document(path: Path) -> DesignSpaceDocument:
+    """The document at ``path``, parsed by designspaceLib.
+
+    Raises:
+        InputFontError: it does not parse, on one line.
+    """
+    try:
+        return DesignSpaceDocument.fromfile(os.fspath(path))
+    except Exception as error:  # designspaceLib: DesignSpaceDocumentError, ElementTree.ParseError, ValueError, ...
+        raise InputFontError(
+            f"{path} cannot be read as a designspace: {error_reason(error)}; fix the file or export it again."
+        ) from error
+
+
+def _location(document: DesignSpaceDocument, source) -> AxisLocation:
+    """A source's normalised location as gvar and CFF2 regions store it (F2Dot14), zeros left out."""
+    tags = {axis.name: axis.tag for axis in document.axes}
+    normalised = document.normalizeLocation(source.getFullDesignLocation(document))
+    values = ((tags[name], floatToFixedToFloat(value, 14)) for name, value in normalised.items())
+    return tuple(sorted((tag, value) for tag, value in values if value != 0.0))
+
+
+def _avar_maps(document: DesignSpaceDocument) -> dict[str, dict[float, float]]:
+    """Each mapped axis's ``map`` as normalised user -> normalised design coordinates, as varLib writes avar."""
+    maps = {}
+    for axis in document.axes:
+        if not axis.map:
+            continue
+        user = (axis.minimum, axis.default, axis.maximum)
+        design = tuple(axis.map_forward(value) for value in user)
+        mapping = {-1.0: -1.0, 0.0: 0.0, 1.0: 1.0}
+        mapping.update({normalizeValue(u, user): normalizeValue(d, design) for u, d in axis.map})
+        maps[axis.tag] = dict(sorted(mapping.items()))
+    return maps
+
+
+def _default_location_text(document: DesignSpaceDocument) -> str:
+    return ", ".join(f"{axis.tag}={axis.default:g}" for axis in document.axes)
+
+
+def open_designspace(path: Path) -> FontSource:
+    """Open a ``.designspace`` and its master UFOs as one font (format ``designspace``, the default master's UFO).
+
+    Raises:
+        InputFontError: the document does not parse, has no axes or sources, has a discrete axis, has
+            no source at the default location (or one that is a layer), names a UFO that is missing or
+            does not open, or a layer the UFO lacks.
+    """
+    path = Path(path)
+    if path.is_dir():
+        raise InputFontError(f"{path} is a folder; a .designspace is an XML file naming UFO masters.")
+    document = read_document(path)
+    default = _default_source(path, document)
+    masters = _opened_masters(path, document, default)
+    default_font = masters[0].font
+    return FontSource(
+        path=path,
+        format="designspace",
+        flavor="designspace",
+        is_variable=True,
+        family=default_font.family,
+        style=default_font.style,
+        metrics=default_font.metrics,
+        ttfont=None,
+        ufo=default_font.ufo,
+        designspace=DesignspaceMasters(
+            tuple(masters),
+            tuple((axis.tag, float(axis.minimum), float(axis.default), float(axis.maximum)) for axis in document.axes),
+            _avar_maps(document),
+        ),
+    )
+
+
+def _default_source(path: Path, document: DesignSpaceDocument) -> SourceDescriptor:
+    """The document's default source, once the document is one wai-font can vary along.
+
+    Raises:
+        InputFontError: no axes, a discrete axis, no sources, no source at the default location, or a
+            default that is a layer.
+    """
+    if not document.axes:
+        raise InputFontError(f"{path} defines no axes; add the <axes> its masters vary along.")
+    discrete = [axis.tag for axis in document.axes if isinstance(axis, DiscreteAxisDescriptor)]
+    if discrete:
+        raise InputFontError(
+            f"{path} has the discrete axis {discrete[0]}; wai-font reads continuous axes only, split the "
+            "document per discrete value (fontTools.designspaceLib.split) and give one of them."
+        )
+    if not document.sources:
+        raise InputFontError(f"{path} names no sources; add its master UFOs as <source> elements.")
+    default = document.findDefault()
+    if default is None:
+        raise InputFontError(
+            f"{path} has no source at the default location ({_default_location_text(document)}); add a master "
+            "there or set the axes' defaults to a master's location."
+        )
+    if default.layerName is not None:
+        raise InputFontError(
+            f"{path}: the default source {default.name or default.filename!r} is the layer {default.layerName!r}; "
+            "the default master must be a UFO's default layer."
+        )
+    return default
+
+
+def _opened_masters(path: Path, document: DesignSpaceDocument, default: SourceDescriptor) -> list[DesignspaceMaster]:
+    """Every source as a master, the default first, each UFO opened once however many sources name it.
+
+    Raises:
+        InputFontError: a source names no UFO, one that does not exist or is no ``.ufo``, one that does not
+            open, or a layer its UFO lacks.
+    """
+    opened: dict[str, FontSource] = {}
+    masters: list[DesignspaceMaster] = []
+    for source in sorted(document.sources, key=lambda s: s is not default):
+        # designspaceLib names an unnamed source "temp_master.N"; its file says more to the user.
+        named = source.name and not source.name.startswith("temp_master.")
+        label = source.name if named else source.filename or source.name or "(unnamed)"
+        if not source.path:
+            raise InputFontError(f"{path}: source {label!r} names no UFO file; give it a filename attribute.")
+        ufo_path = Path(source.path)
+        shown = source.filename or ufo_path.name
+        if not ufo_path.exists():
+            raise InputFontError(
+                f"{path}: source {label!r} names {shown}, which does not exist; put the UFO there or fix the filename."
+            )
+        if ufo_path.suffix.lower() != ".ufo":
+            raise InputFontError(f"{path}: source {label!r} is {shown}, not a .ufo; designspace masters must be UFOs.")
+        key = os.path.realpath(ufo_path)
+        if key not in opened:
+            opened[key] = open_ufo(ufo_path, None)
+        font = opened[key]
+        if source.layerName is not None and source.layerName not in font.ufo.layers:
+            raise InputFontError(
+                f"{path}: source {label!r} names the layer {source.layerName!r}, which {shown} does not have; "
+                "fix the layer name."
+            )
+        masters.append(DesignspaceMaster(label, _location(document, source), font, source.layerName))
+    return masters
+
+
+def designspace_axes(font: FontSource) -> tuple[list[Axis], dict[str, dict[float, float]]]:
+    """The designspace's axes in user coordinates and each mapped axis's avar-style map, for ``--location``."""
+    masters = masters_of(font)
+    return list(masters.axes), {tag: dict(mapping) for tag, mapping in masters.maps.items()}
+
+
+def _master_raw(master: DesignspaceMaster, name: str, document: Path) -> list[list[tuple]]:
+    """Every segment of ``name`` at one master (zero-length ones kept), components looked up in its layer."""
+    layer = master.glyphs()
+    pen = MasterContourPen()
+    try:
+        decomposer = DecomposingRecordingPen(layer, reverseFlipped=True)
+        layer[name].draw(decomposer)
+        decomposer.replay(pen)
+    except Exception as error:  # a component the layer lacks, damaged points: fontTools raises many kinds
+        where = f"the layer {master.layer!r} of {master.font.path.name}" if master.layer else master.font.path.name
+        raise GlyphError(
+            f"Glyph {name!r} in master {master.name!r} of {document.name} ({where}) cannot be drawn "
+            f"({type(error).__name__}: {error_reason(error)}); fix that master."
+        ) from error
+    if not all(np.isfinite(point).all() for contour in pen.raw for segment in contour for point in segment):
+        raise InputFontError(
+            f"Glyph {name!r} in master {master.name!r} of {document.name} has a coordinate that is not a finite "
+            "number; fix that master."
+        )
+    return pen.raw
+
+
+def designspace_glyph_masters(font: FontSource, name: str) -> VaryingOutline:
+    """Glyph ``name`` at every master of a designspace, default first, point-compatible.
+
+    Raises:
+        GlyphError: the default master lacks the glyph or cannot draw it; a sparse master (or layer
+            source) lacks it; the masters' outlines differ in contours or segments.
+    """
+    masters = masters_of(font)
+    document = Path(font.path)
+    for master in masters.masters:
+        if name not in master.glyphs():
+            where = f"the layer {master.layer!r} of {master.font.path.name}" if master.layer else master.font.path.name
+            if master is masters.default:
+                raise GlyphError(
+                    f"{document.name} has no glyph {name!r}; run `wai-font inspect {document}` to see the font."
+                )
+            raise GlyphError(
+                f"Master {master.name!r} of {document.name} ({where}, {shown_location(master.location)}) has no "
+                f"glyph {name!r}; add {name} to that master or choose a glyph every master has."
+            )
+    # The default master as read_glyph reads it: components, emptiness and size checked once.
+    read_glyph(masters.default.font, name)
+    raws = [_master_raw(master, name, document) for master in masters.masters]
+    reference = [len(contour) for contour in raws[0]]
+    for master, raw in zip(masters.masters[1:], raws[1:]):
+        shape = [len(contour) for contour in raw]
+        if shape != reference:
+            raise GlyphError(
+                f"Glyph {name!r} is not point-compatible across the masters of {document.name}: master "
+                f"{master.name!r} has {describe_segments(shape)}, the default master {describe_segments(reference)}; make the "
+                "masters compatible (fontmake cannot interpolate them either)."
+            )
+    locations = [master.location for master in masters.masters]
+    contours = compatible_contours(font, name, locations, raws)
+    outlines = [MasterOutline(master.location, drawn, float(master.glyphs()[name].width))
+                for master, drawn in zip(masters.masters, contours)]
+    return VaryingOutline(tuple(outlines))
+
+
+def open_designspace_source(path: Path, face: int | None) -> FontSource:
+    """The designspace at ``path`` (:func:`open_designspace`); a designspace is no collection, so ``face`` must be None.
+
+    Raises:
+        InputFontError: ``face`` given, or what :func:`open_designspace` refuses.
+    """
+    if face is not None:
+        raise InputFontError(f"{path} is a designspace, not a collection; leave out --face.")
+    return open_designspace(path)

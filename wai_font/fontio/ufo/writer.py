@@ -1,0 +1,380 @@
+"""Writing wai-font alternates into a UFO source, the way a designer would add them by hand.
+
+A UFO is the designer's own source, so the alternate goes in as a designer would draw it, and the font
+compiled from the new UFO (ufo2ft, fontmake) behaves like the original plus the alternate:
+
+* glyph ``B.bear`` with B's advance and anchors (so ufo2ft's mark writer attaches marks to it), integer
+  coordinates, cubic ``curve`` points, straight segments kept as ``line`` points, and outer contours
+  counter-clockwise / holes clockwise (the PostScript convention UFO sources use), decided by nesting
+  depth rather than trusting the direction the outline arrived in (:func:`draw_alternate`);
+* kerning inherited: the alternate joins every ``public.kern1.*`` / ``public.kern2.*`` group holding the
+  base, and every glyph-level pair naming the base is duplicated for it (:func:`inherit_from_base`);
+* ``public.glyphOrder`` (right after the base), ``public.postscriptNames`` (``uni0042.bear`` when B is
+  ``uni0042``) and ``public.openTypeCategories`` follow the base;
+* ``features.fea`` stays the designer's, byte for byte. What was added is recorded under the lib key
+  ``org.waifont.alternates`` (:mod:`wai_font.fontio.ufo.records`: base, alternate, concept and the first
+  stylistic set neither the file nor an earlier run uses), and the lib declares wai-font's ufo2ft
+  feature writer (with ufo2ft's default writers, since the list replaces them), which writes the named
+  ``ssNN``, ``salt`` (one alternate list per base, so ``salt=2`` reaches the second concept) and
+  ``aalt`` when the UFO is compiled (:mod:`wai_font.fontio.ufo.features`). The feature code it will
+  add is parsed here, after the designer's, so a failure is found before anything is written.
+
+A new UFO saved in the same folder keeps the designer's ``include()`` statements (they still resolve);
+saved anywhere else, or compiled, it gets the inlined text (:mod:`wai_font.fontio.ufo.includes`), so it
+compiles wherever it goes.
+
+The input UFO is never touched: :func:`ufo_with_alternates` makes the new ``ufoLib2.Font`` from a deep
+copy, in memory; :func:`write_ufo_alternates` then saves it as a UFO directory or, for a ``.ttf`` /
+``.otf`` output, compiles it as fontmake does (:func:`wai_font.fontio.ufo.compile.compile_ufo`) and writes
+the binary. Either way the output appears atomically, and no temporary font file is ever written.
+"""
+
+from __future__ import annotations
+
+import copy
+import io
+import logging
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+import ufoLib2
+from fontTools.feaLib.error import FeatureLibError
+from fontTools.feaLib.parser import Parser
+from fontTools.ttLib.tables._n_a_m_e import makeName
+from fontTools.ufoLib.errors import UFOLibError
+from ufoLib2.objects import Point
+from ufoLib2.objects.info import NameRecord
+
+from wai_font import __version__
+from wai_font.errors import GlyphError, InputFontError, OutputError
+from wai_font.fontio.naming import (
+    alternate_glyph_name,
+    ascii_name,
+    concept_suffix,
+    default_output_path,
+    output_family,
+    postscript_family,
+    postscript_name,
+    postscript_part,
+    rename_name_records,
+)
+from wai_font.fontio.output import atomic_write_bytes, atomic_write_dir, check_output_kind, check_output_path
+from wai_font.fontio.policy import FEATURE_WRITERS_KEY, declared_feature_writers, first_free_set, salt_index
+from wai_font.fontio.segments import is_line, orient_contours, storable
+from wai_font.fontio.types import FontSource, OutputKind, WriteReport
+from wai_font.fontio.ufo.compile import compile_ufo
+from wai_font.fontio.ufo.features import alternate_feature_blocks, feature_file_tags, record_tags
+from wai_font.fontio.ufo.includes import UfoFeatures, include_root, one_line, read_features
+from wai_font.fontio.ufo.records import LIB_KEY, wai_records
+
+log = logging.getLogger(__name__)
+
+OUTPUT_KINDS: dict[str, dict[str, OutputKind]] = {"ufo": {".ufo": "ufo", ".ttf": "ttf", ".otf": "otf"}}
+"""A UFO is written as a UFO, or compiled to a TrueType or CFF font as fontmake would."""
+
+MAX_GLYPHS = 65535
+
+
+def write_ufo_alternates(
+    font: FontSource,
+    concept: str,
+    alternates: Mapping[str, Sequence[np.ndarray]],
+    output: Path | str | None,
+    *,
+    family_name: str | None = None,
+    keep_family: bool = False,
+    force: bool = False,
+    dry_run: bool = False,
+) -> WriteReport:
+    """Write ``font``'s UFO plus one alternate per base glyph for ``concept``, as a UFO or compiled.
+
+    Args:
+        font: an opened UFO source (``font.ufo`` is set).
+        concept: the concept, shown as the stylistic set's name (``"teddy bear"``).
+        alternates: base glyph name -> closed cubic contours in font units, y up, any direction.
+        output: a ``.ufo`` directory, or a ``.ttf`` / ``.otf`` file compiled from the new UFO; None
+            for the default ``.ufo`` name beside the input.
+        family_name: the new family name; default ``family_with_concept(font.family, concept)``, or
+            none for a UFO wai-font wrote already (:func:`wai_font.fontio.naming.output_family`).
+        keep_family: leave every name in the font info as it is (a foundry's release build).
+        force: replace an existing output.
+        dry_run: run every check, and for a ``.ttf`` / ``.otf`` the whole compile, but write nothing.
+
+    Shape:
+        each contour: ``(3k, 2)``, k cubic segments ``[p0, c1, c2, p1, ...]`` closed implicitly.
+
+    Returns:
+        The report; its glyph names are the UFO's (``B.bear``) even where a compiled binary carries
+        production names (``uni0042.bear``).
+
+    Raises:
+        GlyphError: a base glyph is missing, an alternate is empty, its name is taken, or a point
+            cannot be stored (not finite, or beyond +-32767 font units).
+        InputFontError: the UFO's glyph count would pass 65,535, its features.fea does not parse or
+            includes a file outside its folder, or its wai-font lib record is damaged.
+        OutputError: from :func:`check_output_kind` (an extension other than .ufo, .ttf, .otf) or
+            :func:`check_output_path` (output is, holds or lies inside the input, or exists without
+            ``force``), or the new UFO could not be compiled or saved.
+    """
+    out = Path(output) if output is not None else default_output_path(font, concept, family_name)
+    kind = check_output_kind(font, out)
+    check_output_path(Path(font.path), out, force)
+    # Includes still resolve when the new UFO sits in the same folder; anywhere else they are inlined.
+    inline = kind != "ufo" or include_root(out) != include_root(Path(font.path))
+    ufo, report = ufo_with_alternates(font, concept, alternates, out, family_name=family_name, keep_family=keep_family,
+                                      inline_includes=inline)
+    if kind == "ufo":
+        if not dry_run:
+            save_ufo(ufo, out)
+    else:
+        data = compile_ufo(ufo, kind, out, original=font.ufo, original_path=Path(font.path))
+        if not dry_run:
+            atomic_write_bytes(out, data)
+    log.debug("%s %s with %s", "checked" if dry_run else "wrote", out, ", ".join(report.alternates.values()))
+    return report
+
+
+def ufo_with_alternates(
+    font: FontSource,
+    concept: str,
+    alternates: Mapping[str, Sequence[np.ndarray]],
+    output: Path,
+    *,
+    family_name: str | None = None,
+    keep_family: bool = False,
+    inline_includes: bool = False,
+) -> tuple[ufoLib2.Font, WriteReport]:
+    """The new UFO (``font``'s copied, with alternates, kerning, lib keys, features and family) and its report.
+
+    Writes nothing; ``output`` only goes into the report. ``inline_includes``: the new features.fea
+    carries the included files' text instead of the include statements (for a UFO saved in another
+    folder, or compiled). Other arguments and errors as :func:`write_ufo_alternates`.
+
+    Shape:
+        each contour: ``(3k, 2)``.
+    """
+    path = Path(font.path)
+    suffix = concept_suffix(concept)
+    names = _check_alternates(font.ufo, path, alternates, suffix)
+    features = read_features(font.ufo.features.text or "", font.ufo.keys(), path)
+    previous = [r for r in wai_records(font.ufo, path) if r["name"] in font.ufo]
+    new_family = output_family(font.family, concept, family_name=family_name, keep_family=keep_family,
+                               written_by_wai_font=bool(previous))
+    ufo = copy.deepcopy(font.ufo)
+    tag = first_free_set(feature_file_tags(features.tree) | record_tags(previous))
+    warnings: list[str] = []
+    if tag is None:
+        warnings.append(f"All twenty stylistic sets of {path.name} are taken; {concept!r} is reachable through salt only.")
+
+    for base, contours in alternates.items():
+        _add_glyph(ufo, base, names[base], contours)
+        inherit_from_base(ufo, base, names[base], suffix)
+
+    records = previous + [
+        {"base": base, "name": names[base], "concept": concept, "feature": tag or "", "version": __version__}
+        for base in alternates
+    ]
+    ufo.lib[LIB_KEY] = records
+    ufo.lib[FEATURE_WRITERS_KEY] = declared_feature_writers(ufo.lib.get(FEATURE_WRITERS_KEY))
+    if inline_includes:
+        ufo.features.text = features.inlined
+    _check_generated_features(records, features, ufo.keys(), path)
+    if new_family is not None:
+        _rename_family(ufo.info, font.family, new_family)
+    report = WriteReport(
+        output=str(output),
+        feature_tag=tag,
+        alternates=dict(names),
+        salt_index={base: salt_index(records, base, name) for base, name in names.items()},
+        warnings=tuple(warnings),
+    )
+    return ufo, report
+
+
+def save_ufo(ufo: ufoLib2.Font, output: Path) -> None:
+    """Save ``ufo`` as the directory ``output``, atomically (an existing one is replaced only on success)."""
+
+    def save(path: Path) -> None:
+        try:
+            ufo.save(path, overwrite=True)
+        except UFOLibError as error:
+            raise OutputError(f"ufoLib could not save {output}: {one_line(error)}; nothing was written.") from error
+
+    atomic_write_dir(output, save)
+
+
+def _check_generated_features(records: Sequence[Mapping[str, str]], features: UfoFeatures, glyph_names: Iterable[str],
+                              path: Path) -> None:
+    """The features the writer will add parse after the designer's: the source's did, so a failure is wai-font's."""
+    blocks = alternate_feature_blocks(records, feature_file_tags(features.tree), path.name)
+    text = features.inlined + "\n" + "\n".join(block.asFea() for block in blocks)
+    try:
+        Parser(io.StringIO(text), glyphNames=list(glyph_names), followIncludes=False).parse()
+    except FeatureLibError as error:
+        raise OutputError(
+            f"The feature code wai-font adds to {path.name} does not parse ({one_line(error)}); this is a wai-font "
+            "bug, please report it; nothing was written."
+        ) from error
+
+
+def _check_alternates(
+    ufo: ufoLib2.Font, path: Path, alternates: Mapping[str, Sequence[np.ndarray]], suffix: str
+) -> dict[str, str]:
+    """Alternate name per base, after refusing what the binary writer refuses too."""
+    if len(ufo) + len(alternates) > MAX_GLYPHS:
+        raise InputFontError(f"{path.name} already has {len(ufo)} glyphs and a font holds at most {MAX_GLYPHS}; remove glyphs to make room.")
+    names: dict[str, str] = {}
+    for base, contours in alternates.items():
+        if base not in ufo:
+            raise GlyphError(f"{path.name} has no glyph {base!r}; run `wai-font inspect {path}` to see the font.")
+        if not any(len(c) >= 3 for c in contours):
+            raise GlyphError(f"The alternate for {base!r} has no contours; give it an outline.")
+        name = alternate_glyph_name(base, suffix)
+        for contour in contours:
+            storable(np.asarray(contour, dtype=np.float64), name)
+        if name in ufo:
+            raise GlyphError(f"{path.name} already has a glyph {name!r}; use another concept or start from the original font.")
+        names[base] = name
+    return names
+
+
+def _add_glyph(ufo: ufoLib2.Font, base: str, name: str, contours: Sequence[np.ndarray]) -> None:
+    fill_alternate(ufo.newGlyph(name), ufo[base], contours)
+
+
+def fill_alternate(glyph, base, contours: Sequence[np.ndarray]) -> None:
+    """Give an empty UFO glyph (ufoLib2 or defcon) ``base``'s advance and anchors and the alternate's outline.
+
+    Shape:
+        each contour: ``(3k, 2)``.
+    """
+    glyph.width = base.width
+    glyph.height = base.height
+    for anchor in base.anchors:
+        glyph.appendAnchor({"name": anchor.name, "x": anchor.x, "y": anchor.y})
+    draw_alternate(contours, glyph.getPointPen(), glyph.name)
+
+
+def draw_alternate(contours: Sequence[np.ndarray], point_pen, name: str) -> None:
+    """Draw an alternate's cubic contours into any point pen as the UFO writer stores them.
+
+    Outers counter-clockwise, holes clockwise (y up, the UFO/PostScript convention, from nesting depth),
+    integer coordinates (:func:`~wai_font.fontio.segments.storable`), straight segments as ``line`` points. A ufoLib2 or defcon
+    glyph's point pen gets exactly what ``wai-font add`` writes into a UFO.
+
+    Shape:
+        each contour: ``(3k, 2)``, k cubic segments, closed implicitly.
+    """
+    usable = [np.asarray(c, dtype=np.float64) for c in contours if len(c) >= 3]
+    for contour in orient_contours(usable, outer_clockwise=False):
+        points = _ufo_points(contour, name)
+        if not points:
+            continue
+        point_pen.beginPath()
+        for point in points:
+            point_pen.addPoint((point.x, point.y), segmentType=point.type)
+        point_pen.endPath()
+
+
+def _ufo_points(points_font: np.ndarray, glyph: str) -> list[Point]:
+    """UFO points of a closed cubic contour, rounded to integers (:func:`~wai_font.fontio.segments.storable`); zero-length segments dropped."""
+    rounded = storable(points_font, glyph).astype(np.int64)
+    on = rounded[0::3]
+    k = len(on)
+    points: list[Point] = []
+    for i in range(k):
+        p0, c1, c2, p1 = on[i], rounded[3 * i + 1], rounded[3 * i + 2], on[(i + 1) % k]
+        if np.all(p0 == p1) and np.all(c1 == p0) and np.all(c2 == p0):
+            continue
+        if is_line(p0, c1, c2, p1):
+            points.append(Point(int(p1[0]), int(p1[1]), "line"))
+        else:
+            points += [Point(int(c1[0]), int(c1[1])), Point(int(c2[0]), int(c2[1])), Point(int(p1[0]), int(p1[1]), "curve")]
+    if len(points) < 2:
+        return []
+    # The last on-curve point is p0; put it first so the contour starts on the curve like hand-drawn ones.
+    return points[-1:] + points[:-1]
+
+
+def inherit_from_base(font, base: str, name: str, suffix: str) -> None:
+    """Give alternate ``name`` what the font records for ``base``: kerning, glyph order, production name, category.
+
+    Works on a ufoLib2 or defcon font and may run twice on one font object (the ufo2ft filter runs
+    on every compile of it): nothing is added twice.
+    """
+    _inherit_kerning(font, base, name)
+    _inherit_lib(font, base, name, suffix)
+
+
+def _inherit_kerning(ufo: ufoLib2.Font, base: str, name: str) -> None:
+    for group, members in list(ufo.groups.items()):
+        if group.startswith(("public.kern1.", "public.kern2.")) and base in members and name not in members:
+            # Assigned, not appended: a defcon font hears of the change only through assignment.
+            ufo.groups[group] = [*members, name]
+    for (left, right), value in list(ufo.kerning.items()):
+        if base not in (left, right):
+            continue
+        new_left = name if left == base else left
+        new_right = name if right == base else right
+        ufo.kerning[(new_left, new_right)] = value
+        if left == base and right == base:
+            ufo.kerning[(name, base)] = value
+            ufo.kerning[(base, name)] = value
+
+
+def _inherit_lib(ufo: ufoLib2.Font, base: str, name: str, suffix: str) -> None:
+    order = ufo.lib.get("public.glyphOrder")
+    if order is not None:
+        order = [g for g in order if g != name]
+        order.insert(order.index(base) + 1 if base in order else len(order), name)
+        ufo.lib["public.glyphOrder"] = order
+    production = ufo.lib.get("public.postscriptNames")
+    if isinstance(production, dict) and isinstance(production.get(base), str):
+        production[name] = f"{production[base]}.{suffix}"
+    categories = ufo.lib.get("public.openTypeCategories")
+    if isinstance(categories, dict) and base in categories:
+        categories[name] = categories[base]
+
+
+def _rename_family(info: ufoLib2.objects.Info, old_family: str, new_family: str) -> None:
+    """Give the copy a family name of its own so it installs beside the original.
+
+    The info fields that carry the family are renamed, and so are the ``openTypeNameRecords``, which
+    ufo2ft writes over the names it derives from those fields: each in its own language
+    (:func:`wai_font.fontio.naming.rename_name_records`), so a localised family gains the concept too.
+    """
+
+    def renamed(value: str | None) -> str | None:
+        if value is None:
+            return None
+        return value.replace(old_family, new_family, 1) if old_family in value else new_family
+
+    old_ps = info.postscriptFontName
+    style = info.styleName or "Regular"
+    ps_style = old_ps.split("-", 1)[1] if old_ps and "-" in old_ps else postscript_part(style)
+    new_ps = postscript_name(postscript_family(new_family, old_family), ps_style, old_ps or "")
+    info.familyName = renamed(info.familyName) or new_family
+    info.styleMapFamilyName = renamed(info.styleMapFamilyName)
+    info.openTypeNamePreferredFamilyName = renamed(info.openTypeNamePreferredFamilyName)
+    info.openTypeNameWWSFamilyName = renamed(info.openTypeNameWWSFamilyName)
+    if info.macintoshFONDName is not None:
+        # FOND names live in a Mac Roman resource: ASCII keeps them valid.
+        fond, ascii_new = info.macintoshFONDName, ascii_name(new_family)
+        info.macintoshFONDName = fond.replace(old_family, ascii_new, 1) if old_family in fond else ascii_new
+    info.postscriptFontName = new_ps
+    info.postscriptFullName = ascii_name(f"{new_family} {style}")  # the CFF FullName: ASCII
+    if info.openTypeNameCompatibleFullName is not None:
+        info.openTypeNameCompatibleFullName = f"{new_family} {style}"
+    if info.openTypeNameUniqueID is not None:
+        info.openTypeNameUniqueID = (
+            info.openTypeNameUniqueID.replace(old_ps, new_ps) if old_ps and old_ps in info.openTypeNameUniqueID else None
+        )
+    if info.openTypeNameRecords:
+        records = [makeName(r.string, r.nameID, r.platformID, r.encodingID, r.languageID) for r in info.openTypeNameRecords]
+        rename_name_records(records, old_family, new_family, old_ps or f"{postscript_part(old_family)}-{ps_style}", new_ps)
+        info.openTypeNameRecords = [
+            NameRecord(nameID=r.nameID, platformID=r.platformID, encodingID=r.platEncID, languageID=r.langID,
+                       string=r.toUnicode())
+            for r in records
+        ]
