@@ -5,7 +5,9 @@ A font is written to a temporary sibling in the output's own directory and then 
 removed and the old output (if any) is untouched, so a crash, a full disk or a bad glyph never leaves
 a truncated font where a user's previous build was. A UFO is a directory, so it is built in a
 temporary sibling directory and swapped in; an existing UFO replaced under ``--force`` is moved aside
-first and restored if the swap fails.
+first and restored if the swap fails. A temporary is named ``.<output name>.<pid>.<random>.tmp``: one
+whose process was killed (SIGKILL, power loss) is swept by the next write of the same output
+(:func:`wai_font.files.remove_stale`).
 
 What kind of file is written follows from the output's extension, checked against the input by
 :func:`check_output_kind` before anything else happens (the build command calls it before an hour of
@@ -20,12 +22,14 @@ gives a ``.designspace`` beside its new master UFOs (:mod:`wai_font.fontio.desig
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
 from wai_font.errors import OutputError
+from wai_font.files import remove_stale
 from wai_font.fontio.registry import format_of
 from wai_font.fontio.types import FontSource, OutputKind
 
@@ -106,13 +110,19 @@ def _default_mode() -> int:
     return 0o666 & ~umask
 
 
+def temporary_prefix(path: Path) -> str:
+    """The start of a temporary's name beside ``path``; stale ones of a killed process are removed first."""
+    remove_stale(path.parent, re.compile(re.escape(f".{path.name}.") + r"(?P<pid>\d+)\.[a-z0-9_]+\.tmp"))
+    return f".{path.name}.{os.getpid()}."
+
+
 def atomic_write_bytes(path: Path, data: bytes) -> None:
     """Write ``data`` to ``path`` through a temporary sibling and ``os.replace``."""
     path = Path(path)
     if path.is_dir():
         raise OutputError(f"Output {path} is a folder; give a font file path.")
     try:
-        handle, temp_name = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        handle, temp_name = tempfile.mkstemp(dir=path.parent, prefix=temporary_prefix(path), suffix=".tmp")
     except OSError as error:
         raise OutputError(f"Cannot write in {path.parent}: {error.strerror}; choose another output folder.") from error
     try:
@@ -141,7 +151,7 @@ def atomic_write_dir(path: Path, write: Callable[[Path], None]) -> None:
     if path.exists() and not path.is_dir():
         raise OutputError(f"Output {path} is a file; give a .ufo folder path.")
     try:
-        scratch = Path(tempfile.mkdtemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp"))
+        scratch = Path(tempfile.mkdtemp(dir=path.parent, prefix=temporary_prefix(path), suffix=".tmp"))
     except OSError as error:
         raise OutputError(f"Cannot write in {path.parent}: {error.strerror}; choose another output folder.") from error
     try:

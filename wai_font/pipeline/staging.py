@@ -22,9 +22,10 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from wai_font.errors import OutputError
+from wai_font.files import remove_stale
 
 PREFIX = ".wai-font-stage."
-_STAGE_RE = re.compile(r"^\.wai-font-stage\.(\d+)\.[A-Za-z0-9_]+$")
+_STAGE_RE = re.compile(r"\.wai-font-stage\.(?P<pid>\d+)\.[A-Za-z0-9_]+")
 
 
 class Staging:
@@ -71,26 +72,4 @@ class Staging:
 
 def sweep_stale(folder: Path) -> list[Path]:
     """Remove the staging folders in ``folder`` whose process no longer runs on this machine; the removed."""
-    removed = []
-    try:
-        items = list(Path(folder).iterdir())
-    except OSError:
-        return removed
-    for item in items:
-        match = _STAGE_RE.match(item.name)
-        if match and item.is_dir() and not item.is_symlink() and not _running(int(match.group(1))):
-            shutil.rmtree(item, ignore_errors=True)
-            removed.append(item)
-    return removed
-
-
-def _running(pid: int) -> bool:
-    if pid == os.getpid():
-        return True
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except (PermissionError, OverflowError):
-        return pid > 0
-    return True
+    return remove_stale(folder, _STAGE_RE)

@@ -38,7 +38,7 @@ from wai_font.errors import GlyphError, OutputError
 from wai_font.fontio.designspace.masters import DesignspaceMasters, describe_segments, masters_of, shown_location
 from wai_font.fontio.designspace.reader import designspace_glyph_masters, error_reason, read_document
 from wai_font.fontio.naming import default_output_path, output_family, postscript_family, postscript_name, postscript_part
-from wai_font.fontio.output import check_output_kind, check_output_path
+from wai_font.fontio.output import check_output_kind, check_output_path, temporary_prefix
 from wai_font.fontio.policy import ALTERNATES_LIB_KEY, FEATURE_WRITERS_KEY
 from wai_font.fontio.segments import is_line, reversals, reversed_contour, storable
 from wai_font.fontio.types import FontSource, OutputKind, VaryingOutline, WriteReport
@@ -383,7 +383,7 @@ def _write_family(path: Path, masters: DesignspaceMasters, files: Mapping[str, P
                   out: Path, old_family: str, new_family: str | None) -> None:
     """Save the UFOs and the document into a scratch folder beside ``out``, then move them into place."""
     try:
-        scratch = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp"))
+        scratch = Path(tempfile.mkdtemp(dir=out.parent, prefix=temporary_prefix(out), suffix=".tmp"))
     except OSError as error:
         raise OutputError(f"Cannot write in {out.parent}: {error.strerror}; choose another output folder.") from error
     try:
