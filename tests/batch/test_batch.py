@@ -6,7 +6,6 @@ import hashlib
 import json
 from pathlib import Path
 
-import numpy as np
 import pytest
 from click.testing import CliRunner
 
@@ -189,6 +188,44 @@ def test_a_ctrl_c_after_one_font_says_which_fonts_were_written(tiny_model_dir, t
     assert result.stderr.strip().splitlines() == [
         f"error: interrupted; 1 of 2 fonts were written before it ({written}); every finished glyph is in the "
         "cache, so a rerun continues from there"]
+
+
+def test_a_font_that_cannot_be_written_prints_its_reason_and_the_others_are_written(tiny_model_dir, tmp_path,
+                                                                                      monkeypatch):
+    """A full disk while Cantarell's font is written (every write into its temporaries fails with ENOSPC)."""
+    import errno
+    import os
+
+    real_fsync = os.fsync
+
+    def full_disk_for_cantarell(descriptor: int) -> None:
+        if "Cantarell" in os.readlink(f"/proc/self/fd/{descriptor}"):
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        real_fsync(descriptor)
+
+    monkeypatch.setattr(os, "fsync", full_disk_for_cantarell)
+    result = batch(manifest(tmp_path, tiny_model_dir, quicksand_bear_cantarell_cat()), tmp_path / "out",
+                   tmp_path / "cache", "-q")
+    assert result.exit_code == 1
+    errors = [line for line in result.stderr.splitlines() if line.startswith("error:")]
+    assert len(errors) == 2, result.stderr
+    assert "fonts[2]" in errors[0] and "Cantarell" in errors[0] and "No space left on device" in errors[0], errors[0]
+    assert "np." not in result.stderr and "Traceback" not in result.stderr
+    assert "1 of the batch's fonts or concepts failed (listed above)" in errors[1]
+    assert sorted(p.name for p in (tmp_path / "out").iterdir() if not p.name.startswith("jobs.")) == [
+        "QuicksandBear-Regular.B.bear.svg", "QuicksandBear-Regular.proof.png", "QuicksandBear-Regular.report.json",
+        "QuicksandBear-Regular.specimen.html", "QuicksandBear-Regular.ttf"]
+
+
+def test_a_preview_folder_under_a_file_is_one_line_before_any_work(tiny_model_dir, tmp_path):
+    (tmp_path / "notes.txt").write_text("a file")
+    body = quicksand_bear_cantarell_cat('preview_dir = "notes.txt/previews"')
+    result = batch(manifest(tmp_path, tiny_model_dir, body), tmp_path / "out", tmp_path / "cache")
+    assert result.exit_code != 0 and "Traceback" not in result.output
+    assert result.stderr.strip().splitlines() == [
+        f"error: jobs.toml: fonts[2] (Cantarell-Regular.otf): Cannot create the output folder {tmp_path / 'notes.txt' / 'previews'}: "
+        f"{tmp_path / 'notes.txt'} is a file, not a folder; choose another folder."]
+    assert not (tmp_path / "out").exists() or not any((tmp_path / "out").glob("*.ttf"))
 
 
 @pytest.mark.parametrize("kind, words", [("deep", ["nested too deeply"]), ("devzero", ["cannot be read", "plain file"]),

@@ -18,7 +18,7 @@ from contextlib import contextmanager
 from dataclasses import replace
 from pathlib import Path
 
-from wai_font.errors import ConfigError
+from wai_font.errors import ConfigError, OutputError
 from wai_font.fontio import (FontSource, check_output_kind, check_output_path, inspect_font, open_font, read_glyph,
                              resolve_glyph)
 from wai_font.fontio.morph import check_morphable, with_morph
@@ -117,12 +117,17 @@ def output_paths(font: FontSource, config: BuildConfig, names: tuple[str, ...]) 
 @contextmanager
 def created_folders(*folders: Path) -> Iterator[None]:
     """Create the missing ``folders`` for the block; remove those it created (if still empty) when it fails."""
-    created = []
-    for folder in dict.fromkeys(Path(f) for f in folders):
-        missing = [p for p in (folder, *folder.parents) if not p.exists()]
-        folder.mkdir(parents=True, exist_ok=True)
-        created += missing
+    created: list[Path] = []
     try:
+        for folder in dict.fromkeys(Path(f) for f in folders):
+            missing = [p for p in (folder, *folder.parents) if not p.exists()]
+            try:
+                folder.mkdir(parents=True, exist_ok=True)
+            except OSError as error:
+                blocker = next((p for p in (folder, *folder.parents) if p.exists() and not p.is_dir()), None)
+                why = f"{blocker} is a file, not a folder" if blocker else error.strerror
+                raise OutputError(f"Cannot create the output folder {folder}: {why}; choose another folder.") from None
+            created += missing
         yield
     except BaseException:
         for folder in created:  # deepest first, as listed
