@@ -18,8 +18,11 @@ dropped in all (:func:`~wai_font.fontio.pens.compatible_contours`), as for a var
 
 from __future__ import annotations
 
+import errno
+import math
 import os
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 from fontTools.designspaceLib import DesignSpaceDocument, DiscreteAxisDescriptor, SourceDescriptor
@@ -99,8 +102,10 @@ def open_designspace(path: Path) -> FontSource:
     if path.is_dir():
         raise InputFontError(f"{path} is a folder; a .designspace is an XML file naming UFO masters.")
     document = read_document(path)
+    _check_document(path, document)
     default = _default_source(path, document)
     masters = _opened_masters(path, document, default)
+    _check_rules(path, document, masters[0].font)
     default_font = masters[0].font
     return FontSource(
         path=path,
@@ -118,6 +123,96 @@ def open_designspace(path: Path) -> FontSource:
             _avar_maps(document),
         ),
     )
+
+
+NEWEST_FORMAT = (5, 1)
+"""The newest designspace format designspaceLib documents; a newer one may mean what wai-font cannot read."""
+
+
+def _check_document(path: Path, document: DesignSpaceDocument) -> None:
+    """Refuse, on one line, what varLib would refuse when the designspace is compiled.
+
+    Axes of finite values with minimum <= default <= maximum and an ascending ``map``; every source
+    located on the document's axes only, inside their ranges, and one source only at the default
+    (varLib's ``load_designspace`` checks the same before it builds a font); a format no newer than
+    designspaceLib's.
+    """
+    if document.formatTuple > NEWEST_FORMAT:
+        raise InputFontError(
+            f"{path} is designspace format {document.formatVersion}; wai-font (fontTools.designspaceLib) reads formats "
+            f"up to {'.'.join(map(str, NEWEST_FORMAT))}: save it in an older format."
+        )
+    for axis in document.axes:
+        if isinstance(axis, DiscreteAxisDescriptor):
+            continue
+        values = (axis.minimum, axis.default, axis.maximum)
+        if not all(math.isfinite(v) for v in values) or not axis.minimum <= axis.default <= axis.maximum:
+            raise InputFontError(
+                f"{path}: axis {axis.name!r} has minimum {axis.minimum:g}, default {axis.default:g} and maximum "
+                f"{axis.maximum:g}; an axis needs finite values with minimum <= default <= maximum."
+            )
+        pairs = sorted(axis.map)
+        if not all(math.isfinite(u) and math.isfinite(d) for u, d in pairs):
+            raise InputFontError(f"{path}: axis {axis.name!r} maps to a value that is not a finite number; fix its <map>.")
+        if any(b[1] < a[1] for a, b in zip(pairs, pairs[1:])):
+            raise InputFontError(
+                f"{path}: axis {axis.name!r} maps its input values to outputs in descending order somewhere; "
+                "a <map> must keep the order of the values (varLib refuses it)."
+            )
+    axes = {axis.name: axis for axis in document.axes}
+    # designspaceLib drops a dimension on an undefined axis with a log line; the file still says it.
+    for source in ElementTree.parse(path).getroot().iterfind("sources/source"):
+        for dimension in source.iterfind("location/dimension"):
+            if dimension.get("name") not in axes:
+                label = source.get("name") or source.get("filename") or "(unnamed)"
+                raise InputFontError(
+                    f"{path}: source {label!r} lies on the axis {dimension.get('name')!r}, which the document does "
+                    "not define; add the axis or remove that dimension."
+                )
+    at_default = []
+    for source in document.sources:
+        label = source.name or source.filename or "(unnamed)"
+        location = source.getFullDesignLocation(document)
+        for name, value in location.items():
+            axis = axes[name]
+            user = axis.map_backward(value) if not isinstance(axis, DiscreteAxisDescriptor) else value
+            if not isinstance(axis, DiscreteAxisDescriptor) and not (
+                math.isfinite(user) and axis.minimum <= user <= axis.maximum
+            ):
+                raise InputFontError(
+                    f"{path}: source {label!r} lies at {name}={user:g}, outside the axis's range "
+                    f"{axis.minimum:g} to {axis.maximum:g}; move the source or widen the axis."
+                )
+        if source.layerName is None and all(
+            location[axis.name] == axis.map_forward(axis.default) for axis in document.axes
+            if not isinstance(axis, DiscreteAxisDescriptor)
+        ):
+            at_default.append(label)
+    if len(at_default) > 1:
+        raise InputFontError(
+            f"{path}: the sources {', '.join(map(repr, at_default))} all lie at the default location; keep one "
+            "master there (varLib refuses more than one)."
+        )
+
+
+def _check_rules(path: Path, document: DesignSpaceDocument, default: FontSource) -> None:
+    """Refuse a rule whose condition names no axis or whose substitution names a glyph the default master lacks."""
+    axes = {axis.name for axis in document.axes}
+    glyphs = set(default.ufo.keys())
+    for rule in document.rules:
+        for conditions in rule.conditionSets:
+            for condition in conditions:
+                if condition["name"] not in axes:
+                    raise InputFontError(
+                        f"{path}: rule {rule.name!r} has a condition on the axis {condition['name']!r}, which the "
+                        "document does not define; fix the rule."
+                    )
+        missing = sorted({glyph for pair in rule.subs for glyph in pair if glyph not in glyphs})
+        if missing:
+            raise InputFontError(
+                f"{path}: rule {rule.name!r} substitutes {', '.join(missing[:5])}, which the default master does not "
+                "have; add the glyph or fix the rule (varLib refuses it)."
+            )
 
 
 def _default_source(path: Path, document: DesignSpaceDocument) -> SourceDescriptor:
@@ -168,6 +263,15 @@ def _opened_masters(path: Path, document: DesignSpaceDocument, default: SourceDe
             raise InputFontError(f"{path}: source {label!r} names no UFO file; give it a filename attribute.")
         ufo_path = Path(source.path)
         shown = source.filename or ufo_path.name
+        if len(shown) > 200:
+            shown = f"{shown[:60]}... ({len(shown):,} characters)"
+        try:
+            os.stat(ufo_path)
+        except OSError as error:
+            if error.errno == errno.ENAMETOOLONG:
+                raise InputFontError(
+                    f"{path}: source {label!r} names {shown}, a name too long for this system; fix the filename."
+                ) from None
         if not ufo_path.exists():
             raise InputFontError(
                 f"{path}: source {label!r} names {shown}, which does not exist; put the UFO there or fix the filename."
