@@ -3,10 +3,11 @@
 Usage::
 
     OMP_NUM_THREADS=1 .venv/bin/python benchmarks/fuzz.py --count 1000 --seed 0
+    OMP_NUM_THREADS=1 .venv/bin/python benchmarks/fuzz.py --count 1000 --seed 0 --families surfaces
     .venv/bin/python benchmarks/fuzz.py --seed 0 --only 17 --only 230   # reproduce single mutants
 
 Prints one line per mutant that failed (a traceback, a hang, an OTS regression, a modified input, or
-a message no user should see), then the count of every outcome, every failure class with its mutants,
+a message no user should see, a file outside the input touched), then the count of every outcome, every failure class with its mutants,
 and the time taken. Exits 1 when anything failed, so a scheduled job can run it.
 """
 
@@ -25,7 +26,17 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 os.environ.setdefault("SOURCE_DATE_EPOCH", "1700000000")
 os.environ.setdefault("HF_HUB_OFFLINE", "1")
 
-from tests.fuzz.harness import COMMAND_TIME_LIMIT_S, FAILURES, Outcome, counts, fuzz  # noqa: E402
+from tests.fuzz.harness import (  # noqa: E402
+    COMMAND_TIME_LIMIT_S,
+    FAILURES,
+    FONT_FAMILIES,
+    SURFACE_FAMILIES,
+    Outcome,
+    counts,
+    fuzz,
+)
+
+FAMILIES = {"fonts": FONT_FAMILIES, "surfaces": SURFACE_FAMILIES, "all": {**FONT_FAMILIES, **SURFACE_FAMILIES}}
 
 
 def main() -> int:
@@ -34,6 +45,9 @@ def main() -> int:
     parser.add_argument("--seed", type=int, default=0, help="the seed; mutant i of a seed is always the same")
     parser.add_argument("--only", type=int, action="append", help="run just this mutant index (repeatable)")
     parser.add_argument("--limit", type=float, default=COMMAND_TIME_LIMIT_S, help="seconds one command may take")
+    parser.add_argument("--families", choices=sorted(FAMILIES), default="fonts",
+                        help="fonts (binary, UFO, SVG), surfaces (designspaces, reports, manifests, caches, model "
+                             "folders) or all (default fonts, the mutants earlier runs reported)")
     parser.add_argument("--verbose", action="store_true", help="print every mutant, not only failures")
     args = parser.parse_args()
     logging.disable(logging.CRITICAL)  # the CLI's own handlers are what is judged; keep the run's output short
@@ -46,7 +60,8 @@ def main() -> int:
 
     start = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="wai-font-fuzz-") as workdir:
-        outcomes = fuzz(args.seed, args.count, Path(workdir), args.limit, report, args.only)
+        outcomes = fuzz(args.seed, args.count, Path(workdir), args.limit, report, args.only,
+                        FAMILIES[args.families])
     elapsed = time.perf_counter() - start
     tally = counts(outcomes)
     print(f"\nseed {args.seed}: {len(outcomes)} mutants in {elapsed:.0f} s "

@@ -78,7 +78,13 @@ def check_model_source(model: str, *, allow_pickle: bool = False) -> ModelSource
             them unrestricted), or the string is neither a folder nor a hub id.
     """
     path = Path(model).expanduser()
-    if path.exists():
+    try:
+        exists = path.exists()
+    except OSError as error:  # a name longer than the file system allows, a path through a file
+        raise ModelError(f"Model path {str(path)[:80]}{'...' if len(str(path)) > 80 else ''} cannot be looked up "
+                         f"({error.strerror}); pass --model DIR pointing at {FOLDER_HINT}, or a hub id such as "
+                         f"{DEFAULT_MODEL}.") from None
+    if exists:
         if not path.is_dir():
             raise ModelError(f"Model path {path} is a file, not a folder; pass --model DIR pointing at "
                              f"{FOLDER_HINT}, or a hub id such as {DEFAULT_MODEL}.")

@@ -1,16 +1,19 @@
-"""Make mutant ``i`` of seed ``s``, run ``inspect`` and ``add`` on it in-process, and judge what a user would see.
+"""Make mutant ``i`` of seed ``s``, run the commands a user would on it in-process, and judge what they see.
 
 :func:`make_mutant` is a pure function of ``(seed, index)``: mutant 17 of seed 0 is the same file
 whether it is made alone or as part of a run of 1,000, so ``benchmarks/fuzz.py --seed 0 --only 17``
-reproduces one failure. :func:`run_mutant` runs both commands through click's ``CliRunner`` (one
-process, so a thousand mutants take minutes, not hours) under an alarm, and :func:`fuzz` runs a batch
-and counts the outcomes.
+reproduces one failure. Font mutants (binary, UFO, SVG) get ``inspect`` and ``add``
+(:func:`run_mutant`); the surfaces around them (:mod:`tests.fuzz.surfaces`: designspaces, build reports,
+manifests, cache folders, model folders) get the commands that read each (:func:`run_surface_mutant`).
+Every command runs through click's ``CliRunner`` (one process, so a thousand mutants take minutes, not
+hours) under an alarm, and :func:`fuzz` runs a batch and counts the outcomes.
 """
 
 from __future__ import annotations
 
 import hashlib
 import io
+import os
 import random
 import shutil
 import signal
@@ -26,7 +29,7 @@ from pathlib import Path
 from click.testing import CliRunner
 from fontTools.ttLib import TTFont
 
-from tests.fuzz import mutators
+from tests.fuzz import mutators, surfaces
 from wai_font import errors
 from wai_font.fontio.binary.sanitize import sanitize_bytes
 
@@ -35,7 +38,10 @@ BINARY_SAMPLES = ("Quicksand-Regular.ttf", "Cantarell-Regular.otf", "InterSubset
 UFO_SAMPLE = "QuicksandSample-Regular.ufo"
 COMMAND_TIME_LIMIT_S = 30.0
 """One command on one mutant may take this long; a sample font's ``add`` takes well under a second."""
-FAILURES = ("traceback", "hang", "ots_regression", "input_modified", "bad_message")
+BUILD_TIME_LIMIT_S = 120.0
+"""A one-step tiny-model ``build`` (load the model, one step, write, proof, specimen, scores): 3-5 s on a
+quiet machine, 13-19 s on two cores shared with three other jobs."""
+FAILURES = ("traceback", "hang", "ots_regression", "input_modified", "outside_touched", "bad_message")
 """Outcomes that are bugs, worst first; ``refused`` (a clean ``error:`` line) and ``passed`` are not."""
 WAI_EXIT_CODES = frozenset(cls.exit_code for cls in vars(errors).values()
                            if isinstance(cls, type) and issubclass(cls, errors.WaiFontError))
@@ -55,9 +61,9 @@ class Mutant:
 
 @dataclass(frozen=True)
 class Outcome:
-    """What the two commands did with a mutant: the worst status and what it was."""
+    """What the commands did with a mutant: the worst status and what it was."""
 
-    mutant: Mutant
+    mutant: Mutant | surfaces.SurfaceMutant
     status: str
     detail: str
     seconds: float
@@ -86,13 +92,26 @@ def _semantic(rng: random.Random, data: bytes) -> tuple[bytes, str]:
     return out.getvalue(), description
 
 
-def make_mutant(seed: int, index: int, workdir: Path) -> Mutant:
-    """Mutant ``index`` of ``seed``, written under ``workdir/m<index>``."""
+FONT_FAMILIES = {"sfnt": 4, "semantic": 3, "ufo": 2, "svg": 2}
+SURFACE_FAMILIES = {"designspace": 2, "report": 2, "manifest": 2, "cache": 2, "model": 2}
+"""Families of mutants and how often each is drawn: fonts (:mod:`tests.fuzz.mutators`) and the surfaces around
+them (:mod:`tests.fuzz.surfaces`)."""
+
+
+def make_mutant(seed: int, index: int, workdir: Path,
+                families: dict[str, int] | None = None) -> Mutant | surfaces.SurfaceMutant:
+    """Mutant ``index`` of ``seed``, written under ``workdir/m<index>``, of one of ``families``.
+
+    The default is the font families alone, so the mutants of a seed stay those earlier runs reported.
+    """
     rng = random.Random(f"wai-font fuzz {seed}/{index}")
     folder = workdir / f"m{index}"
     shutil.rmtree(folder, ignore_errors=True)
     folder.mkdir(parents=True)
-    family = rng.choices(["sfnt", "semantic", "ufo", "svg"], weights=[4, 3, 2, 2])[0]
+    families = families or FONT_FAMILIES
+    family = rng.choices(list(families), weights=list(families.values()))[0]
+    if family in SURFACE_FAMILIES:
+        return _surface_mutant(rng, seed, index, family, folder, workdir)
     sample = rng.choice(BINARY_SAMPLES + (UFO_SAMPLE,)) if family == "svg" else (
         UFO_SAMPLE if family == "ufo" else rng.choice(BINARY_SAMPLES))
     outline = folder / "B.svg"
@@ -117,6 +136,69 @@ def make_mutant(seed: int, index: int, workdir: Path) -> Mutant:
     return Mutant(seed, index, family, f"{sample}: {description}", font, outline)
 
 
+def _surface_mutant(rng: random.Random, seed: int, index: int, family: str, folder: Path,
+                    workdir: Path) -> surfaces.SurfaceMutant:
+    canary = folder / "canary"
+    canary.mkdir()
+    (canary / "keep.txt").write_text("a file of the user's that no command may touch")
+    out = folder / "out"
+    out.mkdir()
+    made = surfaces.seeds(workdir)
+    build = ("build", str(made.font), "--concept", "bear", "--glyphs", "B", "--steps", "1", "-q", "-o")
+    match family:
+        case "designspace":
+            path, description = surfaces.designspace_mutant(rng, folder, canary)
+            svg = folder / "B.svg"
+            svg.write_text(_valid_svg("InterSample-Regular.ufo"))
+            commands = (("inspect", str(path)), ("add", str(path), "--glyph", "B", "--concept", "fuzz", "--outline",
+                                                 str(svg), "-o", str(out / "Fuzz.designspace")))
+        case "report":
+            path, description = surfaces.report_mutant(rng, folder, canary, made)
+            commands = (("build", "--config", str(path), "--steps", "1", "-q", "-o", str(out / "Again.ttf"),
+                         "--cache", str(folder / "cache")),)
+        case "manifest":
+            path, description = surfaces.manifest_mutant(rng, folder, canary, made)
+            commands = (("batch", str(path), "--dry-run", "--out", str(out), "--cache", str(made.cache)),)
+        case "cache":
+            path, description = surfaces.cache_mutant(rng, folder, canary, made)
+            commands = (("cache", "info", "--cache", str(path)),
+                        (*build, str(out / "Cached.ttf"), "--model", str(made.model), "--cache", str(path)),
+                        ("cache", "prune", "--all", "--cache", str(path)))
+        case "model":
+            path, description = surfaces.model_mutant(rng, folder, canary, made)
+            commands = ((*build, str(out / "Model.ttf"), "--model", str(path), "--no-cache"),)
+    guarded = (path, canary) if family not in ("cache",) else (canary,)
+    return surfaces.SurfaceMutant(seed, index, family, f"{family}: {description}", commands, guarded, canary)
+
+
+def run_surface_mutant(mutant: surfaces.SurfaceMutant, limit: float = COMMAND_TIME_LIMIT_S) -> Outcome:
+    """Run the mutant's commands in order and return the worst outcome; its guarded paths must not change."""
+    from wai_font_cli.main import cli
+
+    runner = CliRunner()
+    before = [_digest(path) for path in mutant.guarded]
+    statuses: list[tuple[str, str]] = []
+    start = time.perf_counter()
+    for args in mutant.commands:
+        began = time.perf_counter()
+        allowed = max(limit, BUILD_TIME_LIMIT_S) if args[0] == "build" else limit
+        try:
+            with _alarm(allowed):
+                result = runner.invoke(cli, list(args))
+        except _Hang:
+            statuses.append(("hang", f"{args[0]}: stopped after {allowed:.0f} s"))
+            continue
+        statuses.append(_judge(" ".join(args[:2]) if args[0] == "cache" else args[0], result,
+                               time.perf_counter() - began, allowed))
+    if (mutant.canary / "keep.txt").read_text() != "a file of the user's that no command may touch":
+        statuses.append(("outside_touched", "the canary file outside changed"))
+    elif [_digest(path) for path in mutant.guarded] != before:
+        statuses.append(("input_modified", "an input changed"))
+    order = FAILURES + ("refused", "passed")
+    status, detail = min(statuses, key=lambda item: order.index(item[0]))
+    return Outcome(mutant, status, detail, time.perf_counter() - start)  # type: ignore[arg-type]
+
+
 class _Hang(BaseException):
     """Raised by the alarm; a BaseException so that no ``except Exception`` in the code under test eats it."""
 
@@ -136,10 +218,22 @@ def _alarm(seconds: float) -> Iterator[None]:
 
 
 def _digest(path: Path) -> str:
-    files = sorted(p for p in path.rglob("*") if p.is_file()) if path.is_dir() else [path]
+    """What is at ``path``, down to every byte: files by content, links by target, FIFOs and devices by kind."""
+    import stat
+
     digest = hashlib.sha256()
-    for file in files:
-        digest.update(str(file.relative_to(path.parent)).encode() + b"\0" + file.read_bytes())
+    items = sorted(path.rglob("*")) if path.is_dir() and not path.is_symlink() else [path]
+    for item in items:
+        info = item.lstat() if os.path.lexists(item) else None
+        name = str(item.relative_to(path.parent)).encode() + b"\0"
+        if info is None:
+            digest.update(name + b"absent")
+        elif stat.S_ISLNK(info.st_mode):
+            digest.update(name + b"link " + os.readlink(item).encode())
+        elif stat.S_ISREG(info.st_mode):
+            digest.update(name + (item.read_bytes() if info.st_size < 64 << 20 else f"{info.st_size}".encode()))
+        else:
+            digest.update(name + f"{stat.S_IFMT(info.st_mode)}".encode())
     return digest.hexdigest()
 
 
@@ -213,12 +307,14 @@ def run_mutant(mutant: Mutant, limit: float = COMMAND_TIME_LIMIT_S) -> Outcome:
 
 
 def fuzz(seed: int, count: int, workdir: Path, limit: float = COMMAND_TIME_LIMIT_S,
-         report: Callable[[Outcome], None] | None = None, indices: list[int] | None = None) -> list[Outcome]:
+         report: Callable[[Outcome], None] | None = None, indices: list[int] | None = None,
+         families: dict[str, int] | None = None) -> list[Outcome]:
     """Make and run ``count`` mutants of ``seed`` (or just ``indices``), removing each one's files after it ran."""
     outcomes = []
     for index in indices if indices is not None else range(count):
-        mutant = make_mutant(seed, index, workdir)
-        outcome = run_mutant(mutant, limit)
+        mutant = make_mutant(seed, index, workdir, families)
+        outcome = (run_surface_mutant(mutant, limit) if isinstance(mutant, surfaces.SurfaceMutant)
+                   else run_mutant(mutant, limit))
         outcomes.append(outcome)
         if report is not None:
             report(outcome)

@@ -159,7 +159,8 @@ def _load(folder: Path, name: str, pickled: tuple[str, ...], *, device: torch.de
     unet = _load_part(UNet2DConditionModel, folder, name, "unet", **weights("unet"))
     vae = _load_part(AutoencoderKL, folder, name, "vae", **weights("vae"))
     text_encoder = _load_part(CLIPTextModel, folder, name, "text_encoder", **weights("text_encoder"))
-    tokenizer = _load_part(CLIPTokenizer, folder, name, "tokenizer")
+    # The Rust tokenizers library reports a tokenizer.json of the wrong shape as a bare Exception.
+    tokenizer = _load_part(CLIPTokenizer, folder, name, "tokenizer", also=(Exception,))
     scheduler = _load_part(DDPMScheduler, folder, name, "scheduler")
     for subfolder, network in (("unet", unet), ("vae", vae), ("text_encoder", text_encoder)):
         if any(parameter.is_meta for parameter in network.parameters()):  # weights that lack what the config needs
@@ -170,13 +171,17 @@ def _load(folder: Path, name: str, pickled: tuple[str, ...], *, device: torch.de
     return SDComponents(unet=unet, vae=vae, text_encoder=text_encoder, tokenizer=tokenizer, scheduler=scheduler)
 
 
-def _load_part(loader: Any, folder: Path, name: str, subfolder: str, **options: Any) -> Any:
-    """``loader.from_pretrained(folder, subfolder=...)`` with its failures turned into one ModelError."""
+def _load_part(loader: Any, folder: Path, name: str, subfolder: str, *,
+               also: tuple[type[Exception], ...] = (), **options: Any) -> Any:
+    """``loader.from_pretrained(folder, subfolder=...)`` with its failures turned into one ModelError.
+
+    ``also``: further exception types this loader raises for a damaged file.
+    """
     from safetensors import SafetensorError
 
     try:
         return loader.from_pretrained(str(folder), subfolder=subfolder, **options)
-    except (*_LOAD_ERRORS, SafetensorError) as error:
+    except (*_LOAD_ERRORS, SafetensorError, *also) as error:
         logger.debug("loading %s/%s failed: %r", folder, subfolder, error)
         raise ModelError(
             f"{name} has an unreadable {subfolder}/ ({_first_line(error)}); replace it with a complete copy, "
