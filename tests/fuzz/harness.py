@@ -38,6 +38,7 @@ BINARY_SAMPLES = ("Quicksand-Regular.ttf", "Cantarell-Regular.otf", "InterSubset
 UFO_SAMPLE = "QuicksandSample-Regular.ufo"
 COMMAND_TIME_LIMIT_S = 30.0
 """One command on one mutant may take this long; a sample font's ``add`` takes well under a second."""
+CANARY_TEXT = "a file of the user's that no command may touch"
 BUILD_TIME_LIMIT_S = 120.0
 """A one-step tiny-model ``build`` (load the model, one step, write, proof, specimen, scores): 3-5 s on a
 quiet machine, 13-19 s on two cores shared with three other jobs."""
@@ -140,7 +141,7 @@ def _surface_mutant(rng: random.Random, seed: int, index: int, family: str, fold
                     workdir: Path) -> surfaces.SurfaceMutant:
     canary = folder / "canary"
     canary.mkdir()
-    (canary / "keep.txt").write_text("a file of the user's that no command may touch")
+    (canary / "keep.txt").write_text(CANARY_TEXT)
     out = folder / "out"
     out.mkdir()
     made = surfaces.seeds(workdir)
@@ -190,7 +191,8 @@ def run_surface_mutant(mutant: surfaces.SurfaceMutant, limit: float = COMMAND_TI
             continue
         statuses.append(_judge(" ".join(args[:2]) if args[0] == "cache" else args[0], result,
                                time.perf_counter() - began, allowed))
-    if (mutant.canary / "keep.txt").read_text() != "a file of the user's that no command may touch":
+    keep = mutant.canary / "keep.txt"
+    if not keep.is_file() or keep.read_text() != CANARY_TEXT:
         statuses.append(("outside_touched", "the canary file outside changed"))
     elif [_digest(path) for path in mutant.guarded] != before:
         statuses.append(("input_modified", "an input changed"))
@@ -251,6 +253,10 @@ def _judge(command: str, result, seconds: float, limit: float) -> tuple[str, str
     if seconds > limit:
         return "hang", f"{command}: {seconds:.1f} s"
     lines = result.stderr.splitlines()
+    if result.exit_code == 2 and any(line.startswith("Error: ") for line in lines):
+        # A click usage error (``--config`` naming a folder): the console script's main() prints it as
+        # one ``error:`` line; CliRunner runs the group alone, which prints click's usage block instead.
+        return "refused", f"{command}: {next(line for line in lines if line.startswith('Error: '))[:200]}"
     stray = [line for line in lines if not line.startswith(("error: ", "warning: "))]
     if stray or "Traceback" in result.output:
         return "bad_message", f"{command}: stray stderr line {stray[:1]}"

@@ -188,6 +188,9 @@ def _edit_json(path: Path, **changes) -> None:
         ("scheduler/", lambda m: _edit_json(m / "scheduler/scheduler_config.json", num_train_timesteps="x")),
         ("scheduler/", lambda m: (m / "scheduler/scheduler_config.json").write_text("[1, 2]")),
         ("tokenizer/", lambda m: (m / "tokenizer/tokenizer.json").write_text("{nope")),
+        # Valid JSON of the wrong shape: the Rust tokenizers library raises a bare Exception (found by the fuzzer).
+        ("tokenizer/", lambda m: _edit_json(m / "tokenizer/tokenizer.json",
+                                            post_processor={"type": "BertProcessing", "sep": [1, "B"], "cls": ["a", 0]})),
         ("unet/", lambda m: (m / "unet/config.json").write_text("")),
         ("unet/", lambda m: _edit_json(m / "unet/config.json", block_out_channels="abc")),
         ("unet/", lambda m: _edit_json(m / "unet/config.json", cross_attention_dim=64)),  # weights' shapes differ
@@ -285,3 +288,11 @@ def test_weights_of_another_network_are_one_error(model_copy: Path) -> None:
                 model_copy / "unet" / "diffusion_pytorch_model.safetensors")
     with pytest.raises(ModelError, match=r"has an unreadable unet/"):
         load(model_copy)
+
+
+def test_a_model_path_too_long_for_the_file_system_is_one_line() -> None:
+    from wai_font.model_source import check_model_source
+
+    with pytest.raises(ModelError, match=r"cannot be looked up \(File name too long\); pass --model DIR") as caught:
+        check_model_source("x" * 5000)
+    assert len(str(caught.value)) < 400

@@ -35,6 +35,9 @@ CASES = {
                                                 ["'master.Black'", "axis 'Width'", "does not define"]),
     "source outside its axis": ((BLACK, '<dimension name="Weight" xvalue="1200"/>'),
                                 ["'master.Black'", "Weight=1200", "outside the axis's range 400 to 900"]),
+    # Found by the fuzzer: an instance at -inf made designspaceLib's writer raise OverflowError.
+    "an instance at minus infinity": (('<dimension name="Weight" xvalue="700"/>', '<dimension name="Weight" xvalue="-inf"/>'),
+                                      ["instance 'instance.Bold'", "Weight=-inf", "outside the axis's range"]),
     "a format from the future": (('format="5.0"', 'format="99.0"'), ["format 99.0", "up to 5.1"]),
     # varLib: "Invalid axis values" (nan) and "mapping output values must be in ascending order."
     "avar to NaN": (("<labels>", '<map input="400" output="nan"/><map input="900" output="900"/><labels>'),

@@ -132,8 +132,8 @@ NEWEST_FORMAT = (5, 1)
 def _check_document(path: Path, document: DesignSpaceDocument) -> None:
     """Refuse, on one line, what varLib would refuse when the designspace is compiled.
 
-    Axes of finite values with minimum <= default <= maximum and an ascending ``map``; every source
-    located on the document's axes only, inside their ranges, and one source only at the default
+    Axes of finite values with minimum <= default <= maximum and an ascending ``map``; every source and
+    instance located on the document's axes only, inside their ranges, and one source only at the default
     (varLib's ``load_designspace`` checks the same before it builds a font); a format no newer than
     designspaceLib's.
     """
@@ -161,16 +161,18 @@ def _check_document(path: Path, document: DesignSpaceDocument) -> None:
             )
     axes = {axis.name: axis for axis in document.axes}
     # designspaceLib drops a dimension on an undefined axis with a log line; the file still says it.
-    for source in ElementTree.parse(path).getroot().iterfind("sources/source"):
+    root = ElementTree.parse(path).getroot()
+    for source in [*root.iterfind("sources/source"), *root.iterfind("instances/instance")]:
         for dimension in source.iterfind("location/dimension"):
             if dimension.get("name") not in axes:
                 label = source.get("name") or source.get("filename") or "(unnamed)"
                 raise InputFontError(
-                    f"{path}: source {label!r} lies on the axis {dimension.get('name')!r}, which the document does "
-                    "not define; add the axis or remove that dimension."
+                    f"{path}: {source.tag} {label!r} lies on the axis {dimension.get('name')!r}, which the document "
+                    "does not define; add the axis or remove that dimension."
                 )
     at_default = []
-    for source in document.sources:
+    for source in [*document.sources, *document.instances]:
+        kind = "source" if isinstance(source, SourceDescriptor) else "instance"
         label = source.name or source.filename or "(unnamed)"
         location = source.getFullDesignLocation(document)
         for name, value in location.items():
@@ -180,10 +182,10 @@ def _check_document(path: Path, document: DesignSpaceDocument) -> None:
                 math.isfinite(user) and axis.minimum <= user <= axis.maximum
             ):
                 raise InputFontError(
-                    f"{path}: source {label!r} lies at {name}={user:g}, outside the axis's range "
-                    f"{axis.minimum:g} to {axis.maximum:g}; move the source or widen the axis."
+                    f"{path}: {kind} {label!r} lies at {name}={user:g}, outside the axis's range "
+                    f"{axis.minimum:g} to {axis.maximum:g}; move the {kind} or widen the axis."
                 )
-        if source.layerName is None and all(
+        if kind == "source" and source.layerName is None and all(
             location[axis.name] == axis.map_forward(axis.default) for axis in document.axes
             if not isinstance(axis, DiscreteAxisDescriptor)
         ):
