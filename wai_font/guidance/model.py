@@ -162,6 +162,12 @@ def _load(folder: Path, name: str, pickled: tuple[str, ...], *, device: torch.de
     # The Rust tokenizers library reports a tokenizer.json of the wrong shape as a bare Exception.
     tokenizer = _load_part(CLIPTokenizer, folder, name, "tokenizer", also=(Exception,))
     scheduler = _load_part(DDPMScheduler, folder, name, "scheduler")
+    positions = text_encoder.config.max_position_embeddings
+    if not 1 <= tokenizer.model_max_length <= positions:  # without tokenizer_config.json it is 10**30
+        raise ModelError(f"{name} has an unreadable tokenizer/ (it pads prompts to {tokenizer.model_max_length:.3g} "
+                         f"tokens, the text encoder reads at most {positions}: is tokenizer_config.json missing?); "
+                         f"replace it with a complete copy, or pass --model DIR pointing at {FOLDER_HINT}, or a hub "
+                         f"id such as {DEFAULT_MODEL}.")
     for subfolder, network in (("unet", unet), ("vae", vae), ("text_encoder", text_encoder)):
         if any(parameter.is_meta for parameter in network.parameters()):  # weights that lack what the config needs
             raise ModelError(f"{name} has an unreadable {subfolder}/ (its weights lack parameters its config asks "
