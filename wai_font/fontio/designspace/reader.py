@@ -142,6 +142,12 @@ def _check_document(path: Path, document: DesignSpaceDocument) -> None:
             f"{path} is designspace format {document.formatVersion}; wai-font (fontTools.designspaceLib) reads formats "
             f"up to {'.'.join(map(str, NEWEST_FORMAT))}: save it in an older format."
         )
+    _check_axes(path, document)
+    _check_locations(path, document)
+
+
+def _check_axes(path: Path, document: DesignSpaceDocument) -> None:
+    """Step: continuous axes of finite values, minimum <= default <= maximum, a finite ascending map."""
     for axis in document.axes:
         if isinstance(axis, DiscreteAxisDescriptor):
             continue
@@ -159,6 +165,10 @@ def _check_document(path: Path, document: DesignSpaceDocument) -> None:
                 f"{path}: axis {axis.name!r} maps its input values to outputs in descending order somewhere; "
                 "a <map> must keep the order of the values (varLib refuses it)."
             )
+
+
+def _check_locations(path: Path, document: DesignSpaceDocument) -> None:
+    """Step: sources and instances on the document's axes only, inside their ranges; one source at the default."""
     axes = {axis.name: axis for axis in document.axes}
     # designspaceLib drops a dimension on an undefined axis with a log line; the file still says it.
     root = ElementTree.parse(path).getroot()
