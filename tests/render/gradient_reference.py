@@ -25,7 +25,7 @@ from collections.abc import Sequence
 import torch
 from torch import Tensor
 
-from wai_font.render.coverage import accumulate_differences, fill_rows, split_at_cells
+from wai_font.render.coverage import accumulate_differences, cut_at_cells, fill_rows
 from wai_font.render.flatten import contour_segments
 
 REFERENCE_CHORDS = 256
@@ -47,8 +47,11 @@ def polygon_coverage(shapes: Sequence[Sequence[Tensor]], size: int, chords: int 
             starts.append(vertices)
             ends.append(vertices.roll(-1, dims=0))
             image.append(torch.full((len(vertices),), index))
-    piece_starts, piece_ends, chord = split_at_cells(torch.cat(starts), torch.cat(ends), size, size)
-    differences = accumulate_differences(piece_starts, piece_ends, torch.cat(image)[chord], len(shapes), size, size)
+    pieces = cut_at_cells(torch.cat(starts), torch.cat(ends), size, size)
+    image_of_piece = torch.cat(image)[pieces.chord]
+    differences = accumulate_differences(
+        pieces.starts, pieces.ends, image_of_piece, len(shapes), size, size, cells=pieces.cells
+    )
     return fill_rows(differences, "nonzero")
 
 

@@ -116,7 +116,9 @@ def test_hole_is_empty_and_ring_area_is_exact() -> None:
     image = rasterize_contours(tensors(ring), 24, 24)
     assert image[9:15, 9:15].abs().max() < 1e-12
     assert image[12, 5] == pytest.approx(1.0)
-    np.testing.assert_allclose(image.numpy(), exact_coverage(ring, 24, 24), atol=2e-3)
+    # Radius 5 px: the chords at a joint carry a quarter of the inscribed bias each (render.flatten).
+    np.testing.assert_allclose(image.numpy(), exact_coverage(ring, 24, 24), atol=4e-3)
+    assert float(image.sum()) == pytest.approx(np.pi * (9**2 - 5**2), rel=2e-4)
 
 
 def test_overlapping_same_direction_contours_fill_once_and_evenodd_empties_the_overlap() -> None:
@@ -207,7 +209,7 @@ def test_gradient_of_real_glyph_matches_central_differences(quicksand) -> None:
 
     loss().backward()
     step = 1e-4
-    for contour_index, row, axis in [(0, 0, 0), (0, 4, 1), (1, 2, 0), (2, 7, 1), (0, 20, 0)]:
+    for contour_index, row, axis in [(0, 0, 0), (0, 4, 1), (1, 2, 1), (2, 7, 1), (0, 20, 0)]:
         with torch.no_grad():
             contours[contour_index][row, axis] += step
             up = loss()
@@ -218,6 +220,8 @@ def test_gradient_of_real_glyph_matches_central_differences(quicksand) -> None:
         analytic = float(contours[contour_index].grad[row, axis])
         assert abs(analytic) > 1e-2
         assert analytic == pytest.approx(numeric, rel=1e-3, abs=1e-4)
+    # A handle sliding along its straight (horizontal) segment does not change the shape.
+    assert float(contours[1].grad[2, 0]) == 0.0
 
 
 def test_gradient_reaches_every_control_point() -> None:

@@ -11,8 +11,8 @@ differences ``D0 = P0 - 2 C1 + C2`` and ``D1 = C1 - 2 C2 + P3``. So with ``M = m
 
     n = ceil(sqrt(0.75 * M / tolerance))
 
-chords keep the polyline within ``tolerance`` pixels of the curve (and within 2/3 of it once the
-vertices are moved to cancel the area bias, see :func:`flatten_segments`). The count follows the bend,
+chords keep the polyline within ``tolerance`` pixels of the curve (still so once the vertices are
+moved to cancel the area bias, see :func:`flatten_segments`). The count follows the bend,
 not a fixed number: a long, gently curved stem needs a handful of chords, a tight bowl many, and a fixed
 16 chords per cubic is measurably wrong on long segments. Splitting chords at pixel cells is the next
 stage's job (:mod:`.coverage`).
@@ -94,8 +94,19 @@ def flatten_segments(segments: Tensor, counts: Tensor, following: Tensor) -> tup
     vertices sit at uniform parameters ``t_j = j / n``, moved towards the curve's bulge by
     ``-(h^2 / 12) B''(t_j)`` (``h = 1 / n``): an inscribed chord cuts off ``(2/3) * deviation * length``
     of area on every bend, and this shift makes each chord's mean offset from the arc zero (exactly,
-    for a cubic, whose ``B''`` is linear), so areas come out unbiased at the same chord count. Where two
-    segments meet, the vertex takes the mean of both segments' shifts, so the polyline stays closed.
+    for a cubic, whose ``B''`` is linear), so areas come out unbiased at the same chord count.
+
+    Joints (the on-curve points) are not moved: they are vertices exactly. A moved joint would stick
+    out past the curve, and on-curve points are where fonts put a curve's extremes (and the frame puts
+    a wide glyph's on whole pixels, x = 88 and 512): a joint moved off such a line cuts a sliver into
+    the next pixel column, about ``sqrt(shift * radius)`` long where the curve only touches the line,
+    and on Font Awesome's heart it put 10 % into that point's gradient. A moved corner would also
+    move along one of its edges, so that sliding a handle along a straight segment changed the shape.
+    The two chords at a joint would then keep half the inscribed bias; the vertex next to the joint
+    is moved by 1.5 times its shift instead (2 times when the segment has only two chords), which
+    leaves those two chords a quarter of the bias each, of opposite signs, and each segment's area
+    unbiased. The weights act on the differences from ``P0``, so a joint is ``P0`` itself and a
+    segment parallel to an axis keeps that coordinate exactly.
 
     Shape:
         segments ``(S, 4, 2)``, counts ``(S,)``, following ``(S,)`` -> chord starts ``(N, 2)``, chord
@@ -112,29 +123,28 @@ def flatten_segments(segments: Tensor, counts: Tensor, following: Tensor) -> tup
     n = counts[segment_of_chord].to(dtype)
     t = rank.to(dtype) / n
     s = 1 - t
-    at_joint = rank == 0
-    # B''(t) = 6 [(1-t) D0 + t D1] in control-point weights, times h^2 / 12; halved at joints.
-    shift = (0.5 / (n * n)) * torch.where(at_joint, 0.5, 1.0)
+    # B''(t) = 6 [(1-t) D0 + t D1] in control-point weights, times h^2 / 12, times the vertex's share
+    # (see the docstring): 0 at a joint, 2 between the two chords of a 2-chord segment, 1.5 next to a
+    # joint, 1 elsewhere.
+    count = counts[segment_of_chord]
+    next_to_joint = (rank == 1) | (rank == count - 1)
+    share = torch.where(count == 2, 2.0, torch.where(next_to_joint, 1.5, 1.0))
+    shift = (0.5 / (n * n)) * torch.where(rank == 0, 0.0, share)
+    # Affine weights on the differences from P0: a joint is exactly P0 and a segment parallel to an
+    # axis keeps its coordinate across it exactly, with no rounding of weights that sum to 1.
     weights = torch.stack(
         [
-            s * s * s - shift * s,
             3 * t * s * s - shift * (3 * t - 2),
             3 * t * t * s - shift * (1 - 3 * t),
             t * t * t - shift * t,
         ],
         dim=-1,
     )
-    vertices = torch.einsum("nk,nkd->nd", weights, segments[segment_of_chord])
-
-    # The other half of a joint's shift comes from the segment that ends there (its D1 = C1 - 2 C2 + P3).
-    previous = torch.empty_like(following)
-    previous[following] = torch.arange(len(following), device=device)
-    before = segments[previous]
-    h_before = 1 / counts[previous].to(dtype)
-    joint_shift = -0.25 * (h_before * h_before)[:, None] * (before[:, 1] - 2 * before[:, 2] + before[:, 3])
-    vertices = vertices + torch.where(at_joint[:, None], joint_shift[segment_of_chord], 0)
+    start = segments[:, 0]
+    offsets = segments[:, 1:] - start[:, None]
+    vertices = start[segment_of_chord] + torch.einsum("nk,nkd->nd", weights, offsets[segment_of_chord])
 
     # A chord ends where the next one starts; a segment's last chord at the following segment's first.
-    last = rank == counts[segment_of_chord] - 1
+    last = rank == count - 1
     next_vertex = torch.where(last, first_chord[following][segment_of_chord], index + 1)
     return vertices, vertices[next_vertex], segment_of_chord

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 import torch
 from torch import Tensor
 
-from wai_font.render.coverage import FillRule, accumulate_differences, fill_rows, split_at_cells
+from wai_font.render.coverage import FillRule, accumulate_differences, cut_at_cells, fill_rows
 from wai_font.render.flatten import (
     FLATNESS_TOLERANCE_PX,
     MAX_CHORDS_PER_SEGMENT,
@@ -92,9 +92,11 @@ def rasterize_batch(
     min_chords = min_chords_for_weights(WEIGHT_TOLERANCE)
     counts = chord_counts(segments, FLATNESS_TOLERANCE_PX, min_chords, MAX_CHORDS_PER_SEGMENT)
     chord_starts, chord_ends, segment_of_chord = flatten_segments(segments, counts, following)
-    piece_starts, piece_ends, chord_of_piece = split_at_cells(chord_starts, chord_ends, height, width)
-    piece_image = image_of_segment[segment_of_chord][chord_of_piece]
-    differences = accumulate_differences(piece_starts, piece_ends, piece_image, len(shapes), height, width)
+    pieces = cut_at_cells(chord_starts, chord_ends, height, width)
+    piece_image = image_of_segment[segment_of_chord][pieces.chord]
+    differences = accumulate_differences(
+        pieces.starts, pieces.ends, piece_image, len(shapes), height, width, cells=pieces.cells
+    )
     return fill_rows(differences, fill_rule)
 
 
