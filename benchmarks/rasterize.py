@@ -3,43 +3,93 @@
 Run by hand from the repository root::
 
     .venv/bin/python benchmarks/rasterize.py [--threads 1,2] [--repeats 50] [--skip-accuracy]
+        [--compare REV]
+
+``--compare REV`` loads ``wai_font/render`` as it was at git revision REV into the same process, as a
+package of its own, and measures it beside the working tree's: the timings interleave the two (A, B,
+B, A, ...) on the same inputs, so that load on a shared machine falls on both alike, and the accuracy
+table gets a row for each.
+
+Speed cases: Quicksand B with its cubics split at t = 0.5 (longest first) until it has 40 segments,
+that is 120 control points, the optimiser's load for a capital, placed in the box (120, 120)-(480,
+480); Liberation Sans Bold B framed and subdivided exactly as the optimiser starts from it (when the
+Debian font is installed); and the word "Bear", as a batch of four glyphs on four canvases and as one
+shape with four glyphs side by side on one canvas. Backward is timed for the loss
+``(image * weights).sum()`` with fixed random weights. The table gives the median over the repeats in
+milliseconds, and forward + backward per glyph.
 
 Accuracy, on glyphs framed and subdivided as the optimiser starts from them (Quicksand B and N: long
-straight stems; Cantarell Q: a diagonal tail; Quicksand and Cantarell g: lowercase with corners):
-coverage against exact shapely areas (mean error over all pixels, mean over edge pixels), and the
-gradient of a pixel loss against full central finite differences of exact coverage (cosine, relative
-error; tests/render/gradient_reference.py), both off the pixel grid and as framed (where grid-aligned
-edges make the exact image non-differentiable; see that module). The finite differences take about
-15 s per glyph.
+straight stems; Cantarell Q: a diagonal tail; Quicksand and Cantarell g: lowercase with corners; and
+issue 19's five: Liberation Sans Bold B, Roboto Black B, Roboto Thin B, Noto Serif &, Font Awesome
+heart, from Debian packages), the gradient of a pixel loss against finite differences of exact
+coverage (tests/render/gradient_reference.py):
 
-Cases: Quicksand B with its cubics split at t = 0.5 (longest first) until it has 40 segments, that
-is 120 control points, the optimiser's load for a capital; and the word "Bear", as a batch of four
-glyphs on four canvases and as one shape with four glyphs side by side on one canvas. Backward is
-timed for the loss ``(image * weights).sum()`` with fixed random weights. The table gives the median
-over the repeats in milliseconds, and forward + backward per glyph.
+- as framed, where points and edges lie on pixel lines and the exact image has kinks: the share of
+  coordinates that lie between their forward and backward differences (within 2 % of their magnitude
+  plus 0.1 % of the differences' RMS) and the cosine to the nearest such gradient;
+- off the grid (the glyph moved by (0.37, 0.29) px): cosine and relative error against central
+  differences;
+- coverage against exact shapely areas as framed: mean error over edge pixels (float32).
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
+from types import ModuleType
 
 import numpy as np
 import torch
 
 from wai_font.fontio import open_font, read_glyph
 from wai_font.geometry import Outline, subdivide
-from wai_font.render import rasterize_batch, rasterize_contours
 
 ROOT = Path(__file__).resolve().parents[1]
 FONT = ROOT / "sample_fonts" / "Quicksand-Regular.ttf"
 SIZE = 600
-ACCURACY_CASES = [("Quicksand-Regular.ttf", "B"), ("Quicksand-Regular.ttf", "N"), ("Quicksand-Regular.ttf", "g"),
-                  ("Cantarell-Regular.otf", "Q"), ("Cantarell-Regular.otf", "g")]
+DEBIAN = Path("/usr/share/fonts/truetype")
+ACCURACY_CASES = [
+    ("Quicksand B", ROOT / "sample_fonts" / "Quicksand-Regular.ttf", "B"),
+    ("Quicksand N", ROOT / "sample_fonts" / "Quicksand-Regular.ttf", "N"),
+    ("Quicksand g", ROOT / "sample_fonts" / "Quicksand-Regular.ttf", "g"),
+    ("Cantarell Q", ROOT / "sample_fonts" / "Cantarell-Regular.otf", "Q"),
+    ("Cantarell g", ROOT / "sample_fonts" / "Cantarell-Regular.otf", "g"),
+    ("Liberation Sans Bold B", DEBIAN / "liberation2" / "LiberationSans-Bold.ttf", "B"),
+    ("Roboto Black B", DEBIAN / "roboto" / "unhinted" / "RobotoTTF" / "Roboto-Black.ttf", "B"),
+    ("Roboto Thin B", DEBIAN / "roboto" / "unhinted" / "RobotoTTF" / "Roboto-Thin.ttf", "B"),
+    ("Noto Serif &", DEBIAN / "noto" / "NotoSerif-Regular.ttf", "ampersand"),
+    ("Font Awesome heart", DEBIAN / "font-awesome" / "fontawesome-webfont.ttf", "heart"),
+]
+OFF_GRID = (0.37, 0.29)
+
+
+def render_at(revision: str) -> ModuleType:
+    """``wai_font/render`` at a git revision, imported as a separate package (for A/B in one process)."""
+    package = "_render_" + subprocess.run(
+        ["git", "-C", str(ROOT), "rev-parse", "--short", revision], capture_output=True, text=True, check=True
+    ).stdout.strip()
+    folder = Path(tempfile.mkdtemp()) / package
+    folder.mkdir()
+    listing = subprocess.run(
+        ["git", "-C", str(ROOT), "ls-tree", "--name-only", f"{revision}:wai_font/render"],
+        capture_output=True, text=True, check=True,
+    ).stdout.split()
+    for name in listing:
+        if name.endswith(".py"):
+            source = subprocess.run(
+                ["git", "-C", str(ROOT), "show", f"{revision}:wai_font/render/{name}"],
+                capture_output=True, text=True, check=True,
+            ).stdout
+            (folder / name).write_text(source.replace("wai_font.render", package))
+    sys.path.insert(0, str(folder.parent))
+    return importlib.import_module(package)
 
 
 def glyph_contours(name: str) -> list[np.ndarray]:
@@ -69,54 +119,72 @@ def place(glyphs: list[list[np.ndarray]], box: tuple[float, float, float, float]
     ]
 
 
-def time_case(shapes: list[list[np.ndarray]], device: str, repeats: int) -> tuple[float, float]:
-    """Median forward and backward milliseconds of one ``rasterize_batch`` call on ``shapes``."""
+def time_cases(renderers: list[ModuleType], shapes: list[list[np.ndarray]], device: str, repeats: int):
+    """Median forward and backward milliseconds of one ``rasterize_batch`` call per renderer, interleaved."""
     contours = [[torch.tensor(c, dtype=torch.float32, device=device, requires_grad=True) for c in s] for s in shapes]
     weights = torch.rand(len(shapes), SIZE, SIZE, generator=torch.Generator().manual_seed(0)).to(device)
-    forward, backward = [], []
+    forward = [[] for _ in renderers]
+    backward = [[] for _ in renderers]
+
+    def sync() -> None:
+        if device == "cuda":
+            torch.cuda.synchronize()
+
     for step in range(repeats + 5):
-        if device == "cuda":
-            torch.cuda.synchronize()
-        start = time.perf_counter()
-        image = rasterize_batch(contours, SIZE, SIZE)
-        if device == "cuda":
-            torch.cuda.synchronize()
-        middle = time.perf_counter()
-        (image * weights).sum().backward()
-        if device == "cuda":
-            torch.cuda.synchronize()
-        end = time.perf_counter()
-        if step >= 5:
-            forward.append(middle - start)
-            backward.append(end - middle)
-    return 1e3 * statistics.median(forward), 1e3 * statistics.median(backward)
+        order = range(len(renderers)) if step % 2 == 0 else reversed(range(len(renderers)))
+        for which in order:
+            sync()
+            start = time.perf_counter()
+            image = renderers[which].rasterize_batch(contours, SIZE, SIZE)
+            sync()
+            middle = time.perf_counter()
+            (image * weights).sum().backward()
+            sync()
+            end = time.perf_counter()
+            if step >= 5:
+                forward[which].append(middle - start)
+                backward[which].append(end - middle)
+    return [(1e3 * statistics.median(f), 1e3 * statistics.median(b)) for f, b in zip(forward, backward)]
 
 
-def accuracy_rows() -> list[str]:
-    """Coverage and gradient error of each accuracy case, one table row each."""
+def accuracy_rows(renderers: dict[str, ModuleType]) -> list[str]:
+    """Gradient and coverage error of each accuracy case and renderer, one table row each."""
     sys.path.insert(0, str(ROOT))  # the yardsticks live with the tests
     from tests.render.glyphs import optimiser_glyph
     from tests.render.gradient_reference import (
-        OFF_GRID_PX, agreement, finite_difference_gradient, pixel_loss, target_image)
+        agreement, one_sided_agreement, one_sided_differences, pixel_loss, target_image)
     from tests.render.reference import exact_coverage
 
+    def gradient(renderer: ModuleType, contours, target, dtype) -> torch.Tensor:
+        leaves = [c.detach().to(dtype).clone().requires_grad_(True) for c in contours]
+        pixel_loss(renderer.rasterize_contours(leaves, SIZE, SIZE), target.to(dtype)).backward()
+        return torch.cat([c.grad.reshape(-1) for c in leaves]).double()
+
     rows = []
-    for font_name, glyph in ACCURACY_CASES:
-        cells = [f"{Path(font_name).stem.split('-')[0]} {glyph}"]
-        for offset in (OFF_GRID_PX, (0.0, 0.0)):
-            contours = optimiser_glyph(ROOT / "sample_fonts" / font_name, glyph, offset)
-            target = target_image(contours, SIZE)
-            leaves = [c.clone().requires_grad_(True) for c in contours]
-            image = rasterize_contours(leaves, SIZE, SIZE)
-            pixel_loss(image, target).backward()
-            gradient = torch.cat([c.grad.reshape(-1) for c in leaves])
-            if offset != (0.0, 0.0):
-                exact = exact_coverage([c.numpy() for c in contours], SIZE, SIZE)
-                error = np.abs(image.detach().numpy() - exact)
-                cells += [f"{error.mean():.1e}", f"{100 * error[(exact > 0) & (exact < 1)].mean():.3f}%"]
-            cosine, relative = agreement(gradient, finite_difference_gradient(contours, target))
+    for label, path, glyph in ACCURACY_CASES:
+        if not path.exists():
+            rows.append(f"{label} | (not installed: {path})")
+            continue
+        framed = optimiser_glyph(path, glyph)
+        framed_target = target_image(framed, SIZE)
+        framed_differences = one_sided_differences(framed, framed_target)
+        moved = optimiser_glyph(path, glyph, OFF_GRID)
+        moved_target = target_image(moved, SIZE)
+        forward, backward = one_sided_differences(moved, moved_target)
+        exact = exact_coverage([c.numpy() for c in framed], SIZE, SIZE)
+        edge = (exact > 0) & (exact < 1)
+        for version, renderer in renderers.items():
+            cells = [label, version]
+            for dtype in (torch.float32, torch.float64):
+                within, cosine, _ = one_sided_agreement(
+                    gradient(renderer, framed, framed_target, dtype), *framed_differences)
+                cells += [f"{cosine:.6f}", f"{100 * within:.1f}%"]
+            cosine, relative = agreement(gradient(renderer, moved, moved_target, torch.float32), (forward + backward) / 2)
             cells += [f"{cosine:.6f}", f"{100 * relative:.2f}%"]
-        rows.append(" | ".join(cells))
+            with torch.no_grad():
+                image = renderer.rasterize_contours([c.float() for c in framed], SIZE, SIZE).double().numpy()
+            cells.append(f"{100 * np.abs(image - exact)[edge].mean():.3f}%")
+            rows.append(" | ".join(cells))
     return rows
 
 
@@ -125,31 +193,48 @@ def main() -> None:
     parser.add_argument("--threads", default="1,2", help="comma-separated CPU thread counts (torch.set_num_threads)")
     parser.add_argument("--repeats", type=int, default=50, help="timed repeats per case")
     parser.add_argument("--skip-accuracy", action="store_true", help="speed only")
+    parser.add_argument("--compare", metavar="REV", help="also measure wai_font/render at this git revision")
     args = parser.parse_args()
 
+    import wai_font.render as current
+
+    renderers = {"working tree": current}
+    if args.compare:
+        renderers = {args.compare: render_at(args.compare), **renderers}
     capital = split_longest(glyph_contours("B"), 40)
     word = [glyph_contours(name) for name in ("B", "e", "a", "r")]
     word = [split_longest(g, 40) for g in word]
-    cases = {
-        "B, 40 segments (120 points)": (place([capital], (120, 120, 480, 480)), 1),
-        "Bear, batch of 4 canvases": ([place([g], (120, 120, 480, 480))[0] for g in word], 4),
-        "Bear, one shape on one canvas": ([sum(place(word, (20, 200, 580, 400)), [])], 4),
-    }
+    cases = {"B, 40 segments (120 points)": (place([capital], (120, 120, 480, 480)), 1)}
+    framed_font = ACCURACY_CASES[5][1]
+    if framed_font.exists():
+        sys.path.insert(0, str(ROOT))
+        from tests.render.glyphs import optimiser_glyph
+
+        framed = [c.numpy() for c in optimiser_glyph(framed_font, "B")]
+        cases["Liberation Sans Bold B, framed"] = ([framed], 1)
+    cases["Bear, batch of 4 canvases"] = ([place([g], (120, 120, 480, 480))[0] for g in word], 4)
+    cases["Bear, one shape on one canvas"] = ([sum(place(word, (20, 200, 580, 400)), [])], 4)
     devices = ["cpu"] + (["cuda"] if torch.cuda.is_available() else [])
     policy = os.environ.get("OMP_WAIT_POLICY", "unset")
     print(f"torch {torch.__version__}, {SIZE}x{SIZE}, float32, median of {args.repeats}, OMP_WAIT_POLICY={policy}")
-    print(f"{'case':32} {'device':6} {'threads':>7} {'forward ms':>10} {'backward ms':>11} {'f+b per glyph ms':>17}")
+    names = list(renderers)
+    print(f"{'case':32} {'device':6} {'threads':>7} {'version':>14} {'forward ms':>10} {'backward ms':>11} "
+          f"{'f+b per glyph ms':>17}")
     for threads in (int(t) for t in args.threads.split(",")):
         torch.set_num_threads(threads)
         for device in devices:
             for name, (shapes, glyph_count) in cases.items():
-                forward, backward = time_case(shapes, device, args.repeats)
-                print(f"{name:32} {device:6} {threads:7} {forward:10.2f} {backward:11.2f} "
-                      f"{(forward + backward) / glyph_count:17.2f}")
+                timings = time_cases(list(renderers.values()), shapes, device, args.repeats)
+                for version, (forward, backward) in zip(names, timings):
+                    print(f"{name:32} {device:6} {threads:7} {version[:14]:>14} {forward:10.2f} {backward:11.2f} "
+                          f"{(forward + backward) / glyph_count:17.2f}")
+                if len(timings) == 2:
+                    ratio = sum(timings[1]) / sum(timings[0])
+                    print(f"{'':32} {'':6} {'':7} {'ratio':>14} {'':10} {'':11} {ratio:17.3f}")
     if not args.skip_accuracy:
-        print("\nglyph | coverage mean error | edge-pixel error | off-grid gradient cosine | relative error "
-              "| as framed cosine | relative error")
-        for row in accuracy_rows():
+        print("\nglyph | version | as framed, float32: cosine to nearest valid | within one-sided | float64: "
+              "cosine | within | off grid, float32: cosine | relative error | as framed: edge-pixel error")
+        for row in accuracy_rows(renderers):
             print(row)
 
 

@@ -221,7 +221,7 @@ def fill_rule_slope(winding: Tensor, fill_rule: FillRule) -> Tensor:
 
     Away from whole windings it is the plain derivative. At a whole winding (to within
     :func:`winding_tolerance`) it is the slope towards the next smaller magnitude, and at 0 the slope
-    towards the sign of the shape (the sign of its total winding, per image over the last two
+    towards the sign of the shape (the sign of its strongest winding, per image over the last two
     dimensions): under the cell rule a pixel at winding 0 that an edge touches is entered by that
     edge, with the shape's sign, and a full one (winding 1) is left. For a glyph, whose winding is
     0 or 1 everywhere, the coverage is then the same linear function of the winding on either side
@@ -230,22 +230,25 @@ def fill_rule_slope(winding: Tensor, fill_rule: FillRule) -> Tensor:
     Shape:
         winding ``(...)`` -> ``(...)``.
     """
+    if fill_rule not in ("nonzero", "evenodd"):
+        raise ValueError(f"fill_rule must be 'nonzero' or 'evenodd', got {fill_rule!r}")
     tolerance = winding_tolerance(winding.dtype)
     with torch.no_grad():
-        dims = (-2, -1) if winding.ndim >= 2 else tuple(range(winding.ndim))
-        total = winding.sum(dim=dims, keepdim=True)
-        shape_sign = torch.where(total < 0, -1.0, 1.0).to(winding.dtype)
-        sign = torch.sign(winding + tolerance * shape_sign)
-        magnitude = winding.abs()
-        match fill_rule:
-            case "nonzero":
-                return torch.where(magnitude <= 1 + tolerance, sign, 0)
-            case "evenodd":
-                # The unit interval below the magnitude (the one above it at 0): its slope is +-1.
-                interval = (torch.ceil(magnitude - tolerance) - 1).clamp(min=0)
-                return sign * (1 - 2 * torch.remainder(interval, 2))
-            case _:
-                raise ValueError(f"fill_rule must be 'nonzero' or 'evenodd', got {fill_rule!r}")
+        per_image = winding.ndim >= 2
+        images = winding.reshape(-1, winding.shape[-2] * winding.shape[-1]) if per_image else winding.reshape(1, -1)
+        low, high = torch.aminmax(images, dim=1)
+        # Nudging every winding towards the shape's sign gives the 0s (to rounding) that sign.
+        nudge = torch.where(high >= -low, tolerance, -tolerance).to(winding.dtype)
+        nudge = nudge.view(winding.shape[:-2] + (1, 1)) if per_image else nudge.view(())
+        slope = torch.add(winding, nudge).sign_()
+        if fill_rule == "nonzero":
+            # (Comparisons cost more than the arithmetic: only shapes that overlap themselves need them.)
+            if bool((torch.maximum(high, -low) > 1 + tolerance).any()):
+                slope.masked_fill_(winding.abs() > 1 + tolerance, 0)
+            return slope
+        # The unit interval below the magnitude (the one above it at 0): its slope is +-1.
+        interval = (torch.ceil(winding.abs() - tolerance) - 1).clamp(min=0)
+        return slope.mul_(1 - 2 * torch.remainder(interval, 2))
 
 
 def _coverage_values(winding: Tensor, fill_rule: FillRule) -> Tensor:
@@ -297,10 +300,43 @@ def apply_fill_rule(winding: Tensor, fill_rule: FillRule) -> Tensor:
     return _FillRule.apply(winding, fill_rule)
 
 
+class _FillRows(torch.autograd.Function):
+    """Prefix sum along rows, drop the spill-over column, fill rule: one node, so that its backward is
+    the fill rule's slope and a reverse prefix sum (``total - cumsum + x``), without flipping the
+    buffer twice and padding the sliced gradient as the three separate nodes would."""
+
+    @staticmethod
+    def forward(ctx, differences: Tensor, fill_rule: FillRule) -> Tensor:
+        winding = differences.cumsum(dim=-1)
+        ctx.save_for_backward(winding)
+        ctx.save_for_forward(winding)
+        ctx.fill_rule = fill_rule
+        return _coverage_values(winding[..., :-1], fill_rule)
+
+    @staticmethod
+    def backward(ctx, grad: Tensor) -> tuple[Tensor, None]:
+        # The spill-over column has no coverage, so its gradient is 0 and its slope does not matter;
+        # taking the slope of the whole (contiguous) buffer is faster than of its strided part.
+        (winding,) = ctx.saved_tensors
+        padded = torch.nn.functional.pad(grad, (0, 1)).mul_(fill_rule_slope(winding, ctx.fill_rule))
+        reverse = padded.cumsum(dim=-1)
+        torch.sub(padded.sum(dim=-1, keepdim=True), reverse, out=reverse)
+        return reverse.add_(padded), None
+
+    @staticmethod
+    def jvp(ctx, tangent: Tensor, _) -> Tensor:
+        (winding,) = ctx.saved_tensors
+        return (tangent.cumsum(dim=-1) * fill_rule_slope(winding, ctx.fill_rule))[..., :-1]
+
+
 def fill_rows(differences: Tensor, fill_rule: FillRule) -> Tensor:
     """Coverage from per-row winding differences: prefix sum along rows, then the fill rule.
+
+    Its gradient at the fill rule's kinks is :func:`fill_rule_slope`.
 
     Shape:
         differences ``(B, H, W + 1)`` -> ``(B, H, W)``.
     """
-    return apply_fill_rule(differences.cumsum(dim=-1)[..., :-1], fill_rule)
+    if fill_rule not in ("nonzero", "evenodd"):
+        raise ValueError(f"fill_rule must be 'nonzero' or 'evenodd', got {fill_rule!r}")
+    return _FillRows.apply(differences, fill_rule)
