@@ -3,12 +3,13 @@
 Run by hand from the repository root::
 
     .venv/bin/python benchmarks/rasterize.py [--threads 1,2] [--repeats 50] [--skip-accuracy]
-        [--compare REV]
+        [--compare REV[,REV...]]
 
-``--compare REV`` loads ``wai_font/render`` as it was at git revision REV into the same process, as a
-package of its own, and measures it beside the working tree's: the timings interleave the two (A, B,
-B, A, ...) on the same inputs, so that load on a shared machine falls on both alike, and the accuracy
-table gets a row for each.
+``--compare REV`` loads ``wai_font/render`` as it was at git revision REV (or at each of several,
+comma-separated) into the same process, as a package of its own, and measures it beside the working
+tree's: the timings interleave them (A, B, B, A, ...) on the same inputs, so that load on a shared
+machine falls on all alike, each ratio is to the first revision's time, and the accuracy table gets a
+row for each.
 
 Speed cases: Quicksand B with its cubics split at t = 0.5 (longest first) until it has 40 segments,
 that is 120 control points, the optimiser's load for a capital, placed in the box (120, 120)-(480,
@@ -152,7 +153,12 @@ def accuracy_rows(renderers: dict[str, ModuleType]) -> list[str]:
     sys.path.insert(0, str(ROOT))  # the yardsticks live with the tests
     from tests.render.glyphs import optimiser_glyph
     from tests.render.gradient_reference import (
-        agreement, one_sided_agreement, one_sided_differences, pixel_loss, target_image)
+        agreement,
+        one_sided_agreement,
+        one_sided_differences,
+        pixel_loss,
+        target_image,
+    )
     from tests.render.reference import exact_coverage
 
     def gradient(renderer: ModuleType, contours, target, dtype) -> torch.Tensor:
@@ -193,14 +199,14 @@ def main() -> None:
     parser.add_argument("--threads", default="1,2", help="comma-separated CPU thread counts (torch.set_num_threads)")
     parser.add_argument("--repeats", type=int, default=50, help="timed repeats per case")
     parser.add_argument("--skip-accuracy", action="store_true", help="speed only")
-    parser.add_argument("--compare", metavar="REV", help="also measure wai_font/render at this git revision")
+    parser.add_argument("--compare", metavar="REV", help="also measure wai_font/render at these (comma-separated) git revisions")
     args = parser.parse_args()
 
     import wai_font.render as current
 
     renderers = {"working tree": current}
     if args.compare:
-        renderers = {args.compare: render_at(args.compare), **renderers}
+        renderers = {**{rev: render_at(rev) for rev in args.compare.split(",")}, **renderers}
     capital = split_longest(glyph_contours("B"), 40)
     word = [glyph_contours(name) for name in ("B", "e", "a", "r")]
     word = [split_longest(g, 40) for g in word]
@@ -228,9 +234,9 @@ def main() -> None:
                 for version, (forward, backward) in zip(names, timings):
                     print(f"{name:32} {device:6} {threads:7} {version[:14]:>14} {forward:10.2f} {backward:11.2f} "
                           f"{(forward + backward) / glyph_count:17.2f}")
-                if len(timings) == 2:
-                    ratio = sum(timings[1]) / sum(timings[0])
-                    print(f"{'':32} {'':6} {'':7} {'ratio':>14} {'':10} {'':11} {ratio:17.3f}")
+                for version, timing in list(zip(names, timings))[1:]:
+                    ratio = sum(timing) / sum(timings[0])
+                    print(f"{'':32} {'':6} {'':7} {'ratio ' + version[:8]:>14} {'':10} {'':11} {ratio:17.3f}")
     if not args.skip_accuracy:
         print("\nglyph | version | as framed, float32: cosine to nearest valid | within one-sided | float64: "
               "cosine | within | off grid, float32: cosine | relative error | as framed: edge-pixel error")

@@ -112,7 +112,7 @@ def one_sided_images():
 
 def jacobian_columns(render, flat: torch.Tensor) -> list[torch.Tensor]:
     """``d render / d flat[k]`` for every coordinate k, by forward-mode autograd (one pass each)."""
-    import torch.autograd.forward_ad as forward_ad
+    from torch.autograd import forward_ad
 
     columns = []
     for coordinate in range(flat.numel()):

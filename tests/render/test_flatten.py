@@ -69,7 +69,8 @@ def test_min_chords_bound_the_interpolated_bernstein_weights(tolerance) -> None:
 def test_chords_form_a_closed_polyline_near_the_curve() -> None:
     contour = disc((100.0, 100.0), 80.0, segments=5)
     counts, starts, ends, segment_of_chord = flattened(contour)
-    assert starts.shape == ends.shape == (int(counts.sum()), 2)
+    # n uniform chords per segment, its first and last split at a quarter and a half (render.flatten).
+    assert starts.shape == ends.shape == (int((counts + 4).sum()), 2)
     assert segment_of_chord.tolist() == sorted(segment_of_chord.tolist())
     torch.testing.assert_close(ends[:-1], starts[1:])
     torch.testing.assert_close(ends[-1], starts[0])

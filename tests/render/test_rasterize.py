@@ -116,8 +116,7 @@ def test_hole_is_empty_and_ring_area_is_exact() -> None:
     image = rasterize_contours(tensors(ring), 24, 24)
     assert image[9:15, 9:15].abs().max() < 1e-12
     assert image[12, 5] == pytest.approx(1.0)
-    # Radius 5 px: the chords at a joint carry a quarter of the inscribed bias each (render.flatten).
-    np.testing.assert_allclose(image.numpy(), exact_coverage(ring, 24, 24), atol=4e-3)
+    np.testing.assert_allclose(image.numpy(), exact_coverage(ring, 24, 24), atol=2e-3)
     assert float(image.sum()) == pytest.approx(np.pi * (9**2 - 5**2), rel=2e-4)
 
 

@@ -88,10 +88,12 @@ def chord_counts(segments: Tensor, tolerance: float, min_chords: int, max_chords
 
 
 def flatten_segments(segments: Tensor, counts: Tensor, following: Tensor) -> tuple[Tensor, Tensor, Tensor]:
-    """Closed polylines for closed contours: segment ``s`` becomes ``counts[s]`` chords.
+    """Closed polylines for closed contours: segment ``s`` becomes ``counts[s]`` chords, the first and
+    last of them split in three.
 
     ``following[s]`` is the segment after ``s`` in its contour (the first one after the last). Chord
-    vertices sit at uniform parameters ``t_j = j / n``, moved towards the curve's bulge by
+    vertices sit at uniform parameters ``t_j = j / n`` (with ``n = counts[s]``), plus ``h/4`` and
+    ``h/2`` and ``1 - h/2`` and ``1 - h/4`` (see below), moved towards the curve's bulge by
     ``-(h^2 / 12) B''(t_j)`` (``h = 1 / n``): an inscribed chord cuts off ``(2/3) * deviation * length``
     of area on every bend, and this shift makes each chord's mean offset from the arc zero (exactly,
     for a cubic, whose ``B''`` is linear), so areas come out unbiased at the same chord count.
@@ -102,33 +104,49 @@ def flatten_segments(segments: Tensor, counts: Tensor, following: Tensor) -> tup
     the next pixel column, about ``sqrt(shift * radius)`` long where the curve only touches the line,
     and on Font Awesome's heart it put 10 % into that point's gradient. A moved corner would also
     move along one of its edges, so that sliding a handle along a straight segment changed the shape.
-    The two chords at a joint would then keep half the inscribed bias; the vertex next to the joint
-    is moved by 1.5 times its shift instead (2 times when the segment has only two chords), which
-    leaves those two chords a quarter of the bias each, of opposite signs, and each segment's area
-    unbiased. The weights act on the differences from ``P0``, so a joint is ``P0`` itself and a
-    segment parallel to an axis keeps that coordinate exactly.
+    The chord at a joint would then keep half the inscribed bias. So the first and the last uniform
+    chord of each segment are split at a quarter and a half of their parameter length, and the new
+    vertices are moved by 1/8 (at a quarter from the joint) and -1/3 (at a half) of the full shift:
+    the first quarter chord is then unbiased, the next two keep -1/6 and +1/12 of a uniform chord's
+    mean offset from the arc (-1/24 and +1/24 of its area bias), and each segment's area is
+    unbiased. Moving the vertex next to the joint by 1.5 times its shift instead, with no split,
+    leaves +-1/4 of the area bias on whole chords: on a ring of radius 5 px the largest pixel error
+    was 3.3e-3 that way and is 1.1e-3 with the split, as with joints moved. The split costs 5 % more
+    pieces on a framed capital, its time unchanged within noise (docs/rasterizer.md). A segment of one chord (only with fewer than
+    :func:`min_chords_for_weights` allowed: its bend is under the flatness tolerance) stays one chord
+    between its two joints. The weights act on the differences from ``P0``, so a joint is ``P0``
+    itself and a segment parallel to an axis keeps that coordinate exactly.
 
     Shape:
         segments ``(S, 4, 2)``, counts ``(S,)``, following ``(S,)`` -> chord starts ``(N, 2)``, chord
-        ends ``(N, 2)`` and the segment of each chord ``(N,)`` int64, with ``N = counts.sum()``.
+        ends ``(N, 2)`` and the segment of each chord ``(N,)`` int64: ``counts[s] + 4`` chords for
+        each segment of at least two.
     """
     device, dtype = segments.device, segments.dtype
-    num_chords = int(counts.sum())
+    # Each segment's first and last of its n uniform chords are split at a quarter and a half of
+    # their length (see the docstring): n + 4 chords; a one-chord segment stays one.
+    refined = torch.where(counts >= 2, counts + 4, counts)
+    num_chords = int(refined.sum())
     segment_of_chord = torch.repeat_interleave(
-        torch.arange(len(counts), device=device), counts, output_size=num_chords
+        torch.arange(len(counts), device=device), refined, output_size=num_chords
     )
-    first_chord = torch.cumsum(counts, dim=0) - counts
+    first_chord = torch.cumsum(refined, dim=0) - refined
     index = torch.arange(num_chords, device=device)
     rank = index - first_chord[segment_of_chord]
-    n = counts[segment_of_chord].to(dtype)
-    t = rank.to(dtype) / n
+    count = refined[segment_of_chord]
+    uniform = counts[segment_of_chord]
+    n = uniform.to(dtype)
+    # Vertex positions in quarters of a uniform chord: 0, 1, 2, 4, 8, ..., 4(n - 1), 4n - 2, 4n - 1.
+    quarter = torch.where(rank <= 2, rank, 4 * (rank - 2))
+    quarter = torch.where(rank == count - 2, 4 * uniform - 2, quarter)
+    quarter = torch.where(rank == count - 1, 4 * uniform - 1, quarter)
+    quarter = torch.where(uniform == 1, rank, quarter)
+    t = quarter.to(dtype) / (4 * n)
     s = 1 - t
     # B''(t) = 6 [(1-t) D0 + t D1] in control-point weights, times h^2 / 12, times the vertex's share
-    # (see the docstring): 0 at a joint, 2 between the two chords of a 2-chord segment, 1.5 next to a
-    # joint, 1 elsewhere.
-    count = counts[segment_of_chord]
-    next_to_joint = (rank == 1) | (rank == count - 1)
-    share = torch.where(count == 2, 2.0, torch.where(next_to_joint, 1.5, 1.0))
+    # (see the docstring): 0 at a joint, 1/8 at a quarter chord from it, -1/3 at a half, 1 elsewhere.
+    end_distance = torch.minimum(rank, count - rank)
+    share = torch.where(end_distance == 1, 0.125, torch.where(end_distance == 2, -1 / 3, 1.0))
     shift = (0.5 / (n * n)) * torch.where(rank == 0, 0.0, share)
     # Affine weights on the differences from P0: a joint is exactly P0 and a segment parallel to an
     # axis keeps its coordinate across it exactly, with no rounding of weights that sum to 1.
