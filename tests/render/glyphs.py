@@ -75,17 +75,20 @@ def freetype_glyph(font_path: Path, char: str, ppem: int, origin: tuple[int, int
 def optimiser_glyph(font_path: Path, glyph_name: str, offset_px: tuple[float, float] = (0.0, 0.0)):
     """A glyph framed and subdivided exactly as the optimiser starts from it, float64 tensors in canvas px.
 
-    ``fit_frame`` puts the cap height 360 px tall, centred on the 600 px canvas; subdivision gives the
-    paper's point count. ``offset_px`` moves the whole glyph (see tests/render/gradient_reference.py).
+    The pipeline's own steps (``wai_font.pipeline.canvas``): ``fit_frame`` puts the cap height 360 px
+    tall, centred on the default 600 px canvas, and the subdivision to the paper's point count runs in
+    float32 as the optimiser's does (in float64 it can cut other segments, and fewer points land on
+    whole pixels); the float32 points are then widened exactly. ``offset_px`` moves the whole glyph
+    (see tests/render/gradient_reference.py).
     """
     import torch
 
-    from wai_font.geometry import Outline, fit_frame, subdivide, target_point_count
+    from wai_font.optimize import OptimizeConfig
+    from wai_font.pipeline.canvas import glyph_frame, initial_outline
 
     font = open_font(font_path)
     glyph = read_glyph(font, glyph_name)
-    frame = fit_frame(glyph.contours, font.metrics)
-    outline = Outline.from_contours([frame.font_to_canvas(c) for c in glyph.contours], dtype=torch.float64)
-    char = chr(glyph.unicode) if glyph.unicode is not None else None
+    frame = glyph_frame(glyph, font.metrics, OptimizeConfig().canvas_size)
+    outline = initial_outline(glyph, frame, torch.device("cpu"))
     shift = torch.tensor(offset_px, dtype=torch.float64)
-    return [c.detach() + shift for c in subdivide(outline, target_point_count(char, outline)).contours()]
+    return [c.detach().double() + shift for c in outline.contours()]

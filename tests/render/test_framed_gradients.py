@@ -90,15 +90,31 @@ def test_framed_gradient_lies_within_its_one_sided_differences(problems, name, d
     assert cosine >= 0.9999, (name, dtype, cosine)
 
 
+def on_axis_parallel_lines(contours) -> torch.Tensor:
+    """Per flat coordinate: its point and both neighbours share the other coordinate exactly (a point on
+    a horizontal or vertical straight run, whose motion along that axis slides it along the run)."""
+    flags = []
+    for contour in contours:
+        before, after = contour.roll(1, dims=0), contour.roll(-1, dims=0)
+        same = (contour == before) & (contour == after)
+        flags.append(same.flip(-1).reshape(-1))
+    return torch.cat(flags)
+
+
 @pytest.mark.parametrize("name", list(GLYPHS)[:4])
 def test_points_sliding_along_straight_segments_get_exactly_zero(problems, name) -> None:
     contours, target, forward, backward = problems(name, (0.0, 0.0))
     scale = forward.abs().max()
-    sliding = (forward.abs() < 1e-9 * scale) & (backward.abs() < 1e-9 * scale)
+    unchanged = (forward.abs() < 1e-9 * scale) & (backward.abs() < 1e-9 * scale)
+    sliding = unchanged & on_axis_parallel_lines(contours)
     assert sliding.sum() >= 10  # handles and subdivision points on stems, baselines and cap lines
+    # The optimiser subdivides in float32: some points sit one float32 step off their stem, so moving
+    # them along it changes the shape by a rounding error, which is all their gradient may be.
+    near = unchanged & ~sliding
     for dtype in DTYPES.values():
         gradient = rasterizer_gradient(contours, target, dtype)
         assert gradient[sliding].abs().max() <= 1e-12 * scale, (name, dtype)
+        assert (gradient[near].abs() <= 1e-6 * scale).all(), (name, dtype)
 
 
 @pytest.mark.parametrize("dtype", list(DTYPES))
