@@ -236,7 +236,7 @@ def fill_rule_slope(winding: Tensor, fill_rule: FillRule) -> Tensor:
     with torch.no_grad():
         per_image = winding.ndim >= 2
         images = winding.reshape(-1, winding.shape[-2] * winding.shape[-1]) if per_image else winding.reshape(1, -1)
-        low, high = torch.aminmax(images, dim=1)
+        low, high = images.amin(dim=1), images.amax(dim=1)  # (aminmax over a dim is 20x slower on CPU)
         # Nudging every winding towards the shape's sign gives the 0s (to rounding) that sign.
         nudge = torch.where(high >= -low, tolerance, -tolerance).to(winding.dtype)
         nudge = nudge.view(winding.shape[:-2] + (1, 1)) if per_image else nudge.view(())
