@@ -2,7 +2,7 @@
 
 Run by hand from the repository root::
 
-    .venv/bin/python benchmarks/frame_kinks.py [--offset 0.37,0.29]
+    .venv/bin/python benchmarks/frame_kinks.py [--offset 0.37,0.29] [--compare REV]
 
 On issue 19's five glyphs (Debian fonts), framed and subdivided as the optimiser starts from them
 (tests/render/glyphs.py:optimiser_glyph), and the same glyphs moved by ``--offset`` px, the pixel
@@ -17,6 +17,9 @@ coverage, per coordinate. The table gives, per frame:
   side it moves to, and the first-order loss change of that step relative to the best sign step
   (``sum(sign(g) * d) / sum(|d|)``, with ``d`` the difference on the side the step moves to): 1 is
   the steepest sign step there is.
+
+``--compare REV`` adds rows for ``wai_font/render`` as it was at git revision REV (loaded beside the
+working tree's, as benchmarks/rasterize.py does).
 """
 
 from __future__ import annotations
@@ -53,18 +56,25 @@ def first_step(gradient: torch.Tensor, forward: torch.Tensor, backward: torch.Te
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--offset", default="0.37,0.29", help="the moved frame's offset in px, x,y")
+    parser.add_argument("--compare", metavar="REV", help="also measure wai_font/render at this git revision")
     args = parser.parse_args()
     offset = tuple(float(v) for v in args.offset.split(","))
     sys.path.insert(0, str(ROOT))  # the yardsticks live with the tests
+    import wai_font.render
     from tests.render.glyphs import optimiser_glyph
     from tests.render.gradient_reference import (
         one_sided_differences,
         pixel_loss,
         target_image,
     )
-    from wai_font.render import rasterize_contours
 
-    print("glyph | frame | forward vs backward gradient: cosine | Adam's first step: coordinates uphill | "
+    renderers = {"working tree": wai_font.render}
+    if args.compare:
+        sys.path.insert(0, str(ROOT / "benchmarks"))
+        from rasterize import render_at
+
+        renderers = {args.compare: render_at(args.compare), **renderers}
+    print("glyph | frame | version | forward vs backward gradient: cosine | Adam's first step: coordinates uphill | "
           "loss decrease / best sign step")
     for label, path, glyph in GLYPHS:
         if not path.exists():
@@ -74,12 +84,13 @@ def main() -> None:
             contours = optimiser_glyph(path, glyph, shift)
             target = target_image(contours, SIZE)
             forward, backward = one_sided_differences(contours, target)
-            leaves = [c.float().requires_grad_(True) for c in contours]
-            pixel_loss(rasterize_contours(leaves, SIZE, SIZE), target.float()).backward()
-            gradient = torch.cat([c.grad.reshape(-1) for c in leaves]).double()
             cosine = float(torch.nn.functional.cosine_similarity(forward, backward, dim=0))
-            uphill, efficiency = first_step(gradient, forward, backward)
-            print(f"{label} | {frame} | {cosine:.4f} | {100 * uphill:.1f}% | {efficiency:.3f}")
+            for version, renderer in renderers.items():
+                leaves = [c.float().requires_grad_(True) for c in contours]
+                pixel_loss(renderer.rasterize_contours(leaves, SIZE, SIZE), target.float()).backward()
+                gradient = torch.cat([c.grad.reshape(-1) for c in leaves]).double()
+                uphill, efficiency = first_step(gradient, forward, backward)
+                print(f"{label} | {frame} | {version} | {cosine:.4f} | {100 * uphill:.1f}% | {efficiency:.3f}")
 
 
 if __name__ == "__main__":
