@@ -6,9 +6,10 @@ coordinates. There the exact coverage has kinks, so each coordinate of the raste
 compared with its forward and backward differences of exact coverage
 (tests/render/gradient_reference.py): it must lie between them or on one of them. The glyphs are the
 issue's: a bold sans B, a black B, a thin B, a serif ampersand and an icon. Before the fix (float32,
-cosine to the nearest valid gradient / coordinates within): Liberation Sans Bold B 0.85 / 73 %, Roboto
-Black B 0.87 / 75 %, Roboto Thin B 0.98 / 74 %, Noto Serif & 0.996 / 94 %, Font Awesome heart
-0.99998 / 98.7 % (docs/rasterizer.md).
+cosine to the nearest valid gradient / coordinates within): Liberation Sans Bold B 0.847 / 78.8 %,
+Roboto Black B 0.877 / 82.9 %, Roboto Thin B 0.973 / 79.6 %, Noto Serif & 0.996 / 95.9 %, Font
+Awesome heart 0.99998 / 97.4 %; now 100 % within and at least 0.999999 on all five
+(docs/rasterizer.md).
 
 Off the grid (the glyph moved by (0.37, 0.29) px) the gradient is compared with central differences,
 and the coverage with shapely's exact areas.
