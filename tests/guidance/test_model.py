@@ -197,6 +197,7 @@ def _edit_json(path: Path, **changes) -> None:
         ("unet/", lambda m: _edit_json(m / "unet/config.json", block_out_channels="abc")),
         ("unet/", lambda m: _edit_json(m / "unet/config.json", cross_attention_dim=64)),  # weights' shapes differ
         ("text_encoder/", lambda m: _edit_json(m / "text_encoder/config.json", hidden_size=64)),
+        ("text_encoder/", lambda m: _edit_json(m / "text_encoder/config.json", hidden_size="")),  # found by fuzzing
         ("vae/", lambda m: (m / "vae/diffusion_pytorch_model.safetensors").unlink()),
     ],
 )

@@ -183,11 +183,14 @@ def _load_part(loader: Any, folder: Path, name: str, subfolder: str, *,
 
     ``also``: further exception types this loader raises for a damaged file.
     """
+    from huggingface_hub import errors as hub_errors
     from safetensors import SafetensorError
 
+    # transformers checks config fields through the hub's strict dataclasses (hidden_size = "").
+    strict = getattr(hub_errors, "StrictDataclassError", SafetensorError)
     try:
         return loader.from_pretrained(str(folder), subfolder=subfolder, **options)
-    except (*_LOAD_ERRORS, SafetensorError, *also) as error:
+    except (*_LOAD_ERRORS, SafetensorError, strict, *also) as error:
         logger.debug("loading %s/%s failed: %r", folder, subfolder, error)
         raise ModelError(
             f"{name} has an unreadable {subfolder}/ ({_first_line(error)}); replace it with a complete copy, "

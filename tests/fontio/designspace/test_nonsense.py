@@ -38,6 +38,9 @@ CASES = {
     # Found by the fuzzer: an instance at -inf made designspaceLib's writer raise OverflowError.
     "an instance at minus infinity": (('<dimension name="Weight" xvalue="700"/>', '<dimension name="Weight" xvalue="-inf"/>'),
                                       ["instance 'instance.Bold'", "Weight=-inf", "outside the axis's range"]),
+    # Found by the fuzzer: designspaceLib keeps the string and logs it with a format that fails itself.
+    "a location that is no number": ((BLACK, '<dimension name="Weight" xvalue="abc"/>'),
+                                     ["source 'master.Black'", "Weight='abc'", "not a number"]),
     "a format from the future": (('format="5.0"', 'format="99.0"'), ["format 99.0", "up to 5.1"]),
     # varLib: "Invalid axis values" (nan) and "mapping output values must be in ascending order."
     "avar to NaN": (("<labels>", '<map input="400" output="nan"/><map input="900" output="900"/><labels>'),

@@ -19,6 +19,7 @@ dropped in all (:func:`~wai_font.fontio.pens.compatible_contours`), as for a var
 from __future__ import annotations
 
 import errno
+import logging
 import math
 import os
 from pathlib import Path
@@ -56,12 +57,19 @@ def read_document(path: Path) -> DesignSpaceDocument:
     Raises:
         InputFontError: it does not parse, on one line.
     """
+    # designspaceLib logs a value it cannot read with a format that itself fails ("--- Logging error ---"
+    # and a traceback on stderr); what it would say, the checks below say on one line.
+    reader_log = logging.getLogger("fontTools.designspaceLib")
+    level = reader_log.level
+    reader_log.setLevel(logging.CRITICAL)
     try:
         return DesignSpaceDocument.fromfile(os.fspath(path))
     except Exception as error:  # designspaceLib: DesignSpaceDocumentError, ElementTree.ParseError, ValueError, ...
         raise InputFontError(
             f"{path} cannot be read as a designspace: {error_reason(error)}; fix the file or export it again."
         ) from error
+    finally:
+        reader_log.setLevel(level)
 
 
 def _location(document: DesignSpaceDocument, source) -> AxisLocation:
@@ -187,6 +195,11 @@ def _check_locations(path: Path, document: DesignSpaceDocument) -> None:
         location = source.getFullDesignLocation(document)
         for name, value in location.items():
             axis = axes[name]
+            if not isinstance(value, (int, float)):  # designspaceLib keeps what float() refused
+                raise InputFontError(
+                    f"{path}: {kind} {label!r} lies at {name}={str(value)[:40]!r}, which is not a number; fix its "
+                    "<dimension>."
+                )
             user = axis.map_backward(value) if not isinstance(axis, DiscreteAxisDescriptor) else value
             if not isinstance(axis, DiscreteAxisDescriptor) and not (
                 math.isfinite(user) and axis.minimum <= user <= axis.maximum
