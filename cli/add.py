@@ -36,6 +36,9 @@ from wai_font.errors import ConfigError, OutlineFileError
 @click.option("--outline-master", "outline_masters", multiple=True, metavar="AXIS=VALUE[,...]=SVG",
               help="The alternate drawn at another location of a variable font, e.g. wght=900=B.bear.black.svg; "
                    "point-compatible with --outline. Repeatable; with one --glyph.")
+@click.option("--include-root", type=click.Path(path_type=Path, file_okay=False), default=None,
+              help="UFO/designspace: the folder feature-file include()s may reach into [the nearest folder above "
+                   "the source holding .git, else the source's folder].")
 @click.option("--strict", is_flag=True, help="Refuse an input font that OTS (the sanitizer browsers run) rejects, instead of warning.")
 @click.option("--specimen", is_flag=True, help="Also write OUTPUT_STEM.specimen.html beside the output: the alternates in a browser page.")
 def add(
@@ -52,6 +55,7 @@ def add(
     outline_masters: tuple[str, ...],
     strict: bool,
     specimen: bool,
+    include_root: Path | None,
 ) -> None:
     """Add the outline(s) to FONT as alternates reached by a new ssNN and salt."""
     from wai_font.fontio import (check_output_path, default_output_path, inspect_font, open_font, read_glyph,
@@ -69,7 +73,7 @@ def add(
         )
     if outline_masters and len(glyphs) != 1:
         raise ConfigError("--outline-master gives drawings of one alternate: use it with exactly one --glyph.")
-    source = open_font(font, face)
+    source = open_font(font, face, include_root)
     if outline_masters and not source.is_variable:
         raise ConfigError(f"--outline-master needs a variable font or designspace; {source.path.name} is static.")
     alternates = {}

@@ -48,6 +48,9 @@ def deterministic_torch() -> None:
               help="Leave every name record and CFF name as in FONT: only glyphs and features are added (release builds).")
 @click.option("--face", type=click.IntRange(min=0), default=None,
               help="Which font of a .ttc/.otc collection (0-based); the output is that one font.")
+@click.option("--include-root", type=click.Path(path_type=Path, file_okay=False), default=None,
+              help="UFO/designspace: the folder feature-file include()s may reach into [the nearest folder above "
+                   "the source holding .git, else the source's folder].")
 @click.option("--location", "location_text", metavar="AXIS=VALUE[,...]",
               help="Variable font: where the optimiser looks at the glyphs, e.g. wght=700 [the default location]; "
                    "the alternate varies with the base at every location.")
@@ -90,7 +93,7 @@ def deterministic_torch() -> None:
 @click.option("--force", is_flag=True, help="Replace existing output files.")
 @click.option("-q", "--quiet", is_flag=True, help="No progress output (batch use).")
 def build(font: Path, concept: str, word: str | None, glyphs: tuple[str, ...], output: Path | None, family_name: str | None,
-          keep_family: bool, face: int | None, location_text: str | None, vary: str, morph_axis: bool, model: str | None, allow_pickle: bool, steps: int, seed: int, candidates: int, device: str,
+          keep_family: bool, face: int | None, include_root: Path | None, location_text: str | None, vary: str, morph_axis: bool, model: str | None, allow_pickle: bool, steps: int, seed: int, candidates: int, device: str,
           precision: str, preview_dir: Path | None, prompt: str | None, negative_prompt: str, guidance_scale: float,
           lr: float, acap_weight: float, tone_weight: float, augment_fill: float, views: int, simplify_em: float,
           checkpoint_every: int,
@@ -114,7 +117,7 @@ def build(font: Path, concept: str, word: str | None, glyphs: tuple[str, ...], o
 
         location = tuple(sorted(parse_location(location_text).items()))
     checked = BuildConfig(font=font, concept=concept, glyphs=glyphs, output=output, family_name=family_name,
-                          keep_family=keep_family, preview_dir=preview_dir, face=face, model=model or DEFAULT_MODEL, allow_pickle=allow_pickle,
+                          keep_family=keep_family, preview_dir=preview_dir, face=face, include_root=include_root, model=model or DEFAULT_MODEL, allow_pickle=allow_pickle,
                           prompt=prompt, negative_prompt=negative_prompt, seed=seed, candidates=candidates, device=device,
                           precision=precision, force=force, checkpoint_every=checkpoint_every, resume=resume,
                           simplify_em=simplify_em, location=location, vary=vary, morph_axis=morph_axis, word=word,

@@ -18,11 +18,14 @@ import click
 @click.argument("font", type=click.Path(path_type=Path))
 @click.option("--json", "as_json", is_flag=True, help="Print the report as JSON.")
 @click.option("--face", type=click.IntRange(min=0), default=None, help="Which font of a .ttc/.otc collection (0-based).")
-def inspect(font: Path, as_json: bool, face: int | None) -> None:
+@click.option("--include-root", type=click.Path(path_type=Path, file_okay=False), default=None,
+              help="UFO/designspace: the folder feature-file include()s may reach into [the nearest folder above "
+                   "the source holding .git, else the source's folder].")
+def inspect(font: Path, as_json: bool, face: int | None, include_root: Path | None) -> None:
     """Show FONT's format, family, glyph count, features, free stylistic sets and wai-font alternates."""
     from wai_font.fontio import inspect_font, open_font
 
-    info = inspect_font(open_font(font, face))
+    info = inspect_font(open_font(font, face, include_root))
     if as_json:
         click.echo(json.dumps(dataclasses.asdict(info), indent=2))
         return

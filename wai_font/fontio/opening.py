@@ -11,6 +11,7 @@ sentence of its own, and checks the metrics every later stage divides by (:data:
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 from wai_font.errors import InputFontError
@@ -29,20 +30,30 @@ def not_a_font(path: Path, reason: str) -> InputFontError:
     )
 
 
-def open_font(path: str | Path, face: int | None = None) -> FontSource:
+def open_font(path: str | Path, face: int | None = None, include_root: str | Path | None = None) -> FontSource:
     """Open a font and check that its outlines and tables can be read.
 
     Reads .ttf, .otf (CFF, CFF2, CID-keyed CFF), their web wrappers .woff and .woff2, collections
     .ttc/.otc, UFO folders and .designspace documents with their UFO masters. ``face`` picks the font
     of a collection (0-based); a collection of several faces needs it, and the error without it lists
-    the faces.
+    the faces. ``include_root`` (``--include-root``): the folder a UFO's or designspace's feature-file
+    includes may reach into; default the source's project root (:attr:`FontSource.include_root`).
+
+    Raises:
+        InputFontError: the font is missing, of an unknown kind or unusable; ``include_root`` is no folder.
     """
     path = Path(path)
     if not path.exists():
         raise InputFontError(f"{path} does not exist; give the path to a .ttf, .otf or .ufo font.")
+    root = None
+    if include_root is not None:
+        if not Path(include_root).is_dir():
+            raise InputFontError(f"--include-root {include_root} is not a folder; give the folder a source's "
+                                 "feature-file includes may reach into (its repository's root).")
+        root = Path(os.path.realpath(Path(include_root).absolute()))
     handler = format_for_path(path)
     if handler is not None:
-        return handler.open(path, face)
+        return handler.open(path, face, root)
     extension = path.suffix.lower()
     raise InputFontError(
         f"{path} has an unknown extension {extension or '(none)'!r}; wai-font reads {', '.join(supported_extensions())} fonts."

@@ -47,9 +47,10 @@ class FormatHandler:
     (``("ttf", "otf")`` for binary fonts)."""
     extensions: tuple[str, ...]
     """The lower-case path suffixes it opens, in the order messages list them (``.ttf``, ``.ufo``, ...)."""
-    open: Callable[[Path, int | None], FontSource]
-    """``open(path, face)``: the font at ``path`` (which exists), checked; ``face`` is the ``--face`` given
-    (a collection's index), or None. Refuses with one sentence (:class:`wai_font.errors.InputFontError`)."""
+    open: Callable[[Path, int | None, Path | None], FontSource]
+    """``open(path, face, include_root)``: the font at ``path`` (which exists), checked; ``face`` is the
+    ``--face`` given (a collection's index), or None; ``include_root`` the real ``--include-root`` folder
+    (sources' feature-file includes), or None. Refuses with one sentence (:class:`wai_font.errors.InputFontError`)."""
     inspect: Callable[[FontSource], FontInfo]
     """What ``wai-font inspect`` shows about the font."""
     glyph_masters: Callable[[FontSource, str], VaryingOutline]

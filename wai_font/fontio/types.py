@@ -94,6 +94,10 @@ class FontSource:
     """A ``.designspace`` input's document and master UFOs (``ufo`` is then its default master), else None:
     a :class:`wai_font.fontio.designspace.masters.DesignspaceMasters`, typed loosely here because the core
     knows no format."""
+    include_root: Path | None = None
+    """A UFO or designspace source's project root, real: the folder its features' ``include()`` files must lie
+    in (``--include-root``, else the nearest folder above the source holding ``.git``, else the folder of
+    the designspace or of the UFO given alone). None for a binary font."""
 
     @property
     def glyph_names(self) -> list[str]:

@@ -48,6 +48,9 @@ class BuildConfig:
     """Where the SVG, PNG and JSON go; default the output font's directory."""
     face: int | None = None
     """Which font of a collection (.ttc/.otc), 0-based; None for a single font."""
+    include_root: Path | None = None
+    """A UFO or designspace source: the folder its feature-file includes may reach into; None: its project
+    root (the nearest folder above it holding ``.git``, else its folder)."""
     model: str = DEFAULT_MODEL
     """Hub id or local diffusers folder of a Stable Diffusion v1.x model."""
     allow_pickle: bool = False

@@ -39,7 +39,7 @@ def plan_build(config: BuildConfig) -> BuildPlan:
     those created are removed again when a check fails.
     """
     check_family_options(config.family_name, config.keep_family)
-    font = open_font(config.font, config.face)
+    font = open_font(config.font, config.face, config.include_root)
     names = tuple(dict.fromkeys(resolve_glyph(font, spec) for spec in config.glyphs))
     paths = output_paths(font, config, names)
     glyphs = tuple(read_glyph(font, name) for name in names)
@@ -80,7 +80,7 @@ def plan_font(configs: Sequence[BuildConfig]) -> list[BuildPlan]:
 
     ``configs`` share the font and the output; the first one's family options rename the family.
     """
-    font = open_font(configs[0].font, configs[0].face)
+    font = open_font(configs[0].font, configs[0].face, configs[0].include_root)
     info = inspect_font(font)
     new = [c.concept for c in configs if c.concept not in {concept.concept for concept in info.concepts}]
     if len(new) > len(info.free_stylistic_sets):

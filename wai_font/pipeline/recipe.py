@@ -26,10 +26,10 @@ from wai_font.pipeline.job import BuildConfig
 from wai_font.errors import ConfigError, WaiFontError
 from wai_font.files import read_plain_file
 
-_PATHS = ("font", "output", "preview_dir", "cache")
-NOT_A_RECIPE = ("resume", "force", "output", "preview_dir", "cache", "allow_pickle")
+_PATHS = ("font", "output", "preview_dir", "cache", "include_root")
+NOT_A_RECIPE = ("resume", "force", "output", "preview_dir", "cache", "allow_pickle", "include_root")
 """Not taken from a report: how the first run went (a rebuild starts afresh and refuses to overwrite),
-and where it wrote, which cache it trusted and whether it ran pickles. A report received from someone
+and where it wrote, which cache it trusted, whether it ran pickles and which files it let includes read. A report received from someone
 else decides what is optimised, never where files go or what code runs."""
 MAX_REPORT_BYTES = 64 << 20
 """A report holds settings and a few thousand diagnostics; a larger file is not one."""

@@ -60,7 +60,8 @@ def test_include_outside_the_folder_is_refused_unread(work: Path, include: str) 
     _with_features(ufo, "\n" + include.format(secret=work / "secret.fea") + "\n")
     before = {p: digest(p) for p in (ufo, work / "src")}
     line = _one_error(_add(work, "-o", work / "Out.ttf"), 3)
-    assert "outside the folder holding the UFO" in line and "Sample.ufo/features.fea" in line
+    why = "an absolute path" if include.startswith("include({secret}") or "/etc" in include else "outside the project root"
+    assert why in line and "Sample.ufo/features.fea" in line and f"project root {os.path.realpath(work / 'src')}" in line
     assert SECRET not in line and "root:" not in line
     assert not (work / "Out.ttf").exists() and {p: digest(p) for p in before} == before
 
@@ -121,15 +122,17 @@ def test_includes_resolve_against_the_ufo_folder_whatever_the_current_directory(
     assert digest(work / "src" / "Sample.ufo") == before
 
 
-def test_ufo_written_elsewhere_inlines_its_includes(with_include: Path) -> None:
+def test_ufo_written_outside_the_project_copies_its_includes_beside_it(with_include: Path) -> None:
     work = with_include
     (work / "other" / "dir").mkdir(parents=True)
     output = work / "other" / "dir" / "Out.ufo"
     result = _add(work, "-o", output)
     assert result.exit_code == 0, result.output
+    # src/ is the project root (no .git above), so other/dir gets its own copy of the included file, once.
     text = (output / "features.fea").read_text()
-    assert "include(" not in text and "# wai-font: inlined from features/zero.fea" in text
-    assert "sub zero by zero.slash;" in text
+    assert "include(Out-features/features/zero.fea);" in text and "inlined from" not in text
+    copy = work / "other" / "dir" / "Out-features" / "features" / "zero.fea"
+    assert copy.read_bytes() == (work / "src" / "features" / "zero.fea").read_bytes()
     os.chdir(work / "other")  # fontmake from another folder, with the source folder gone
     try:
         shutil.rmtree(work / "src" / "features")

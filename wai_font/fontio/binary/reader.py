@@ -227,8 +227,10 @@ def _open_binary(path: Path, face: int | None) -> FontSource:
     )
 
 
-def open_binary(path: Path, face: int | None) -> FontSource:
+def open_binary(path: Path, face: int | None, include_root: Path | None = None) -> FontSource:
     """The binary font at ``path`` (``face``: which font of a collection), checked as the module docstring says.
+
+    ``include_root`` is for sources (feature-file includes); a binary font has none and ignores it.
 
     Raises:
         InputFontError: a folder, an unreadable or damaged file, a face the file does not have, missing

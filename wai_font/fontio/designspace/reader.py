@@ -38,7 +38,7 @@ from wai_font.fontio.designspace.masters import (
 from wai_font.fontio.glyphs import read_glyph
 from wai_font.fontio.pens import MasterContourPen, compatible_contours
 from wai_font.fontio.types import Axis, AxisLocation, FontSource, MasterOutline, VaryingOutline
-from wai_font.fontio.ufo.includes import one_line
+from wai_font.fontio.ufo.includes import one_line, project_root
 from wai_font.fontio.ufo.reader import open_ufo
 
 
@@ -87,7 +87,7 @@ def _default_location_text(document: DesignSpaceDocument) -> str:
     return ", ".join(f"{axis.tag}={axis.default:g}" for axis in document.axes)
 
 
-def open_designspace(path: Path) -> FontSource:
+def open_designspace(path: Path, include_root: Path | None = None) -> FontSource:
     """Open a ``.designspace`` and its master UFOs as one font (format ``designspace``, the default master's UFO).
 
     Raises:
@@ -100,7 +100,8 @@ def open_designspace(path: Path) -> FontSource:
         raise InputFontError(f"{path} is a folder; a .designspace is an XML file naming UFO masters.")
     document = read_document(path)
     default = _default_source(path, document)
-    masters = _opened_masters(path, document, default)
+    root = include_root if include_root is not None else project_root(path.absolute().parent)
+    masters = _opened_masters(path, document, default, root)
     default_font = masters[0].font
     return FontSource(
         path=path,
@@ -112,6 +113,7 @@ def open_designspace(path: Path) -> FontSource:
         metrics=default_font.metrics,
         ttfont=None,
         ufo=default_font.ufo,
+        include_root=root,
         designspace=DesignspaceMasters(
             tuple(masters),
             tuple((axis.tag, float(axis.minimum), float(axis.default), float(axis.maximum)) for axis in document.axes),
@@ -151,7 +153,8 @@ def _default_source(path: Path, document: DesignSpaceDocument) -> SourceDescript
     return default
 
 
-def _opened_masters(path: Path, document: DesignSpaceDocument, default: SourceDescriptor) -> list[DesignspaceMaster]:
+def _opened_masters(path: Path, document: DesignSpaceDocument, default: SourceDescriptor,
+                    root: Path) -> list[DesignspaceMaster]:
     """Every source as a master, the default first, each UFO opened once however many sources name it.
 
     Raises:
@@ -176,7 +179,7 @@ def _opened_masters(path: Path, document: DesignSpaceDocument, default: SourceDe
             raise InputFontError(f"{path}: source {label!r} is {shown}, not a .ufo; designspace masters must be UFOs.")
         key = os.path.realpath(ufo_path)
         if key not in opened:
-            opened[key] = open_ufo(ufo_path, None)
+            opened[key] = open_ufo(ufo_path, None, root)
         font = opened[key]
         if source.layerName is not None and source.layerName not in font.ufo.layers:
             raise InputFontError(
@@ -254,7 +257,7 @@ def designspace_glyph_masters(font: FontSource, name: str) -> VaryingOutline:
     return VaryingOutline(tuple(outlines))
 
 
-def open_designspace_source(path: Path, face: int | None) -> FontSource:
+def open_designspace_source(path: Path, face: int | None, include_root: Path | None = None) -> FontSource:
     """The designspace at ``path`` (:func:`open_designspace`); a designspace is no collection, so ``face`` must be None.
 
     Raises:
@@ -262,4 +265,4 @@ def open_designspace_source(path: Path, face: int | None) -> FontSource:
     """
     if face is not None:
         raise InputFontError(f"{path} is a designspace, not a collection; leave out --face.")
-    return open_designspace(path)
+    return open_designspace(path, include_root)

@@ -42,9 +42,9 @@ from wai_font.fontio.output import check_output_kind, check_output_path
 from wai_font.fontio.policy import ALTERNATES_LIB_KEY, FEATURE_WRITERS_KEY
 from wai_font.fontio.segments import is_line, reversals, reversed_contour, storable
 from wai_font.fontio.types import FontSource, OutputKind, VaryingOutline, WriteReport
-from wai_font.fontio.ufo.includes import include_root
+from wai_font.fontio.ufo.includes import include_base, read_features, relocate_includes
 from wai_font.fontio.ufo.records import wai_records
-from wai_font.fontio.ufo.writer import fill_alternate, ufo_with_alternates
+from wai_font.fontio.ufo.writer import IncludeMove, feature_copies_folder, fill_alternate, ufo_with_alternates
 
 OUTPUT_KINDS: dict[str, dict[str, OutputKind]] = {"designspace": {".designspace": "designspace"}}
 """A designspace is written as a designspace, beside its new master UFOs (fontmake builds the font from it)."""
@@ -271,11 +271,15 @@ def write_designspace_alternates(
     files = _checked_outputs(font, masters, out, force)
     warnings: list[str] = []
     outlines, points = _master_outlines(font, masters, alternates, warnings)
-    built, report = _master_ufos(masters, files, concept, outlines, family_name, keep_family)
+    move = IncludeMove(include_base(out), feature_copies_folder(out), {})
+    built, report = _master_ufos(masters, files, concept, outlines, family_name, keep_family, move)
+    if move.copies:
+        for source in [Path(font.path)] + [Path(m.font.path) for m in masters.masters]:
+            check_output_path(source, move.folder, force)
     _draw_compatibly(masters, built, report, points)
     _share_default_records(masters, built)
     if not dry_run:
-        _write_family(path, masters, files, built, out, font.family, new_family)
+        _write_family(path, masters, files, built, out, font.family, new_family, move)
     return replace(report, output=str(out), warnings=report.warnings + tuple(warnings))
 
 
@@ -323,12 +327,14 @@ def _master_ufos(
     outlines: Mapping[str, Sequence[Sequence[np.ndarray]]],
     family_name: str | None,
     keep_family: bool,
+    move: IncludeMove,
 ) -> tuple[dict[str, ufoLib2.Font], WriteReport]:
     """Step: the new UFO of every master's UFO, by its real path, and the default master's report.
 
     A UFO some master draws from its default layer is what ``wai-font add`` writes into it
-    (:func:`ufo_with_alternates`, the includes inlined when it moves to another folder); a UFO only layer
-    sources use is copied as it is (its default layer is no master and gets no alternate).
+    (:func:`ufo_with_alternates`, its include paths rewritten to resolve from the output's folder, copies
+    of included files it needs added to ``move``); a UFO only layer sources use is copied as it is (its
+    default layer is no master and gets no alternate), include paths rewritten too.
     """
     built: dict[str, ufoLib2.Font] = {}
     report: WriteReport | None = None
@@ -339,8 +345,7 @@ def _master_ufos(
         target = files[key]
         ufo, master_report = ufo_with_alternates(
             master.font, concept, {base: per_master[index] for base, per_master in outlines.items()}, target,
-            family_name=family_name, keep_family=keep_family,
-            inline_includes=include_root(target) != include_root(Path(master.font.path)),
+            family_name=family_name, keep_family=keep_family, move_includes=move,
         )
         built[key] = ufo
         if report is None:
@@ -350,6 +355,9 @@ def _master_ufos(
         if key not in built:
             # A UFO only layer sources use: its default layer is no master and gets no alternate.
             built[key] = copy.deepcopy(master.font.ufo)
+            features = read_features(master.font.ufo.features.text or "", master.font.ufo.keys(),
+                                     Path(master.font.path), master.font.include_root)
+            built[key].features.text = relocate_includes(features, move.base, move.folder, move.copies)
     return built, report
 
 
@@ -380,8 +388,9 @@ def _share_default_records(masters: DesignspaceMasters, built: Mapping[str, ufoL
 
 
 def _write_family(path: Path, masters: DesignspaceMasters, files: Mapping[str, Path], built: Mapping[str, ufoLib2.Font],
-                  out: Path, old_family: str, new_family: str | None) -> None:
-    """Save the UFOs and the document into a scratch folder beside ``out``, then move them into place."""
+                  out: Path, old_family: str, new_family: str | None, move: IncludeMove) -> None:
+    """Save the UFOs, the copied feature files and the document into a scratch folder beside ``out``, then
+    move them into place."""
     try:
         scratch = Path(tempfile.mkdtemp(dir=out.parent, prefix=f".{out.name}.", suffix=".tmp"))
     except OSError as error:
@@ -392,11 +401,22 @@ def _write_family(path: Path, masters: DesignspaceMasters, files: Mapping[str, P
                 ufo.save(scratch / files[key].name, overwrite=True)
             except (UFOLibError, OSError) as error:
                 raise OutputError(f"ufoLib could not save {files[key]}: {error_reason(error)}; nothing was written.") from error
+        copied = []
+        if move.copies:
+            real = Path(os.path.realpath(move.folder))
+            try:
+                for copy_path, text in move.copies.items():
+                    target = scratch / move.folder.name / os.path.relpath(copy_path, real)
+                    target.parent.mkdir(parents=True, exist_ok=True)
+                    target.write_text(text, encoding="utf-8")
+            except OSError as error:
+                raise OutputError(f"Cannot write {move.folder}: {error.strerror}; nothing was written.") from error
+            copied.append(move.folder)
         document = _new_document(path, masters, files, scratch, old_family, new_family)
         try:
             document.write(scratch / out.name)
         except OSError as error:
             raise OutputError(f"Cannot write {out}: {error.strerror}; nothing was written.") from error
-        _swap_in(scratch, [*(files[key] for key in built), out])
+        _swap_in(scratch, [*copied, *(files[key] for key in built), out])
     finally:
         shutil.rmtree(scratch, ignore_errors=True)

@@ -39,6 +39,7 @@ def compile_ufo(
     *,
     original: ufoLib2.Font | None = None,
     original_path: Path | None = None,
+    include_root: Path | None = None,
 ) -> bytes:
     """``ufo`` compiled in memory by ufo2ft, as fontmake builds a static font: the font file's bytes.
 
@@ -46,7 +47,8 @@ def compile_ufo(
     CFF; overlaps are removed with skia-pathops and glyphs get their production names. Kerning and
     marks reach the alternates through the kerning groups and anchors they inherited. Includes in its
     features.fea resolve against the folder of ``ufo.path`` (or of ``original_path`` for a UFO only
-    in memory) through :func:`read_features`. ``output`` only names the file in an error.
+    in memory) through :func:`read_features`, and must lie in ``include_root`` (default the project root
+    of that folder). ``output`` only names the file in an error.
 
     ``original``: the source the new UFO was made from. When the new UFO does not compile, the
     source is compiled too, so the error says whose fault it is: the source's (it fails as well) or
@@ -54,14 +56,14 @@ def compile_ufo(
     """
     located = Path(ufo.path) if ufo.path is not None else original_path
     try:
-        return _compiled(ufo, kind, located)
+        return _compiled(ufo, kind, located, include_root)
     except _CompileFailure as failure:
         error = failure.error
         if original is None:
             raise OutputError(f"ufo2ft could not compile {output} ({error}); nothing was written.") from failure.__cause__
         source = original_path.name if original_path is not None else "the source UFO"
         try:
-            _compiled(original, kind, original_path)
+            _compiled(original, kind, original_path, include_root)
         except _CompileFailure as source_failure:
             raise OutputError(
                 f"ufo2ft could not compile the new UFO into {output}: {source} itself does not compile "
@@ -81,10 +83,10 @@ class _CompileFailure(Exception):
         self.error = error
 
 
-def _compiled(ufo: ufoLib2.Font, kind: Literal["ttf", "otf"], located: Path | None) -> bytes:
+def _compiled(ufo: ufoLib2.Font, kind: Literal["ttf", "otf"], located: Path | None, root: Path | None) -> bytes:
     import ufo2ft
 
-    features = read_features(ufo.features.text or "", ufo.keys(), located)
+    features = read_features(ufo.features.text or "", ufo.keys(), located, root)
     check_feature_writers(ufo, located.name if located is not None else "the UFO")
     # ufo2ft compiles the inlined text, so it never opens an include file itself; the copy is shallow.
     inlined = copy.copy(ufo)
@@ -97,8 +99,8 @@ def _compiled(ufo: ufoLib2.Font, kind: Literal["ttf", "otf"], located: Path | No
         inlined.info = copy.copy(ufo.info)
         inlined.info.openTypeNamePreferredFamilyName = cff_family
     options = {"removeOverlaps": True, "overlapsBackend": "pathops"}
-    if features.root is not None:
-        options["feaIncludeDir"] = str(features.root)
+    if features.base is not None:
+        options["feaIncludeDir"] = str(features.base)
     try:
         ttfont = ufo2ft.compileTTF(inlined, **options) if kind == "ttf" else ufo2ft.compileOTF(inlined, **options)
         if cff_family is not None:

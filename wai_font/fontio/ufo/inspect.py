@@ -24,7 +24,7 @@ from wai_font.fontio.ufo.records import wai_records
 def inspect_ufo(font: FontSource) -> FontInfo:
     """Describe a UFO source: its features, free stylistic sets and the alternates wai-font added."""
     ufo = font.ufo
-    features = read_features(ufo.features.text or "", ufo.keys(), Path(font.path))
+    features = read_features(ufo.features.text or "", ufo.keys(), Path(font.path), font.include_root)
     records = [r for r in wai_records(ufo, Path(font.path)) if r["name"] in ufo]
     tags = feature_file_tags(features.tree) | record_tags(records) | ({"salt"} if records else set())
     if ufo.kerning:

@@ -15,11 +15,13 @@ from __future__ import annotations
 
 import math
 import os
+from dataclasses import replace
 from pathlib import Path
 
 from wai_font.errors import InputFontError
 from wai_font.fontio.opening import UNITS_PER_EM_RANGE, not_a_font
 from wai_font.fontio.types import FontMetrics, FontSource
+from wai_font.fontio.ufo.includes import include_base, project_root
 
 
 def _ufo_win_metrics(ufo, path: Path) -> dict[str, int]:
@@ -114,8 +116,11 @@ def _open_ufo(path: Path) -> FontSource:
     )
 
 
-def open_ufo(path: Path, face: int | None) -> FontSource:
+def open_ufo(path: Path, face: int | None, include_root: Path | None = None) -> FontSource:
     """The UFO at ``path``, checked as the module docstring says; a UFO is no collection, so ``face`` must be None.
+
+    ``include_root``: the project root its features' includes must lie in; default
+    :func:`~wai_font.fontio.ufo.includes.project_root` of the folder holding it.
 
     Raises:
         InputFontError: ``face`` given, not a folder, a link out of the UFO, ufoLib cannot read it, or a
@@ -123,4 +128,5 @@ def open_ufo(path: Path, face: int | None) -> FontSource:
     """
     if face is not None:
         raise InputFontError(f"{path} is a UFO, not a collection; leave out --face.")
-    return _open_ufo(path)
+    root = include_root if include_root is not None else project_root(include_base(path))
+    return replace(_open_ufo(path), include_root=root)

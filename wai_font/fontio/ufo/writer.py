@@ -19,9 +19,12 @@ compiled from the new UFO (ufo2ft, fontmake) behaves like the original plus the 
   ``aalt`` when the UFO is compiled (:mod:`wai_font.fontio.ufo.features`). The feature code it will
   add is parsed here, after the designer's, so a failure is found before anything is written.
 
-A new UFO saved in the same folder keeps the designer's ``include()`` statements (they still resolve);
-saved anywhere else, or compiled, it gets the inlined text (:mod:`wai_font.fontio.ufo.includes`), so it
-compiles wherever it goes.
+A new UFO keeps the designer's ``include()`` statements wherever it is saved: in the same folder they
+are untouched; anywhere else each include path is rewritten to reach the same file from there, and an
+included file that cannot be reached so (its own includes would miss, or it lies outside the new
+source's project root) is copied once into ``<output stem>-features/`` beside the output
+(:func:`wai_font.fontio.ufo.includes.relocate_includes`). Compiled, the UFO gets the inlined text
+(:mod:`wai_font.fontio.ufo.includes`), so ufo2ft never opens an include itself.
 
 The input UFO is never touched: :func:`ufo_with_alternates` makes the new ``ufoLib2.Font`` from a deep
 copy, in memory; :func:`write_ufo_alternates` then saves it as a UFO directory or, for a ``.ttf`` /
@@ -34,7 +37,9 @@ from __future__ import annotations
 import copy
 import io
 import logging
+import os
 from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -65,7 +70,7 @@ from wai_font.fontio.segments import is_line, orient_contours, storable
 from wai_font.fontio.types import FontSource, OutputKind, WriteReport
 from wai_font.fontio.ufo.compile import compile_ufo
 from wai_font.fontio.ufo.features import alternate_feature_blocks, feature_file_tags, record_tags
-from wai_font.fontio.ufo.includes import UfoFeatures, include_root, one_line, read_features
+from wai_font.fontio.ufo.includes import UfoFeatures, include_base, one_line, read_features, relocate_includes
 from wai_font.fontio.ufo.records import LIB_KEY, wai_records
 
 log = logging.getLogger(__name__)
@@ -120,15 +125,20 @@ def write_ufo_alternates(
     out = Path(output) if output is not None else default_output_path(font, concept, family_name)
     kind = check_output_kind(font, out)
     check_output_path(Path(font.path), out, force)
-    # Includes still resolve when the new UFO sits in the same folder; anywhere else they are inlined.
-    inline = kind != "ufo" or include_root(out) != include_root(Path(font.path))
+    copies: dict[Path, str] = {}
+    move = IncludeMove(include_base(out), feature_copies_folder(out), copies) if kind == "ufo" else None
     ufo, report = ufo_with_alternates(font, concept, alternates, out, family_name=family_name, keep_family=keep_family,
-                                      inline_includes=inline)
+                                      inline_includes=kind != "ufo", move_includes=move)
     if kind == "ufo":
+        if copies:
+            check_output_path(Path(font.path), feature_copies_folder(out), force)
         if not dry_run:
             save_ufo(ufo, out)
+            if copies:
+                save_feature_copies(feature_copies_folder(out), copies)
     else:
-        data = compile_ufo(ufo, kind, out, original=font.ufo, original_path=Path(font.path))
+        data = compile_ufo(ufo, kind, out, original=font.ufo, original_path=Path(font.path),
+                           include_root=font.include_root)
         if not dry_run:
             atomic_write_bytes(out, data)
     log.debug("%s %s with %s", "checked" if dry_run else "wrote", out, ", ".join(report.alternates.values()))
@@ -144,12 +154,15 @@ def ufo_with_alternates(
     family_name: str | None = None,
     keep_family: bool = False,
     inline_includes: bool = False,
+    move_includes: IncludeMove | None = None,
 ) -> tuple[ufoLib2.Font, WriteReport]:
     """The new UFO (``font``'s copied, with alternates, kerning, lib keys, features and family) and its report.
 
     Writes nothing; ``output`` only goes into the report. ``inline_includes``: the new features.fea
-    carries the included files' text instead of the include statements (for a UFO saved in another
-    folder, or compiled). Other arguments and errors as :func:`write_ufo_alternates`.
+    carries the included files' text instead of the include statements (a UFO to compile).
+    ``move_includes``: the UFO will be saved in another folder, so its include paths are rewritten to
+    resolve from there (copies it needs are added to ``move_includes.copies``). Other arguments and
+    errors as :func:`write_ufo_alternates`.
 
     Shape:
         each contour: ``(3k, 2)``.
@@ -157,7 +170,7 @@ def ufo_with_alternates(
     path = Path(font.path)
     suffix = concept_suffix(concept)
     names = _check_alternates(font.ufo, path, alternates, suffix)
-    features = read_features(font.ufo.features.text or "", font.ufo.keys(), path)
+    features = read_features(font.ufo.features.text or "", font.ufo.keys(), path, font.include_root)
     previous = [r for r in wai_records(font.ufo, path) if r["name"] in font.ufo]
     new_family = output_family(font.family, concept, family_name=family_name, keep_family=keep_family,
                                written_by_wai_font=bool(previous))
@@ -179,6 +192,8 @@ def ufo_with_alternates(
     ufo.lib[FEATURE_WRITERS_KEY] = declared_feature_writers(ufo.lib.get(FEATURE_WRITERS_KEY))
     if inline_includes:
         ufo.features.text = features.inlined
+    elif move_includes is not None:
+        ufo.features.text = relocate_includes(features, move_includes.base, move_includes.folder, move_includes.copies)
     _check_generated_features(records, features, ufo.keys(), path)
     if new_family is not None:
         _rename_family(ufo.info, font.family, new_family)
@@ -190,6 +205,36 @@ def ufo_with_alternates(
         warnings=tuple(warnings),
     )
     return ufo, report
+
+
+@dataclass(frozen=True)
+class IncludeMove:
+    """Where a new UFO goes, for rewriting its include paths (:func:`relocate_includes`)."""
+
+    base: Path
+    """The folder the new UFO is saved in (its include paths resolve against it)."""
+    folder: Path
+    """The folder beside the output for copies of included files (:func:`feature_copies_folder`)."""
+    copies: dict[Path, str]
+    """Copy path -> text, filled in as UFOs are made; written once for every UFO of the output."""
+
+
+def feature_copies_folder(output: Path) -> Path:
+    """``<output stem>-features`` beside ``output``: where copies of included feature files go."""
+    return output.with_name(f"{output.stem}-features")
+
+
+def save_feature_copies(folder: Path, copies: dict[Path, str]) -> None:
+    """Write the copied feature files into ``folder`` (each path in ``copies`` lies in it), atomically."""
+    real = Path(os.path.realpath(folder))
+
+    def save(path: Path) -> None:
+        for copy_path, text in copies.items():
+            target = path / os.path.relpath(copy_path, real)
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_text(text, encoding="utf-8")
+
+    atomic_write_dir(folder, save)
 
 
 def save_ufo(ufo: ufoLib2.Font, output: Path) -> None:
