@@ -84,11 +84,11 @@ def add(
         read_glyph(source, base)  # refuses a base with no outline (space) before anything is written
         drawn = read_glyph_svg(outline, source.metrics.ascender)
         if source.is_variable:
-            from wai_font.fontio import normalize_location, parse_location, read_glyph_masters
+            from wai_font.fontio import read_glyph_masters
 
             base_masters = read_glyph_masters(source, base)
-            drawings = [(normalize_location(source, parse_location(where)), read_glyph_svg(Path(path), source.metrics.ascender),
-                         path) for where, path in (_master_option(text) for text in outline_masters)]
+            drawings = [(_master_location(source, where), read_glyph_svg(Path(path), source.metrics.ascender), path)
+                        for where, path in (_master_option(text) for text in outline_masters)]
             varying = (from_master_drawings(base_masters, drawn, drawings, base) if drawings else
                        from_svg_record(base_masters, drawn, read_svg_record(outline), base))
             if varying is not None:  # compatible across masters as drawn: no clean-up, which is per drawing
@@ -135,6 +135,30 @@ def add(
         from wai_font.proof import write_specimen
 
         click.echo(f"wrote {write_specimen(Path(report.output), specimen_path, concept)}")
+
+
+def _master_location(source, where: str):
+    """The normalised location of ``--outline-master``'s ``AXIS=VALUE``; for a designspace, the master's at
+    that user location exactly (the axes' map applied as the document does).
+
+    Raises:
+        ConfigError: a designspace has no master there (the message lists the masters' user locations).
+    """
+    from wai_font.fontio import normalize_location, parse_location
+
+    user = parse_location(where)
+    location = normalize_location(source, user)
+    if source.designspace is None:
+        return location
+    from wai_font.fontio.designspace.masters import master_at, shown_user_locations
+
+    master = master_at(source.designspace, user)
+    if master is None:
+        raise ConfigError(
+            f"--outline-master {where} matched no master of {source.path.name}; its masters are at "
+            f"{shown_user_locations(source.designspace)}: draw the alternate at one of those locations."
+        )
+    return master.location
 
 
 def _master_option(text: str) -> tuple[str, str]:

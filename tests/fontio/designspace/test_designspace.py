@@ -231,16 +231,6 @@ def test_compatible_points_decide_lines_and_direction_once_for_all_masters() -> 
     assert signed > 0  # turned counter-clockwise, the UFO convention
 
 
-def _without_b_in_black(folder: Path) -> Path:
-    path = copied_sample(folder)
-    black = folder / "InterSample-Black.ufo"
-    (black / "glyphs" / "B_.glif").unlink()
-    contents = (black / "glyphs" / "contents.plist").read_text()
-    (black / "glyphs" / "contents.plist").write_text(contents.replace("<key>B</key>\n\t\t<string>B_.glif</string>\n", "")
-                                                     .replace("<key>B</key>\n    <string>B_.glif</string>\n", ""))
-    return path
-
-
 def _incompatible_black(folder: Path) -> Path:
     path = copied_sample(folder)
     ufo = ufoLib2.Font.open(folder / "InterSample-Black.ufo")
@@ -264,7 +254,6 @@ def _no_default(folder: Path) -> Path:
 @pytest.mark.parametrize(
     "make, error, words",
     [
-        (_without_b_in_black, GlyphError, ["master.Black", "'B'", "add B to that master"]),
         (_incompatible_black, GlyphError, ["not point-compatible", "master.Black", "2 contours", "3 contours"]),
         (_missing_black, InputFontError, ["InterSample-Black.ufo", "does not exist"]),
         (_no_default, InputFontError, ["no source at the default location", "wght=500"]),
@@ -367,8 +356,8 @@ def test_sparse_layer_source_is_a_master_and_gets_the_alternate(tmp_path: Path) 
     base = designspace_glyph_masters(font, "B")
     # 600 is 0.4 of the way from 400 to 900, stored as F2Dot14 as the built font's regions hold it.
     assert [m.location for m in base.masters] == [(), (("wght", 1.0),), (("wght", floatToFixedToFloat(0.4, 14)),)]
-    with pytest.raises(GlyphError, match=r"Master 'layer\.600' .*the layer 'wght600'.* has no glyph 'A'"):
-        designspace_glyph_masters(font, "A")
+    # A is not in the sparse layer: it varies through the other two masters there, as varLib does (issue 18).
+    assert [m.location for m in designspace_glyph_masters(font, "A").masters] == [(), (("wght", 1.0),)]
     out = tmp_path / "out"
     out.mkdir()
     write_alternates(font, "bear", {"B": moved_alternate(base, 2816)}, out / "Layered.designspace")

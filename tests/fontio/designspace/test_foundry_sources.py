@@ -10,15 +10,19 @@ from __future__ import annotations
 
 import os
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 import ufo2ft
 import ufoLib2
+import uharfbuzz as hb
 
 from tests.cli import write_outline_svg
 from tests.cli.test_add import digest, run
 from tests.fontio.helpers import shape_names
+from wai_font.errors import OutputError
 
 DATA = Path(__file__).parents[2] / "data" / "source-code-pro"
 DOCUMENT = Path("Upright") / "SourceCodeVF-Upright.designspace"
@@ -130,3 +134,107 @@ def test_a_ufo_written_outside_the_project_gets_copies_of_what_it_includes(proje
     ufo2ft.compileTTF(ufoLib2.Font.open(output)).save(compiled)
     assert shape_names(compiled, "0", {"zero": True}) == ["zero.a"]  # zero.0, by its production name
     assert run("inspect", output).exit_code == 0  # the written source is read again without --include-root
+
+
+def _fontmake(document: Path, out: Path) -> Path:
+    """``fontmake -m DOCUMENT -o variable``, as the project builds it; the variable TTF it wrote."""
+    result = subprocess.run([sys.executable, "-m", "fontmake", "-m", str(document), "-o", "variable",
+                             "--output-dir", str(out)], capture_output=True, text=True, timeout=300, check=False)
+    assert result.returncode == 0, result.stderr[-2000:]
+    return next(out.glob("*.ttf"))
+
+
+def _extents(font: Path, text: str, features: dict[str, bool], weight: float) -> tuple[str, tuple[int, ...]]:
+    face = hb.Face(hb.Blob.from_file_path(str(font)))
+    shaper = hb.Font(face)
+    shaper.set_variations({"wght": weight})
+    buffer = hb.Buffer()
+    buffer.add_str(text)
+    buffer.guess_segment_properties()
+    hb.shape(shaper, buffer, features)
+    glyph = buffer.glyph_infos[0].codepoint
+    extents = shaper.get_glyph_extents(glyph)
+    return shaper.glyph_to_string(glyph), (extents.x_bearing, extents.y_bearing, extents.width, extents.height)
+
+
+@pytest.fixture
+def repository(project: Path) -> Path:
+    (project / ".git").mkdir()
+    (project / "build").mkdir()
+    return project
+
+
+def _add_varying(project: Path, glyph: str, output: Path, *extra: str | Path):
+    """``wai-font add`` of a warped ``glyph`` drawn at each master that has it (the default one first)."""
+    from wai_font.fontio import open_font
+    from wai_font.fontio.designspace.masters import masters_of
+
+    font = open_font(project / DOCUMENT)
+    user = {"pole_1": 400, "pole_2": 900}  # the document's wght of each master, in user units
+    options: list[str | Path] = ["--outline", project.parent / f"{glyph}.svg"]
+    write_outline_svg(project / DOCUMENT, glyph, project.parent / f"{glyph}.svg")
+    for master in masters_of(font).masters[1:]:
+        if glyph in master.glyphs():
+            drawing = project.parent / f"{glyph}.{master.name}.svg"
+            write_outline_svg(project / DOCUMENT, glyph, drawing, master=master.location)
+            options += ["--outline-master", f"wght={user[master.name]}={drawing}"]
+    return run("add", project / DOCUMENT, "--glyph", glyph, "--concept", "bear", *options, "-o", output, *extra)
+
+
+def test_a_glyph_a_sparse_master_lacks_gets_an_alternate_varying_through_the_others(repository: Path) -> None:
+    output = repository / "build" / "SCPBear.designspace"
+    # R is in the ExtraLight and Black masters only; the Regular one (pole_1, 110 glyphs published) has none.
+    assert "R" not in ufoLib2.Font.open(repository / "Upright/Poles/pole_1/SourceCode-Upright.ufo")
+    result = _add_varying(repository, "R", output)
+    assert result.exit_code == 0, result.output
+    assert "R.bear" not in ufoLib2.Font.open(repository / "build" / "SCPBear-Upright.ufo")
+    assert "R.bear" in ufoLib2.Font.open(repository / "build" / "SCPBear-Black.ufo")
+    font = _fontmake(output, repository / "vf")
+    seen = {weight: _extents(font, "R", {"ss08": True}, weight) for weight in (200, 400, 900)}
+    assert {name for name, _ in seen.values()} == {"R.bear"}
+    # Between the two masters that draw it, as R itself: widths strictly increasing with the weight.
+    widths = [seen[weight][1][2] for weight in (200, 400, 900)]
+    base = [_extents(font, "R", {}, weight)[1][2] for weight in (200, 400, 900)]
+    assert widths[0] < widths[1] < widths[2] and base[0] < base[1] < base[2]
+
+
+def test_per_master_features_compile_with_fontmake_with_the_alternate_at_every_master(repository: Path) -> None:
+    output = repository / "build" / "SCPBear.designspace"
+    result = _add_varying(repository, "B", output)
+    assert result.exit_code == 0, result.output
+    original = _fontmake(repository / DOCUMENT, repository / "vf-original")
+    font = _fontmake(output, repository / "vf")
+    for weight in (200, 400, 900):
+        assert _extents(font, "B", {"ss08": True}, weight)[0] == "B.bear"
+        assert _extents(font, "B", {"salt": 1}, weight)[0] == "B.bear"
+        # The designer's own features as before: zero, and the mark attachment of every master.
+        for text, features in (("0", {"zero": True}), ("A\u0301", {})):
+            assert _extents(font, text, features, weight) == _extents(original, text, features, weight)
+    # The sparse Regular master compiled on its own features, without a GSUB, as in the input.
+    assert "org.waifont.alternates" not in ufoLib2.Font.open(repository / "build" / "SCPBear-Upright.ufo").lib
+
+
+def test_build_checks_the_written_family_compiles_before_writing(repository: Path, monkeypatch) -> None:
+    from wai_font.fontio import open_font, read_glyph_masters, write_alternates
+    from wai_font.fontio.designspace import writer
+
+    font = open_font(repository / DOCUMENT)
+    alternate = read_glyph_masters(font, "B")
+    output = repository / "build" / "SCPBear.designspace"
+    write_alternates(font, "bear", {"B": alternate}, output, dry_run=True)  # compiles: no error
+    # As the family was written before issue 18: wai-font's features in the sparse master too.
+    monkeypatch.setattr(writer, "_own_features", lambda masters: set())
+    with pytest.raises(OutputError, match=r"would not compile into a variable font .* although the input's do"):
+        write_alternates(font, "bear", {"B": alternate}, output, dry_run=True)
+    assert not any((repository / "build").iterdir())
+
+
+def test_outline_master_at_no_master_lists_the_masters_user_locations(repository: Path) -> None:
+    svg = repository.parent / "B.svg"
+    result = run("add", repository / DOCUMENT, "--glyph", "B", "--concept", "bear", "--outline", svg,
+                 "--outline-master", f"wght=300={svg}", "-o", repository / "build" / "SCPBear.designspace")
+    assert result.exit_code == 2
+    assert result.stderr.strip() == (
+        "error: --outline-master wght=300 matched no master of SourceCodeVF-Upright.designspace; its masters are at "
+        "pole_0 wght=200, pole_1 wght=400, pole_2 wght=900: draw the alternate at one of those locations."
+    )

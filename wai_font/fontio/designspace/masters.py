@@ -38,6 +38,8 @@ class DesignspaceMaster:
     """The source's UFO, opened (shared by every source of the same file)."""
     layer: str | None
     """The UFO layer holding this master's glyphs, or None for the UFO's default layer."""
+    user_location: tuple[tuple[str, float], ...] = ()
+    """Where the source sits in user coordinates (the axes' ``map`` undone), every axis, by tag in document order."""
 
     def glyphs(self) -> ufoLib2.objects.Layer:
         """The layer this master draws from."""
@@ -73,6 +75,22 @@ def masters_of(font: FontSource) -> DesignspaceMasters:
     if font.designspace is None:
         raise ValueError(f"{font.path} was not opened as a designspace")
     return font.designspace
+
+
+def master_at(masters: DesignspaceMasters, user: Mapping[str, float]) -> DesignspaceMaster | None:
+    """The master at user location ``user`` (axes not named at their default), or None when no master is there."""
+    defaults = {tag: default for tag, _, default, _ in masters.axes}
+    wanted = {tag: float(user.get(tag, default)) for tag, default in defaults.items()}
+    for master in masters.masters:
+        if all(abs(dict(master.user_location).get(tag, defaults[tag]) - value) < 1e-6 for tag, value in wanted.items()):
+            return master
+    return None
+
+
+def shown_user_locations(masters: DesignspaceMasters) -> str:
+    """``pole_0 wght=200, pole_1 wght=400`` for a message: each master's name and user location."""
+    return ", ".join(f"{master.name} " + ",".join(f"{tag}={value:g}" for tag, value in master.user_location)
+                     for master in masters.masters)
 
 
 def shown_location(location: AxisLocation) -> str:

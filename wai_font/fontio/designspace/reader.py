@@ -9,9 +9,10 @@ that reads one glyph (names, cmap, outlines, metrics) reads the default drawing,
 holds every master (:class:`~wai_font.fontio.designspace.masters.DesignspaceMasters`, with each
 master's normalised location and the axes' ``avar``-style maps, :func:`designspace_axes`).
 
-:func:`designspace_glyph_masters` returns one glyph at every master, default first, refusing a sparse
-master without the glyph and masters whose outlines are not point-compatible (the same contours with
-the same number of segments), since then nothing can vary. Each master is drawn in its own layer
+:func:`designspace_glyph_masters` returns one glyph at every master that has it, default first: a sparse
+master (or layer source) without the glyph is left out, as varLib leaves it out, so the glyph varies
+through the others there. Masters whose outlines are not point-compatible (the same contours with the
+same number of segments) are refused, since then nothing can vary. Each master is drawn in its own layer
 through :class:`~wai_font.fontio.pens.MasterContourPen`, and the segments the default master drops are
 dropped in all (:func:`~wai_font.fontio.pens.compatible_contours`), as for a variable binary font.
 """
@@ -67,6 +68,12 @@ def _location(document: DesignSpaceDocument, source) -> AxisLocation:
     normalised = document.normalizeLocation(source.getFullDesignLocation(document))
     values = ((tags[name], floatToFixedToFloat(value, 14)) for name, value in normalised.items())
     return tuple(sorted((tag, value) for tag, value in values if value != 0.0))
+
+
+def _user_location(document: DesignSpaceDocument, source) -> tuple[tuple[str, float], ...]:
+    """A source's user location, every axis by tag in document order (the axes' ``map`` undone)."""
+    user = document.map_backward(source.getFullDesignLocation(document))
+    return tuple((axis.tag, float(user[axis.name])) for axis in document.axes)
 
 
 def _avar_maps(document: DesignSpaceDocument) -> dict[str, dict[float, float]]:
@@ -186,7 +193,8 @@ def _opened_masters(path: Path, document: DesignSpaceDocument, default: SourceDe
                 f"{path}: source {label!r} names the layer {source.layerName!r}, which {shown} does not have; "
                 "fix the layer name."
             )
-        masters.append(DesignspaceMaster(label, _location(document, source), font, source.layerName))
+        masters.append(DesignspaceMaster(label, _location(document, source), font, source.layerName,
+                                         _user_location(document, source)))
     return masters
 
 
@@ -218,31 +226,36 @@ def _master_raw(master: DesignspaceMaster, name: str, document: Path) -> list[li
     return pen.raw
 
 
-def designspace_glyph_masters(font: FontSource, name: str) -> VaryingOutline:
-    """Glyph ``name`` at every master of a designspace, default first, point-compatible.
+def glyph_masters_having(font: FontSource, name: str) -> tuple[DesignspaceMaster, ...]:
+    """The masters of a designspace that draw glyph ``name``, default first (a sparse master may not).
 
     Raises:
-        GlyphError: the default master lacks the glyph or cannot draw it; a sparse master (or layer
-            source) lacks it; the masters' outlines differ in contours or segments.
+        GlyphError: the default master lacks it.
     """
     masters = masters_of(font)
+    if name not in masters.default.glyphs():
+        document = Path(font.path)
+        raise GlyphError(f"{document.name} has no glyph {name!r}; run `wai-font inspect {document}` to see the font.")
+    return tuple(master for master in masters.masters if name in master.glyphs())
+
+
+def designspace_glyph_masters(font: FontSource, name: str) -> VaryingOutline:
+    """Glyph ``name`` at every master of a designspace that has it, default first, point-compatible.
+
+    A sparse master (or layer source) without the glyph is left out: varLib interpolates the glyph
+    through the other masters there, and so does an alternate of it.
+
+    Raises:
+        GlyphError: the default master lacks the glyph or cannot draw it; the masters' outlines differ
+            in contours or segments.
+    """
+    having = glyph_masters_having(font, name)
     document = Path(font.path)
-    for master in masters.masters:
-        if name not in master.glyphs():
-            where = f"the layer {master.layer!r} of {master.font.path.name}" if master.layer else master.font.path.name
-            if master is masters.default:
-                raise GlyphError(
-                    f"{document.name} has no glyph {name!r}; run `wai-font inspect {document}` to see the font."
-                )
-            raise GlyphError(
-                f"Master {master.name!r} of {document.name} ({where}, {shown_location(master.location)}) has no "
-                f"glyph {name!r}; add {name} to that master or choose a glyph every master has."
-            )
     # The default master as read_glyph reads it: components, emptiness and size checked once.
-    read_glyph(masters.default.font, name)
-    raws = [_master_raw(master, name, document) for master in masters.masters]
+    read_glyph(having[0].font, name)
+    raws = [_master_raw(master, name, document) for master in having]
     reference = [len(contour) for contour in raws[0]]
-    for master, raw in zip(masters.masters[1:], raws[1:]):
+    for master, raw in zip(having[1:], raws[1:]):
         shape = [len(contour) for contour in raw]
         if shape != reference:
             raise GlyphError(
@@ -250,10 +263,10 @@ def designspace_glyph_masters(font: FontSource, name: str) -> VaryingOutline:
                 f"{master.name!r} has {describe_segments(shape)}, the default master {describe_segments(reference)}; make the "
                 "masters compatible (fontmake cannot interpolate them either)."
             )
-    locations = [master.location for master in masters.masters]
+    locations = [master.location for master in having]
     contours = compatible_contours(font, name, locations, raws)
     outlines = [MasterOutline(master.location, drawn, float(master.glyphs()[name].width))
-                for master, drawn in zip(masters.masters, contours)]
+                for master, drawn in zip(having, contours)]
     return VaryingOutline(tuple(outlines))
 
 

@@ -35,13 +35,25 @@ from fontTools.designspaceLib import DesignSpaceDocument
 from fontTools.ufoLib.errors import UFOLibError
 
 from wai_font.errors import GlyphError, OutputError
-from wai_font.fontio.designspace.masters import DesignspaceMasters, describe_segments, masters_of, shown_location
-from wai_font.fontio.designspace.reader import designspace_glyph_masters, error_reason, read_document
+from wai_font.fontio.designspace.masters import (
+    DesignspaceMaster,
+    DesignspaceMasters,
+    describe_segments,
+    masters_of,
+    shown_location,
+)
+from wai_font.fontio.designspace.reader import (
+    designspace_glyph_masters,
+    error_reason,
+    glyph_masters_having,
+    read_document,
+)
 from wai_font.fontio.naming import default_output_path, output_family, postscript_family, postscript_name, postscript_part
 from wai_font.fontio.output import check_output_kind, check_output_path
 from wai_font.fontio.policy import ALTERNATES_LIB_KEY, FEATURE_WRITERS_KEY
 from wai_font.fontio.segments import is_line, reversals, reversed_contour, storable
 from wai_font.fontio.types import FontSource, OutputKind, VaryingOutline, WriteReport
+from wai_font.fontio.ufo.features import defines_gsub
 from wai_font.fontio.ufo.includes import include_base, read_features, relocate_includes
 from wai_font.fontio.ufo.records import wai_records
 from wai_font.fontio.ufo.writer import IncludeMove, feature_copies_folder, fill_alternate, ufo_with_alternates
@@ -61,19 +73,21 @@ AlternateOutline = Sequence[np.ndarray] | VaryingOutline
 
 
 def _per_master(masters: DesignspaceMasters, base: str, value: AlternateOutline, document: Path,
-                warnings: list[str]) -> list[list[np.ndarray]]:
-    """The alternate's contours at each master, in the masters' order."""
+                warnings: list[str], having: Sequence[DesignspaceMaster]) -> list[list[np.ndarray] | None]:
+    """The alternate's contours at each master, in the masters' order; None at a sparse master without
+    the base (``having``: the masters with it), where the alternate is left out too."""
+    present = {id(master) for master in having}
     if not isinstance(value, VaryingOutline):
         contours = [np.asarray(c, dtype=np.float64) for c in value]
-        if len(masters.masters) > 1:
+        if len(having) > 1:
             warnings.append(
                 f"The alternate for {base!r} is the same drawing in every master of {document.name}, so it does not "
                 f"follow {', '.join(masters.tags)} like the other glyphs; give it an outline per master to make it vary."
             )
-        return [contours for _ in masters.masters]
+        return [contours if id(master) in present else None for master in masters.masters]
     by_location = {outline.location: outline for outline in value.masters}
     found = []
-    for master in masters.masters:
+    for master in having:
         outline = by_location.get(master.location)
         if outline is None:
             raise GlyphError(
@@ -82,14 +96,15 @@ def _per_master(masters: DesignspaceMasters, base: str, value: AlternateOutline,
             )
         found.append([np.asarray(c, dtype=np.float64) for c in outline.contours])
     reference = [len(c) // 3 for c in found[0]]
-    for master, contours in zip(masters.masters[1:], found[1:]):
+    for master, contours in zip(having[1:], found[1:]):
         shape = [len(c) // 3 for c in contours]
         if shape != reference:
             raise GlyphError(
                 f"The alternate for {base!r} is not point-compatible across the masters of {document.name}: master "
                 f"{master.name!r} has {describe_segments(shape)}, the default {describe_segments(reference)}; nothing was written."
             )
-    return found
+    drawn = dict(zip((id(master) for master in having), found))
+    return [drawn.get(id(master)) for master in masters.masters]
 
 
 def compatible_points(masters: Sequence[Sequence[np.ndarray]], name: str) -> list[list[list[tuple[int, int, str | None]]]]:
@@ -278,7 +293,9 @@ def write_designspace_alternates(
             check_output_path(source, move.folder, force)
     _draw_compatibly(masters, built, report, points)
     _share_default_records(masters, built)
-    if not dry_run:
+    if dry_run:
+        _check_compiles(path, masters, built)
+    else:
         _write_family(path, masters, files, built, out, font.family, new_family, move)
     return replace(report, output=str(out), warnings=report.warnings + tuple(warnings))
 
@@ -315,8 +332,12 @@ def _master_outlines(
     for base in alternates:
         designspace_glyph_masters(font, base)
     path = Path(font.path)
-    outlines = {base: _per_master(masters, base, value, path, warnings) for base, value in alternates.items()}
-    points = {base: compatible_points(per_master, base) for base, per_master in outlines.items()}
+    outlines = {base: _per_master(masters, base, value, path, warnings, glyph_masters_having(font, base))
+                for base, value in alternates.items()}
+    points = {}
+    for base, per_master in outlines.items():
+        drawn = iter(compatible_points([c for c in per_master if c is not None], base))
+        points[base] = [next(drawn) if contours is not None else None for contours in per_master]
     return outlines, points
 
 
@@ -344,7 +365,8 @@ def _master_ufos(
             continue
         target = files[key]
         ufo, master_report = ufo_with_alternates(
-            master.font, concept, {base: per_master[index] for base, per_master in outlines.items()}, target,
+            master.font, concept,
+            {base: per_master[index] for base, per_master in outlines.items() if per_master[index] is not None}, target,
             family_name=family_name, keep_family=keep_family, move_includes=move,
         )
         built[key] = ufo
@@ -373,18 +395,99 @@ def _draw_compatibly(
         ufo = built[os.path.realpath(master.font.path)]
         layer = ufo.layers[master.layer] if master.layer is not None else ufo.layers.defaultLayer
         for base, name in report.alternates.items():
+            if points[base][index] is None:
+                continue  # a sparse master without the base: varLib interpolates the alternate there too
             if name not in layer:
                 fill_alternate(layer.newGlyph(name), layer[base], [])
             _draw_points(layer[name], points[base][index])
 
 
+def _own_features(masters: DesignspaceMasters) -> set[str]:
+    """The UFOs (real paths) that fontmake compiles features for one by one and whose features substitute
+    nothing: there wai-font's features stay out, so the master's GSUB stays absent as in the input.
+
+    ufo2ft compiles the default master's features once for the whole family when every master's
+    features.fea is the same text, or only the default has one; otherwise each master's own, and varLib
+    merges their GSUBs, which must then have the same features: a sparse master that has none (it is
+    skipped by the merge) must not get only wai-font's.
+    """
+    fonts = {os.path.realpath(m.font.path): m.font for m in masters.masters if m.layer is None}
+    default_key = os.path.realpath(masters.default.font.path)
+    texts = {key: (font.ufo.features.text or "").strip() for key, font in fonts.items()}
+    others = [text for key, text in texts.items() if key != default_key]
+    if all(text == texts[default_key] for text in others) or not any(others):
+        return set()
+    keys = set()
+    for key, font in fonts.items():
+        if key == default_key:
+            continue
+        features = read_features(font.ufo.features.text or "", font.ufo.keys(), Path(font.path), font.include_root)
+        if not defines_gsub(features.tree):
+            keys.add(key)
+    return keys
+
+
 def _share_default_records(masters: DesignspaceMasters, built: Mapping[str, ufoLib2.Font]) -> None:
-    """Step: every UFO of the family gets the default master's wai-font record and feature writers."""
+    """Step: every UFO of the family gets the default master's wai-font record and feature writers, but for
+    a master compiled on its own features without a GSUB (:func:`_own_features`): that one keeps its lib
+    as it was, its alternate glyphs only interpolated."""
     default_ufo = built[os.path.realpath(masters.default.font.path)]
-    for ufo in built.values():
+    fonts = {os.path.realpath(m.font.path): m.font for m in masters.masters}
+    apart = _own_features(masters)
+    for key, ufo in built.items():
+        if key in apart:
+            original = fonts[key].ufo.lib
+            for lib_key in (ALTERNATES_LIB_KEY, FEATURE_WRITERS_KEY):
+                if lib_key in original:
+                    ufo.lib[lib_key] = copy.deepcopy(original[lib_key])
+                else:
+                    ufo.lib.pop(lib_key, None)
+            continue
         # One record and one list of feature writers for the family: the default master's.
         ufo.lib[ALTERNATES_LIB_KEY] = [dict(record) for record in default_ufo.lib[ALTERNATES_LIB_KEY]]
         ufo.lib[FEATURE_WRITERS_KEY] = [dict(writer) for writer in default_ufo.lib[FEATURE_WRITERS_KEY]]
+
+
+def _compile_family(path: Path, masters: DesignspaceMasters, fonts: Mapping[str, ufoLib2.Font]) -> str | None:
+    """Compile the document at ``path`` with ``fonts`` (real input path -> UFO) as its masters, in memory, as
+    ``fontmake -m ... -o variable`` does (features inlined, so includes resolve wherever the UFOs will go):
+    None when it compiles, else ufo2ft's reason on one line."""
+    import ufo2ft
+    from ufoLib2.objects import Features
+
+    document = read_document(path)
+    originals = {os.path.realpath(m.font.path): m.font for m in masters.masters}
+    inlined: dict[str, ufoLib2.Font] = {}
+    for key, ufo in fonts.items():
+        source = originals[key]
+        features = read_features(source.ufo.features.text or "", source.ufo.keys(), Path(source.path),
+                                 source.include_root)
+        inlined[key] = copy.copy(ufo)
+        inlined[key].features = Features(features.inlined)
+    for source in document.sources:
+        source.font = inlined[os.path.realpath(source.path)]
+    try:
+        ufo2ft.compileVariableTTF(document, optimizeGvar=False)
+    except Exception as error:  # ufo2ft, feaLib and varLib raise many kinds; each means it does not compile
+        return error_reason(error)
+    return None
+
+
+def _check_compiles(path: Path, masters: DesignspaceMasters, built: Mapping[str, ufoLib2.Font]) -> None:
+    """Step (dry run): the new family compiles as fontmake compiles it wherever the input family does.
+
+    Raises:
+        OutputError: the new masters do not compile into a variable font although the input's do.
+    """
+    failure = _compile_family(path, masters, built)
+    if failure is None:
+        return
+    if _compile_family(path, masters, {os.path.realpath(m.font.path): m.font.ufo for m in masters.masters}) is not None:
+        return  # the input does not compile either: nothing wai-font changed
+    raise OutputError(
+        f"The new masters of {path.name} would not compile into a variable font ({failure}) although the input's "
+        "do: this is a wai-font bug, please report it; nothing was written."
+    )
 
 
 def _write_family(path: Path, masters: DesignspaceMasters, files: Mapping[str, Path], built: Mapping[str, ufoLib2.Font],

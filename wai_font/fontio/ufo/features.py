@@ -114,6 +114,22 @@ def alternate_feature_blocks(records: Sequence[Mapping[str, str]], existing: Col
     return blocks
 
 
+_SUBSTITUTIONS = (ast.SingleSubstStatement, ast.MultipleSubstStatement, ast.AlternateSubstStatement,
+                  ast.LigatureSubstStatement, ast.ChainContextSubstStatement, ast.ReverseChainSingleSubstStatement)
+
+
+def defines_gsub(feature_file: ast.FeatureFile) -> bool:
+    """Whether a parsed feature file substitutes anything (so a font compiled from it alone has a GSUB)."""
+    pending = list(feature_file.statements)
+    while pending:
+        statement = pending.pop()
+        if isinstance(statement, _SUBSTITUTIONS):
+            return True
+        if isinstance(statement, ast.Block):
+            pending += statement.statements
+    return False
+
+
 def feature_file_tags(feature_file: ast.FeatureFile) -> set[str]:
     """The feature tags a parsed feature file defines at its top level."""
     return {statement.name for statement in feature_file.statements if isinstance(statement, ast.FeatureBlock)}
