@@ -21,6 +21,7 @@ from pathlib import Path
 import ufoLib2
 from fontTools.feaLib import ast
 from fontTools.feaLib.error import FeatureLibError
+from fontTools.feaLib.lexer import Lexer
 from fontTools.feaLib.parser import Parser
 from fontTools.pens.pointPen import SegmentToPointPen
 from fontTools.pens.recordingPen import DecomposingRecordingPen
@@ -144,6 +145,9 @@ def _parse(prelude: str, text: str, every: set[str]) -> tuple[list, list] | None
         return statements[:len(head)], statements[len(head):]
     except FeatureLibError:
         pass
+    names_used = {token for kind, token, _ in Lexer(text, "fragment") if kind == Lexer.NAME}
+    if not names_used & every:
+        return None  # a fragment of a table block: no glyph names to cut
     try:
         wrapped = Parser(io.StringIO(f"{prelude}feature wrap {{\n{text}\n}} wrap;\n"), glyphNames=names,
                          followIncludes=False).parse().statements

@@ -104,12 +104,14 @@ def test_a_ufo_written_elsewhere_in_the_project_keeps_its_includes_and_compiles(
     assert len(text.splitlines()) == len(source_text.splitlines()) and "inlined" not in text
     assert "include (../Upright/Instances/ExtraLight/os2.fea);" in text
     # featuresVF.fea and familyTables.fea include files by paths relative to pole_0/, which would miss from
-    # build/: those two are copied, their include paths rewritten; every other file is used where it is.
+    # build/: those two are copied, their include paths rewritten, and nameIDs.fea for its renamed nameid 25;
+    # every other file is used where it is.
     assert "include (Out-features/featuresVF.fea);" in text
     copy = (project / "build" / "Out-features" / "featuresVF.fea").read_text()
     assert "include (Out-features/familyTables.fea);" in copy and "include (../Upright/familyGSUB.fea);" in copy
     copies = project / "build" / "Out-features"
-    assert sorted(p.name for p in copies.rglob("*") if p.is_file()) == ["familyTables.fea", "featuresVF.fea"]
+    assert sorted(p.name for p in copies.rglob("*") if p.is_file()) == ["familyTables.fea", "featuresVF.fea",
+                                                                         "nameIDs.fea"]
     cwd = Path.cwd()
     os.chdir(project.parent)  # fontmake from anywhere: ufo2ft resolves against the UFO's folder
     try:
@@ -238,3 +240,43 @@ def test_outline_master_at_no_master_lists_the_masters_user_locations(repository
         "error: --outline-master wght=300 matched no master of SourceCodeVF-Upright.designspace; its masters are at "
         "pole_0 wght=200, pole_1 wght=400, pole_2 wght=900: draw the alternate at one of those locations."
     )
+
+
+def _name(font: Path, name_id: int) -> str | None:
+    from fontTools.ttLib import TTFont
+
+    record = TTFont(font)["name"].getName(name_id, 3, 1, 0x409)
+    return None if record is None else record.toUnicode()
+
+
+def test_names_left_from_the_original_family_are_renamed_with_it(repository: Path) -> None:
+    from fontTools.designspaceLib import DesignSpaceDocument, RangeAxisSubsetDescriptor
+
+    # As a designspace 5 project names its variable font (Roboto Mono: RobotoMono[wght].ttf).
+    document = DesignSpaceDocument.fromfile(repository / DOCUMENT)
+    document.formatVersion = "5.0"
+    document.addVariableFontDescriptor(name="SourceCodeVF-Upright", filename="SourceCodeVF-Upright[wght].ttf",
+                                       axisSubsets=[RangeAxisSubsetDescriptor(name="weight")])
+    document.write(repository / DOCUMENT)
+    output = repository / "build" / "SCPBear.designspace"
+    result = _add_varying(repository, "B", output)
+    assert result.exit_code == 0, result.output
+    written = DesignSpaceDocument.fromfile(output)
+    assert [(v.name, v.filename) for v in written.variableFonts] == [
+        ("SourceCodeVFBear-Upright", "SourceCodeVFBear-Upright[wght].ttf")]
+    # Poles/nameIDs.fea says `nameid 25 "SourceCodeUpright";`: the project's file stays, a renamed copy is used.
+    assert (repository / "Upright/Poles/nameIDs.fea").read_text() == 'nameid 25 "SourceCodeUpright";\n'
+    copy = repository / "build" / "SCPBear-features" / "Upright" / "Poles" / "nameIDs.fea"
+    assert copy.read_text() == 'nameid 25 "SourceCodeUprightBear";\n'
+    font = _fontmake(output, repository / "vf")
+    assert font.name == "SourceCodeVFBear-Upright[wght].ttf"
+    assert (_name(font, 16), _name(font, 25)) == ("Source Code VF Bear", "SourceCodeUprightBear")
+
+
+def test_keep_family_keeps_the_variations_prefix_and_the_file_name(repository: Path) -> None:
+    output = repository / "build" / "SCPBear.designspace"
+    result = _add_varying(repository, "B", output, "--keep-family")
+    assert result.exit_code == 0, result.output
+    assert not (repository / "build" / "SCPBear-features" / "Upright" / "Poles" / "nameIDs.fea").exists()
+    font = _fontmake(output, repository / "vf")
+    assert (_name(font, 16), _name(font, 25)) == ("Source Code VF", "SourceCodeUpright")

@@ -56,7 +56,12 @@ from wai_font.fontio.types import FontSource, OutputKind, VaryingOutline, WriteR
 from wai_font.fontio.ufo.features import defines_gsub
 from wai_font.fontio.ufo.includes import include_base, read_features, relocate_includes
 from wai_font.fontio.ufo.records import wai_records
-from wai_font.fontio.ufo.writer import IncludeMove, feature_copies_folder, fill_alternate, ufo_with_alternates
+from wai_font.fontio.ufo.writer import (
+    IncludeMove,
+    feature_copies_folder,
+    fill_alternate,
+    ufo_with_alternates,
+)
 
 OUTPUT_KINDS: dict[str, dict[str, OutputKind]] = {"designspace": {".designspace": "designspace"}}
 """A designspace is written as a designspace, beside its new master UFOs (fontmake builds the font from it)."""
@@ -200,6 +205,8 @@ def _new_document(path: Path, masters: DesignspaceMasters, files: Mapping[str, P
             source.familyName = _renamed(source.familyName, old_family, new_family)
     ps_family = postscript_family(new_family, old_family) if new_family is not None else None
     old_ps_family = postscript_part(old_family).replace("-", "")
+    if new_family is not None:
+        _rename_variable_fonts(document, old_family, new_family, old_ps_family, ps_family)
     for instance in document.instances:
         instance.path = None
         if new_family is None:
@@ -217,6 +224,25 @@ def _new_document(path: Path, masters: DesignspaceMasters, files: Mapping[str, P
         elif instance.filename and old_ps_family and old_ps_family in instance.filename:
             instance.filename = instance.filename.replace(old_ps_family, ps_family, 1)
     return document
+
+
+def _rename_variable_fonts(document: DesignSpaceDocument, old_family: str, new_family: str, old_ps_family: str,
+                           ps_family: str) -> None:
+    """Designspace 5 ``<variable-font>`` elements renamed with the family: the file fontmake writes
+    (``RobotoMono[wght].ttf`` -> ``RobotoMonoBear[wght].ttf``), the name, and the family in its
+    ``public.fontInfo`` lib, so the new family is not built under the original's file name."""
+    for variable in document.variableFonts:
+        for attribute in ("name", "filename"):
+            value = getattr(variable, attribute)
+            if value and old_ps_family and old_ps_family in value:
+                setattr(variable, attribute, value.replace(old_ps_family, ps_family, 1))
+        info = variable.lib.get("public.fontInfo")
+        if isinstance(info, dict):
+            for key in ("familyName", "styleMapFamilyName", "openTypeNamePreferredFamilyName"):
+                if isinstance(info.get(key), str):
+                    info[key] = _renamed(info[key], old_family, new_family)
+            if isinstance(info.get("postscriptFontName"), str) and old_ps_family:
+                info["postscriptFontName"] = info["postscriptFontName"].replace(old_ps_family, ps_family, 1)
 
 
 def _swap_in(scratch: Path, targets: Sequence[Path]) -> None:

@@ -17,6 +17,7 @@ so wai-font's own compile path refuses such a UFO first (:func:`check_feature_wr
 
 from __future__ import annotations
 
+import re
 from collections.abc import Collection, Mapping, Sequence
 
 from fontTools.feaLib import ast
@@ -128,6 +129,25 @@ def defines_gsub(feature_file: ast.FeatureFile) -> bool:
         if isinstance(statement, ast.Block):
             pending += statement.statements
     return False
+
+
+_NAME_ID_25 = re.compile(r'(\bnameid\s+25\b(?:\s+(?:0x[0-9A-Fa-f]+|\d+)){0,3}\s+")([^"]*)(")')
+
+
+def renamed_variations_prefix(text: str, old_ps_family: str, new_ps_family: str) -> str:
+    """``text`` with each ``nameid 25`` (the variations PostScript name prefix) renamed with the family.
+
+    The old PostScript family in it becomes the new one; a prefix of its own (Source Code's
+    ``SourceCodeUpright``) gets what the family gained (``SourceCodeUprightBear``). Nothing else changes.
+    """
+    gained = new_ps_family.removeprefix(old_ps_family)
+
+    def renamed(match: re.Match) -> str:
+        value = match.group(2)
+        value = value.replace(old_ps_family, new_ps_family, 1) if old_ps_family and old_ps_family in value else value + gained
+        return match.group(1) + value[:63] + match.group(3)
+
+    return _NAME_ID_25.sub(renamed, text)
 
 
 def feature_file_tags(feature_file: ast.FeatureFile) -> set[str]:

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import io
 import os
-from collections.abc import Iterable, Mapping, MutableMapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, MutableMapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -237,7 +237,7 @@ def _rewritten(text: str, spans: Sequence[tuple[int, int, Path]], tokens: Sequen
 
 
 def relocate_includes(features: UfoFeatures, new_base: Path, copies: Path,
-                      written: MutableMapping[Path, str]) -> str:
+                      written: MutableMapping[Path, str], rewrite: Callable[[str], str] | None = None) -> str:
     """features.fea for the same UFO saved in the folder ``new_base``, its includes still includes.
 
     Each include path is rewritten (only the path, between its parentheses) to reach the same file from
@@ -252,12 +252,15 @@ def relocate_includes(features: UfoFeatures, new_base: Path, copies: Path,
         copies: the folder beside the output that copies go into.
         written: copy path -> text, shared by every UFO of one output (a family's masters) so each copy
             is written once; this call adds its copies.
+        rewrite: a change the new source's feature text needs (a renamed family's ``nameid 25``), applied to
+            features.fea and every included file; an included file it changes is copied, never edited.
 
     Returns:
         The new features.fea text: the designer's, byte for byte, apart from include paths.
     """
+    change = rewrite or (lambda text: text)
     if features.root is None or features.base is None or not features.links.get(None):
-        return features.text
+        return change(features.text)
     new_base = Path(os.path.realpath(new_base))
     new_root = features.root if _inside(new_base, features.root) else project_root(new_base)
     placed: dict[Path, Path] = {}
@@ -280,18 +283,18 @@ def relocate_includes(features: UfoFeatures, new_base: Path, copies: Path,
         spans = features.links.get(real, ())
         text = features.files[real]
         unchanged = all(text[start:end] == token for (start, end, _), token in zip(spans, tokens))
-        if unchanged and _inside(real, new_root):
+        if unchanged and _inside(real, new_root) and change(text) == text:
             placed[real] = real
             return real
         first = Path(os.path.realpath(copies)) / os.path.relpath(real, features.root)
-        copy, content, number = first, _rewritten(text, spans, tokens), 2
+        copy, content, number = first, change(_rewritten(text, spans, tokens)), 2
         while written.get(copy, content) != content:  # another master needs this file with other paths
             copy, number = first.with_name(f"{first.stem}-{number}{first.suffix}"), number + 1
         written[copy] = content
         placed[real] = copy
         return copy
 
-    return _rewritten(features.text, features.links[None], target_tokens(None))
+    return change(_rewritten(features.text, features.links[None], target_tokens(None)))
 
 
 def one_line(error: object) -> str:

@@ -69,8 +69,19 @@ from wai_font.fontio.policy import FEATURE_WRITERS_KEY, declared_feature_writers
 from wai_font.fontio.segments import is_line, orient_contours, storable
 from wai_font.fontio.types import FontSource, OutputKind, WriteReport
 from wai_font.fontio.ufo.compile import compile_ufo
-from wai_font.fontio.ufo.features import alternate_feature_blocks, feature_file_tags, record_tags
-from wai_font.fontio.ufo.includes import UfoFeatures, include_base, one_line, read_features, relocate_includes
+from wai_font.fontio.ufo.features import (
+    alternate_feature_blocks,
+    feature_file_tags,
+    record_tags,
+    renamed_variations_prefix,
+)
+from wai_font.fontio.ufo.includes import (
+    UfoFeatures,
+    include_base,
+    one_line,
+    read_features,
+    relocate_includes,
+)
 from wai_font.fontio.ufo.records import LIB_KEY, wai_records
 
 log = logging.getLogger(__name__)
@@ -190,10 +201,19 @@ def ufo_with_alternates(
     ]
     ufo.lib[LIB_KEY] = records
     ufo.lib[FEATURE_WRITERS_KEY] = declared_feature_writers(ufo.lib.get(FEATURE_WRITERS_KEY))
+    rewrite = None
+    if new_family is not None:
+        old_ps_family = (font.ufo.info.postscriptFontName or postscript_part(font.family)).split("-")[0]
+        new_ps_family = postscript_family(new_family, font.family)
+
+        def rewrite(text: str) -> str:
+            return renamed_variations_prefix(text, old_ps_family, new_ps_family)
+
     if inline_includes:
-        ufo.features.text = features.inlined
+        ufo.features.text = rewrite(features.inlined) if rewrite else features.inlined
     elif move_includes is not None:
-        ufo.features.text = relocate_includes(features, move_includes.base, move_includes.folder, move_includes.copies)
+        ufo.features.text = relocate_includes(features, move_includes.base, move_includes.folder, move_includes.copies,
+                                              rewrite)
     _check_generated_features(records, features, ufo.keys(), path)
     if new_family is not None:
         _rename_family(ufo.info, font.family, new_family)
