@@ -1,12 +1,14 @@
 """Cut published designspace projects down to a few glyphs for the tests (run once; the output is committed).
 
-    python -m tests.data.cut_sources SOURCE_CODE_PRO_GIT_DIR
+    python -m tests.data.cut_sources source-code-pro SOURCE_CODE_PRO_GIT_DIR
+    python -m tests.data.cut_sources roboto-flex ROBOTO_FLEX_GIT_DIR
 
 Each project is exported from its repository at the pinned commit (``git archive``), its UFOs keep only
 :data:`KEEP` (components of other glyphs decomposed), kerning, groups and the glyph-order lib keys follow,
 and each feature file keeps the statements whose glyphs all remain (classes lose the others). The
 folder layout, the include statements and every other byte of a feature file that needs no cutting
-stay as published.
+stay as published. Roboto Flex's own designspace varies along 13 axes; the test source's document is
+that one cut to its wght axis, the three wght masters of ``Mains`` and the wght rules (:func:`_flex_document`).
 """
 
 from __future__ import annotations
@@ -41,6 +43,36 @@ SOURCE_CODE_PRO = {
               *(f"Upright/Instances/{style}/{name}.fea" for style in ("ExtraLight", "Regular", "Black")
                 for name in ("os2", "markclasses", "mark", "mkmk"))],
 }
+
+
+ROBOTO_FLEX = {
+    "commit": "739e06d",
+    "folder": "roboto-flex",
+    "keep": [".notdef", "space", "B", "H", "O", "f", "i", "fi", "zero", "zero.prop", "dollar", "dollar.rvrn"],
+    "paths": ["OFL.txt", "sources/RobotoFlex.designspace", "sources/1A-drawings/features/RobotoFlex.fea",
+              *(f"sources/1A-drawings/Mains/RobotoFlex_wght{weight}.ufo" for weight in (100, 400, 1000))],
+}
+
+
+def _flex_document(target: Path, keep: set[str]) -> None:
+    """``sources/RobotoFlex.designspace`` cut to the wght axis, the Mains wght masters and their rules."""
+    from fontTools.designspaceLib import DesignSpaceDocument
+
+    path = target / "sources" / "RobotoFlex.designspace"
+    document = DesignSpaceDocument.fromfile(path)
+    document.axes = [axis for axis in document.axes if axis.name == "wght"]
+    document.sources = [source for source in document.sources
+                        if source.filename.startswith("1A-drawings/Mains/RobotoFlex_wght")]
+    for source in document.sources:
+        source.location = {"wght": source.location["wght"]}
+    rules = []
+    for rule in document.rules:
+        if all(condition["name"] == "wght" for conditions in rule.conditionSets for condition in conditions) and all(
+                a in keep and b in keep for a, b in rule.subs):
+            rules.append(rule)
+    document.rules = rules
+    document.instances = []
+    document.write(path)
 
 
 def _export(git_dir: Path, commit: str, paths: list[str], target: Path) -> None:
@@ -105,6 +137,8 @@ class _Pruner:
             return all(self.glyphs_ok(item) for item in value)
         if isinstance(value, dict):
             return all(self.glyphs_ok(item) for item in value.values())
+        if isinstance(value, ast.LigatureSubstStatement) and value.replacement not in self.keep:
+            return False  # its ligature is a plain glyph name
         if isinstance(value, ast.Element) and not isinstance(value, ast.Block):
             return all(self.glyphs_ok(item) for name, item in vars(value).items() if name != "location")
         return True
@@ -174,8 +208,11 @@ def _cut_features(path: Path, every: set[str], keep: set[str]) -> None:
 
 def cut(git_dir: Path, project: dict) -> None:
     target = HERE / project["folder"]
+    readme = (target / "README.md").read_bytes() if (target / "README.md").exists() else None
     shutil.rmtree(target, ignore_errors=True)
     target.mkdir()
+    if readme is not None:
+        (target / "README.md").write_bytes(readme)
     _export(git_dir, project["commit"], project["paths"], target)
     keep = set(project["keep"])
     every: set[str] = set()
@@ -186,4 +223,7 @@ def cut(git_dir: Path, project: dict) -> None:
 
 
 if __name__ == "__main__":
-    cut(Path(sys.argv[1]), SOURCE_CODE_PRO)
+    projects = {"source-code-pro": SOURCE_CODE_PRO, "roboto-flex": ROBOTO_FLEX}
+    cut(Path(sys.argv[2]), projects[sys.argv[1]])
+    if sys.argv[1] == "roboto-flex":
+        _flex_document(HERE / ROBOTO_FLEX["folder"], set(ROBOTO_FLEX["keep"]))

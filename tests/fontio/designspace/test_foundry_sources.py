@@ -280,3 +280,38 @@ def test_keep_family_keeps_the_variations_prefix_and_the_file_name(repository: P
     assert not (repository / "build" / "SCPBear-features" / "Upright" / "Poles" / "nameIDs.fea").exists()
     font = _fontmake(output, repository / "vf")
     assert (_name(font, 16), _name(font, 25)) == ("Source Code VF", "SourceCodeUpright")
+
+
+FLEX = Path(__file__).parents[2] / "data" / "roboto-flex"
+FLEX_DOCUMENT = Path("sources") / "RobotoFlex.designspace"
+
+
+def test_roboto_flex_includes_a_sibling_folder_of_its_masters_without_a_repository(tmp_path: Path) -> None:
+    project = tmp_path / "roboto-flex"
+    shutil.copytree(FLEX, project)  # no .git: the project root is the designspace's folder, sources/
+    masters = project / "sources" / "1A-drawings" / "Mains"
+    svg = {weight: tmp_path / f"B.{weight}.svg" for weight in (100, 400, 1000)}
+    for weight, path in svg.items():
+        write_outline_svg(project / FLEX_DOCUMENT, "B", path,
+                          master=None if weight == 400 else (("wght", -1.0 if weight == 100 else 1.0),))
+    result = run("inspect", project / FLEX_DOCUMENT)
+    assert result.exit_code == 0, result.output
+    assert "liga" in result.output and "pnum" in result.output
+    output = project / "sources" / "RobotoFlexBear.designspace"
+    result = run("add", project / FLEX_DOCUMENT, "--glyph", "B", "--concept", "bear", "--outline", svg[400],
+                 "--outline-master", f"wght=100={svg[100]}", "--outline-master", f"wght=1000={svg[1000]}", "-o", output)
+    assert result.exit_code == 0, result.output
+    assert (masters / "RobotoFlex_wght400.ufo" / "features.fea").read_text() == "include(../features/RobotoFlex.fea)"
+    written = (project / "sources" / "RobotoFlexBear-RobotoFlex_wght400.ufo" / "features.fea").read_text()
+    assert written == "include(1A-drawings/features/RobotoFlex.fea)"  # one line still, no copy needed
+    assert not (project / "sources" / "RobotoFlexBear-features").exists()
+    original = _fontmake(project / FLEX_DOCUMENT, tmp_path / "vf-original")
+    font = _fontmake(output, tmp_path / "vf")
+    widths = []
+    for weight in (100, 400, 1000):
+        name, extents = _extents(font, "B", {"ss01": True}, weight)
+        assert name == "B.bear"
+        widths.append(extents[2])
+        for text, features in (("fi", {}), ("0", {"pnum": True})):
+            assert _extents(font, text, features, weight) == _extents(original, text, features, weight)
+    assert widths[0] < widths[1] < widths[2]

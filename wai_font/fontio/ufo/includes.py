@@ -242,9 +242,10 @@ def relocate_includes(features: UfoFeatures, new_base: Path, copies: Path,
 
     Each include path is rewritten (only the path, between its parentheses) to reach the same file from
     ``new_base``, as ufo2ft resolves it there. An included file is used where it is, unless it lies
-    outside the new source's project root (``features.root`` when that holds ``new_base``, else
-    :func:`project_root` of ``new_base``) or one of its own includes would miss from ``new_base``; then
-    a copy of it, include paths rewritten, goes to ``copies/<its path in the project root>``.
+    outside the project root the new source gets by default (:func:`project_root` of ``new_base``, so
+    the written source is read again without ``--include-root``) or one of its own includes would miss
+    from ``new_base``; then a copy of it, include paths rewritten, goes to ``copies/<its path in the
+    input's project root>``.
 
     Args:
         features: the UFO's features as :func:`read_features` read them.
@@ -262,7 +263,7 @@ def relocate_includes(features: UfoFeatures, new_base: Path, copies: Path,
     if features.root is None or features.base is None or not features.links.get(None):
         return change(features.text)
     new_base = Path(os.path.realpath(new_base))
-    new_root = features.root if _inside(new_base, features.root) else project_root(new_base)
+    new_root = project_root(new_base)
     placed: dict[Path, Path] = {}
 
     def target_tokens(key: Path | None) -> list[str]:
