@@ -315,3 +315,19 @@ def test_roboto_flex_includes_a_sibling_folder_of_its_masters_without_a_reposito
         for text, features in (("fi", {}), ("0", {"pnum": True})):
             assert _extents(font, text, features, weight) == _extents(original, text, features, weight)
     assert widths[0] < widths[1] < widths[2]
+
+
+def test_build_reads_a_project_with_include_root_and_varies_through_a_sparse_master(project: Path,
+                                                                                       tiny_model_dir: Path) -> None:
+    (project / "build").mkdir()
+    output = project / "build" / "SCPBear.designspace"
+    args = ["build", project / DOCUMENT, "--concept", "bear", "--glyphs", "R", "--steps", "2", "--model",
+            tiny_model_dir, "-o", output, "--quiet", "--no-cache"]
+    result = run(*args)  # no .git: the root is Upright/, which featuresVF.fea is not in
+    assert result.exit_code == 3 and "--include-root" in result.stderr and not output.exists()
+    result = run(*args, "--include-root", project)
+    assert result.exit_code == 0, result.output
+    assert "R.bear" not in ufoLib2.Font.open(project / "build" / "SCPBear-Upright.ufo")  # the sparse master
+    font = _fontmake(output, project / "vf")
+    for weight in (200, 400, 900):
+        assert _extents(font, "R", {"ss08": True}, weight)[0] == "R.bear"
