@@ -52,7 +52,8 @@ class AlternatesFeatureWriter(BaseFeatureWriter):
             if name not in known and isinstance(carried, dict):
                 records.append({"base": carried["base"], "name": name, "concept": carried["concept"],
                                 "feature": carried["feature"]})
-        records = [r for r in records if r["base"] in glyphs]
+        records = [dict(r, forms=" ".join(f for f in r.get("forms", "").split() if f in glyphs))
+                   for r in records if r["base"] in glyphs]
         if not records:
             return False
         blocks = alternate_feature_blocks(records, feature_file_tags(self.context.feaFile), path.name)

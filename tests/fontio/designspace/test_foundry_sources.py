@@ -331,3 +331,25 @@ def test_build_reads_a_project_with_include_root_and_varies_through_a_sparse_mas
     font = _fontmake(output, project / "vf")
     for weight in (200, 400, 900):
         assert _extents(font, "R", {"ss08": True}, weight)[0] == "R.bear"
+
+
+def test_a_designspace_rule_form_of_the_base_reaches_the_alternate_too(tmp_path: Path) -> None:
+    project = tmp_path / "roboto-flex"
+    shutil.copytree(FLEX, project)
+    document = project / FLEX_DOCUMENT
+    drawings = {400: None, 100: (("wght", -1.0),), 1000: (("wght", 1.0),)}
+    for weight, master in drawings.items():
+        write_outline_svg(document, "dollar", tmp_path / f"dollar.{weight}.svg", master=master)
+    output = project / "sources" / "RobotoFlexBear.designspace"
+    result = run("add", document, "--glyph", "$", "--concept", "bear", "--outline", tmp_path / "dollar.400.svg",
+                 "--outline-master", f"wght=100={tmp_path / 'dollar.100.svg'}",
+                 "--outline-master", f"wght=1000={tmp_path / 'dollar.1000.svg'}", "-o", output)
+    assert result.exit_code == 0, result.output
+    original = _fontmake(document, tmp_path / "vf-original")
+    font = _fontmake(output, tmp_path / "vf")
+    for weight in (100, 400, 600, 1000):
+        # The project's rule swaps in dollar.rvrn from wght 600, before any stylistic set runs.
+        assert _extents(font, "$", {}, weight) == _extents(original, "$", {}, weight)
+        assert _extents(font, "$", {}, weight)[0] == ("dollar.rvrn" if weight >= 600 else "dollar")
+        assert _extents(font, "$", {"ss01": True}, weight)[0] == "dollar.bear"
+        assert _extents(font, "$", {"salt": 1}, weight)[0] == "dollar.bear"

@@ -318,6 +318,7 @@ def write_designspace_alternates(
         for source in [Path(font.path)] + [Path(m.font.path) for m in masters.masters]:
             check_output_path(source, move.folder, force)
     _draw_compatibly(masters, built, report, points)
+    _record_rule_forms(path, font, built[os.path.realpath(masters.default.font.path)], report)
     _share_default_records(masters, built)
     if dry_run:
         _check_compiles(path, masters, built)
@@ -451,6 +452,22 @@ def _own_features(masters: DesignspaceMasters) -> set[str]:
         if not defines_gsub(features.tree):
             keys.add(key)
     return keys
+
+
+def _record_rule_forms(path: Path, font: FontSource, default_ufo: ufoLib2.Font, report: WriteReport) -> None:
+    """Step: each new record gets the forms the document's ``<rules>`` swap in for its base (``dollar`` ->
+    ``dollar.rvrn`` at wght >= 600), so the feature writer maps them to the alternate as well; a form a
+    character maps to is text of its own and is left alone."""
+    encoded = set(font.character_map().values())
+    forms: dict[str, list[str]] = {}
+    for rule in read_document(path).rules:
+        for base, form in rule.subs:
+            if base in report.alternates and form not in encoded and form in default_ufo:
+                if form not in forms.setdefault(base, []):
+                    forms[base].append(form)
+    for record in default_ufo.lib[ALTERNATES_LIB_KEY]:
+        if record["name"] in report.alternates.values() and forms.get(record["base"]):
+            record["forms"] = " ".join(forms[record["base"]])
 
 
 def _share_default_records(masters: DesignspaceMasters, built: Mapping[str, ufoLib2.Font]) -> None:

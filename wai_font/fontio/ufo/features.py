@@ -11,6 +11,10 @@ are what the feature file would say::
     feature salt { sub B from [B.bear B.cat]; } salt;      # one block: one alternate list per base
     feature aalt { feature salt; } aalt;                    # only when the designer has an aalt
 
+A record's ``forms`` (forms a designspace rule swaps in for the base at some locations, as Roboto Flex's
+``dollar.rvrn`` at heavy weights: the rule runs before any stylistic set) are mapped to the alternate
+too, in the set and in salt, so the alternate is reached wherever the rule applies.
+
 ufo2ft *skips* a declared writer it cannot import, and the font would silently lose its stylistic set,
 so wai-font's own compile path refuses such a UFO first (:func:`check_feature_writers`).
 """
@@ -100,13 +104,17 @@ def alternate_feature_blocks(records: Sequence[Mapping[str, str]], existing: Col
         names = ast.NestedBlock(tag, "featureNames")
         names.statements.append(_SetName(concept))
         block.statements.append(names)
-        block.statements += [ast.SingleSubstStatement([ast.GlyphName(r["base"])], [ast.GlyphName(r["name"])], [], [], False)
-                             for r in members]
+        block.statements += [ast.SingleSubstStatement([ast.GlyphName(glyph)], [ast.GlyphName(r["name"])], [], [], False)
+                             for r in members for glyph in (r["base"], *_forms(r, records))]
         blocks.append(block)
     if records:
         salt = ast.FeatureBlock("salt")
+        lists = salt_lists(records)
+        for record in records:
+            for form in _forms(record, records):
+                lists.setdefault(form, []).append(record["name"])
         salt.statements += [ast.AlternateSubstStatement([], ast.GlyphName(base), [], ast.GlyphClass(list(alts)))
-                            for base, alts in salt_lists(records).items()]
+                            for base, alts in lists.items()]
         blocks.append(salt)
         if aalt_takes_alternates(existing):
             aalt = ast.FeatureBlock("aalt")
@@ -148,6 +156,12 @@ def renamed_variations_prefix(text: str, old_ps_family: str, new_ps_family: str)
         return match.group(1) + value[:63] + match.group(3)
 
     return _NAME_ID_25.sub(renamed, text)
+
+
+def _forms(record: Mapping[str, str], records: Sequence[Mapping[str, str]]) -> list[str]:
+    """The rule forms a record maps to its alternate: none that is itself a base or alternate of the records."""
+    taken = {r["base"] for r in records} | {r["name"] for r in records}
+    return [form for form in record.get("forms", "").split() if form not in taken]
 
 
 def feature_file_tags(feature_file: ast.FeatureFile) -> set[str]:

@@ -3,7 +3,8 @@
 A UFO's features.fea is the designer's text, so wai-font records its runs in the lib instead: under
 :data:`LIB_KEY`, a list of ``{"base", "name", "concept", "feature", "version"}`` dicts, one per
 alternate, in the order the runs added them (``feature`` empty when only salt reaches the alternate,
-``version`` absent in records written before it was kept). The ufo2ft feature writer turns the record
+``version`` absent in records written before it was kept; ``forms``, where a designspace rule puts
+other forms of the base in its place, those forms space-separated). The ufo2ft feature writer turns the record
 into features at compile time (:mod:`wai_font.fontio.ufo.features`), inspection reports it
 (:mod:`wai_font.fontio.ufo.inspect`), and the next run appends to it. :func:`wai_records` is the one
 reader, and refuses a record edited into another shape.
@@ -41,6 +42,7 @@ def wai_records(ufo: ufoLib2.Font, path: Path) -> list[dict[str, str]]:
             f"{path.name}/lib.plist: the wai-font record {LIB_KEY!r} is damaged ({problem}); "
             "remove that key to treat the UFO as one without wai-font alternates."
         )
-    # "version" (the wai-font that added it) is absent in records written before it was kept.
-    return [{key: record[key] for key in (*_LIB_RECORD_KEYS, "version") if isinstance(record.get(key), str)}
+    # "version" (the wai-font that added it) is absent in records written before it was kept; "forms" where
+    # no designspace rule substitutes the base.
+    return [{key: record[key] for key in (*_LIB_RECORD_KEYS, "version", "forms") if isinstance(record.get(key), str)}
             for record in records]
