@@ -6,7 +6,14 @@ with a warning that it does not vary). Each UFO goes through
 :func:`wai_font.fontio.ufo.writer.ufo_with_alternates` (kerning, glyph order, lib record, feature
 writers, family rename), so a master is what ``wai-font add`` writes into a single UFO; the wai-font
 record and feature writers are the default master's in every master, and each master's own
-``features.fea`` is kept byte for byte (fontmake compiles the features of the default master only).
+``features.fea`` is kept byte for byte but for its include paths, rewritten to resolve from the
+output's folder (copies of included files that cannot be reached so go into ``<output stem>-features/``,
+:func:`wai_font.fontio.ufo.includes.relocate_includes`). Where fontmake compiles each master's own
+features (they differ), a master whose features substitute nothing keeps its lib without wai-font's
+writer (:func:`_own_features`), so varLib merges the GSUBs as for the input; the forms the document's
+``<rules>`` swap in for a base are recorded with its alternate (:func:`_record_rule_forms`). A sparse
+master or layer without the base gets no alternate either: varLib interpolates it there, as the base.
+A dry run compiles the new family in memory and refuses one that no longer compiles (:func:`_check_compiles`).
 Then the alternate is drawn again in every master *compatibly* (:func:`compatible_points`): contour
 direction decided once from the default master's nesting and applied to all, a segment written as a
 line only where it is straight in every master and dropped only where it is empty in every master, so

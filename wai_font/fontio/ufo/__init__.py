@@ -7,7 +7,8 @@ what it adds is recorded in the lib and becomes features when ufo2ft compiles th
 * :mod:`~wai_font.fontio.ufo.writer`: the new UFO (glyph, kerning, lib keys, family), saved or compiled;
 * :mod:`~wai_font.fontio.ufo.records`: the lib record of the alternates added;
 * :mod:`~wai_font.fontio.ufo.features`: the ssNN, salt and aalt the record becomes at compile time;
-* :mod:`~wai_font.fontio.ufo.includes`: ``include()`` statements resolved inside the UFO's folder, inlined;
+* :mod:`~wai_font.fontio.ufo.includes`: ``include()`` statements resolved inside the project root, inlined to
+  compile, rewritten (or copied) when a source is written elsewhere;
 * :mod:`~wai_font.fontio.ufo.compile`: the UFO compiled in memory by ufo2ft;
 * :mod:`~wai_font.fontio.ufo.inspect`: what ``wai-font inspect`` shows of a UFO.
 
