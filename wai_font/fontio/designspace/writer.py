@@ -39,6 +39,7 @@ from pathlib import Path
 import numpy as np
 import ufoLib2
 from fontTools.designspaceLib import DesignSpaceDocument
+from fontTools.feaLib.lexer import Lexer
 from fontTools.ufoLib.errors import UFOLibError
 
 from wai_font.errors import GlyphError, OutputError
@@ -441,24 +442,21 @@ def _own_features(masters: DesignspaceMasters) -> set[str]:
     nothing: there wai-font's features stay out, so the master's GSUB stays absent as in the input.
 
     ufo2ft compiles the default master's features once for the whole family when every master's
-    features.fea is the same text, or only the default has one; otherwise each master's own, and varLib
-    merges their GSUBs, which must then have the same features: a sparse master that has none (it is
-    skipped by the merge) must not get only wai-font's.
+    features (includes followed, comments and whitespace left out) are the same tokens, or only the
+    default has any; otherwise each master's own, and varLib merges their GSUBs, which must then have
+    the same features: a sparse master that has none (it is skipped by the merge) must not get only
+    wai-font's. The includes are followed as :func:`read_features` checks them, never by ufo2ft's lexer.
     """
     fonts = {os.path.realpath(m.font.path): m.font for m in masters.masters if m.layer is None}
     default_key = os.path.realpath(masters.default.font.path)
-    texts = {key: (font.ufo.features.text or "").strip() for key, font in fonts.items()}
-    others = [text for key, text in texts.items() if key != default_key]
-    if all(text == texts[default_key] for text in others) or not any(others):
+    features = {key: read_features(font.ufo.features.text or "", font.ufo.keys(), Path(font.path), font.include_root)
+                for key, font in fonts.items()}
+    tokens = {key: [(kind, token) for kind, token, _ in Lexer(read.inlined, "features.fea") if kind != Lexer.COMMENT]
+              for key, read in features.items()}
+    others = [found for key, found in tokens.items() if key != default_key]
+    if all(found == tokens[default_key] for found in others) or not any(others):
         return set()
-    keys = set()
-    for key, font in fonts.items():
-        if key == default_key:
-            continue
-        features = read_features(font.ufo.features.text or "", font.ufo.keys(), Path(font.path), font.include_root)
-        if not defines_gsub(features.tree):
-            keys.add(key)
-    return keys
+    return {key for key, read in features.items() if key != default_key and not defines_gsub(read.tree)}
 
 
 def _record_rule_forms(path: Path, font: FontSource, default_ufo: ufoLib2.Font, report: WriteReport) -> None:
