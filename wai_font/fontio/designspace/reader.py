@@ -34,7 +34,6 @@ from wai_font.fontio.designspace.masters import (
     DesignspaceMasters,
     describe_segments,
     masters_of,
-    shown_location,
 )
 from wai_font.fontio.glyphs import read_glyph
 from wai_font.fontio.pens import MasterContourPen, compatible_contours

@@ -467,9 +467,9 @@ def _record_rule_forms(path: Path, font: FontSource, default_ufo: ufoLib2.Font, 
     forms: dict[str, list[str]] = {}
     for rule in read_document(path).rules:
         for base, form in rule.subs:
-            if base in report.alternates and form not in encoded and form in default_ufo:
-                if form not in forms.setdefault(base, []):
-                    forms[base].append(form)
+            wanted = base in report.alternates and form not in encoded and form in default_ufo
+            if wanted and form not in forms.setdefault(base, []):
+                forms[base].append(form)
     for record in default_ufo.lib[ALTERNATES_LIB_KEY]:
         if record["name"] in report.alternates.values() and forms.get(record["base"]):
             record["forms"] = " ".join(forms[record["base"]])
