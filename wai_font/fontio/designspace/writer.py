@@ -6,7 +6,14 @@ with a warning that it does not vary). Each UFO goes through
 :func:`wai_font.fontio.ufo.writer.ufo_with_alternates` (kerning, glyph order, lib record, feature
 writers, family rename), so a master is what ``wai-font add`` writes into a single UFO; the wai-font
 record and feature writers are the default master's in every master, and each master's own
-``features.fea`` is kept byte for byte (fontmake compiles the features of the default master only).
+``features.fea`` is kept byte for byte but for its include paths, rewritten to resolve from the
+output's folder (copies of included files that cannot be reached so go into ``<output stem>-features/``,
+:func:`wai_font.fontio.ufo.includes.relocate_includes`). Where fontmake compiles each master's own
+features (they differ), a master whose features substitute nothing keeps its lib without wai-font's
+writer (:func:`_own_features`), so varLib merges the GSUBs as for the input; the forms the document's
+``<rules>`` swap in for a base are recorded with its alternate (:func:`_record_rule_forms`). A sparse
+master or layer without the base gets no alternate either: varLib interpolates it there, as the base.
+A dry run compiles the new family in memory and refuses one that no longer compiles (:func:`_check_compiles`).
 Then the alternate is drawn again in every master *compatibly* (:func:`compatible_points`): contour
 direction decided once from the default master's nesting and applied to all, a segment written as a
 line only where it is straight in every master and dropped only where it is empty in every master, so
@@ -32,19 +39,37 @@ from pathlib import Path
 import numpy as np
 import ufoLib2
 from fontTools.designspaceLib import DesignSpaceDocument
+from fontTools.feaLib.lexer import Lexer
 from fontTools.ufoLib.errors import UFOLibError
 
 from wai_font.errors import GlyphError, OutputError
-from wai_font.fontio.designspace.masters import DesignspaceMasters, describe_segments, masters_of, shown_location
-from wai_font.fontio.designspace.reader import designspace_glyph_masters, error_reason, read_document
+from wai_font.fontio.designspace.masters import (
+    DesignspaceMaster,
+    DesignspaceMasters,
+    describe_segments,
+    masters_of,
+    shown_location,
+)
+from wai_font.fontio.designspace.reader import (
+    designspace_glyph_masters,
+    error_reason,
+    glyph_masters_having,
+    read_document,
+)
 from wai_font.fontio.naming import default_output_path, output_family, postscript_family, postscript_name, postscript_part
 from wai_font.fontio.output import check_output_kind, check_output_path, temporary_prefix
 from wai_font.fontio.policy import ALTERNATES_LIB_KEY, FEATURE_WRITERS_KEY
 from wai_font.fontio.segments import is_line, reversals, reversed_contour, storable
 from wai_font.fontio.types import FontSource, OutputKind, VaryingOutline, WriteReport
-from wai_font.fontio.ufo.includes import include_root
+from wai_font.fontio.ufo.features import defines_gsub
+from wai_font.fontio.ufo.includes import include_base, read_features, relocate_includes
 from wai_font.fontio.ufo.records import wai_records
-from wai_font.fontio.ufo.writer import fill_alternate, ufo_with_alternates
+from wai_font.fontio.ufo.writer import (
+    IncludeMove,
+    feature_copies_folder,
+    fill_alternate,
+    ufo_with_alternates,
+)
 
 OUTPUT_KINDS: dict[str, dict[str, OutputKind]] = {"designspace": {".designspace": "designspace"}}
 """A designspace is written as a designspace, beside its new master UFOs (fontmake builds the font from it)."""
@@ -61,19 +86,21 @@ AlternateOutline = Sequence[np.ndarray] | VaryingOutline
 
 
 def _per_master(masters: DesignspaceMasters, base: str, value: AlternateOutline, document: Path,
-                warnings: list[str]) -> list[list[np.ndarray]]:
-    """The alternate's contours at each master, in the masters' order."""
+                warnings: list[str], having: Sequence[DesignspaceMaster]) -> list[list[np.ndarray] | None]:
+    """The alternate's contours at each master, in the masters' order; None at a sparse master without
+    the base (``having``: the masters with it), where the alternate is left out too."""
+    present = {id(master) for master in having}
     if not isinstance(value, VaryingOutline):
         contours = [np.asarray(c, dtype=np.float64) for c in value]
-        if len(masters.masters) > 1:
+        if len(having) > 1:
             warnings.append(
                 f"The alternate for {base!r} is the same drawing in every master of {document.name}, so it does not "
                 f"follow {', '.join(masters.tags)} like the other glyphs; give it an outline per master to make it vary."
             )
-        return [contours for _ in masters.masters]
+        return [contours if id(master) in present else None for master in masters.masters]
     by_location = {outline.location: outline for outline in value.masters}
     found = []
-    for master in masters.masters:
+    for master in having:
         outline = by_location.get(master.location)
         if outline is None:
             raise GlyphError(
@@ -82,14 +109,15 @@ def _per_master(masters: DesignspaceMasters, base: str, value: AlternateOutline,
             )
         found.append([np.asarray(c, dtype=np.float64) for c in outline.contours])
     reference = [len(c) // 3 for c in found[0]]
-    for master, contours in zip(masters.masters[1:], found[1:]):
+    for master, contours in zip(having[1:], found[1:]):
         shape = [len(c) // 3 for c in contours]
         if shape != reference:
             raise GlyphError(
                 f"The alternate for {base!r} is not point-compatible across the masters of {document.name}: master "
                 f"{master.name!r} has {describe_segments(shape)}, the default {describe_segments(reference)}; nothing was written."
             )
-    return found
+    drawn = dict(zip((id(master) for master in having), found))
+    return [drawn.get(id(master)) for master in masters.masters]
 
 
 def compatible_points(masters: Sequence[Sequence[np.ndarray]], name: str) -> list[list[list[tuple[int, int, str | None]]]]:
@@ -185,6 +213,8 @@ def _new_document(path: Path, masters: DesignspaceMasters, files: Mapping[str, P
             source.familyName = _renamed(source.familyName, old_family, new_family)
     ps_family = postscript_family(new_family, old_family) if new_family is not None else None
     old_ps_family = postscript_part(old_family).replace("-", "")
+    if new_family is not None:
+        _rename_variable_fonts(document, old_family, new_family, old_ps_family, ps_family)
     for instance in document.instances:
         instance.path = None
         if new_family is None:
@@ -202,6 +232,25 @@ def _new_document(path: Path, masters: DesignspaceMasters, files: Mapping[str, P
         elif instance.filename and old_ps_family and old_ps_family in instance.filename:
             instance.filename = instance.filename.replace(old_ps_family, ps_family, 1)
     return document
+
+
+def _rename_variable_fonts(document: DesignSpaceDocument, old_family: str, new_family: str, old_ps_family: str,
+                           ps_family: str) -> None:
+    """Designspace 5 ``<variable-font>`` elements renamed with the family: the file fontmake writes
+    (``RobotoMono[wght].ttf`` -> ``RobotoMonoBear[wght].ttf``), the name, and the family in its
+    ``public.fontInfo`` lib, so the new family is not built under the original's file name."""
+    for variable in document.variableFonts:
+        for attribute in ("name", "filename"):
+            value = getattr(variable, attribute)
+            if value and old_ps_family and old_ps_family in value:
+                setattr(variable, attribute, value.replace(old_ps_family, ps_family, 1))
+        info = variable.lib.get("public.fontInfo")
+        if isinstance(info, dict):
+            for key in ("familyName", "styleMapFamilyName", "openTypeNamePreferredFamilyName"):
+                if isinstance(info.get(key), str):
+                    info[key] = _renamed(info[key], old_family, new_family)
+            if isinstance(info.get("postscriptFontName"), str) and old_ps_family:
+                info["postscriptFontName"] = info["postscriptFontName"].replace(old_ps_family, ps_family, 1)
 
 
 def _swap_in(scratch: Path, targets: Sequence[Path]) -> None:
@@ -271,11 +320,18 @@ def write_designspace_alternates(
     files = _checked_outputs(font, masters, out, force)
     warnings: list[str] = []
     outlines, points = _master_outlines(font, masters, alternates, warnings)
-    built, report = _master_ufos(masters, files, concept, outlines, family_name, keep_family)
+    move = IncludeMove(include_base(out), feature_copies_folder(out), {})
+    built, report = _master_ufos(masters, files, concept, outlines, family_name, keep_family, move)
+    if move.copies:
+        for source in [Path(font.path)] + [Path(m.font.path) for m in masters.masters]:
+            check_output_path(source, move.folder, force)
     _draw_compatibly(masters, built, report, points)
+    _record_rule_forms(path, font, built[os.path.realpath(masters.default.font.path)], report)
     _share_default_records(masters, built)
-    if not dry_run:
-        _write_family(path, masters, files, built, out, font.family, new_family)
+    if dry_run:
+        _check_compiles(path, masters, built)
+    else:
+        _write_family(path, masters, files, built, out, font.family, new_family, move)
     return replace(report, output=str(out), warnings=report.warnings + tuple(warnings))
 
 
@@ -311,8 +367,12 @@ def _master_outlines(
     for base in alternates:
         designspace_glyph_masters(font, base)
     path = Path(font.path)
-    outlines = {base: _per_master(masters, base, value, path, warnings) for base, value in alternates.items()}
-    points = {base: compatible_points(per_master, base) for base, per_master in outlines.items()}
+    outlines = {base: _per_master(masters, base, value, path, warnings, glyph_masters_having(font, base))
+                for base, value in alternates.items()}
+    points = {}
+    for base, per_master in outlines.items():
+        drawn = iter(compatible_points([c for c in per_master if c is not None], base))
+        points[base] = [next(drawn) if contours is not None else None for contours in per_master]
     return outlines, points
 
 
@@ -323,12 +383,14 @@ def _master_ufos(
     outlines: Mapping[str, Sequence[Sequence[np.ndarray]]],
     family_name: str | None,
     keep_family: bool,
+    move: IncludeMove,
 ) -> tuple[dict[str, ufoLib2.Font], WriteReport]:
     """Step: the new UFO of every master's UFO, by its real path, and the default master's report.
 
     A UFO some master draws from its default layer is what ``wai-font add`` writes into it
-    (:func:`ufo_with_alternates`, the includes inlined when it moves to another folder); a UFO only layer
-    sources use is copied as it is (its default layer is no master and gets no alternate).
+    (:func:`ufo_with_alternates`, its include paths rewritten to resolve from the output's folder, copies
+    of included files it needs added to ``move``); a UFO only layer sources use is copied as it is (its
+    default layer is no master and gets no alternate), include paths rewritten too.
     """
     built: dict[str, ufoLib2.Font] = {}
     report: WriteReport | None = None
@@ -338,9 +400,9 @@ def _master_ufos(
             continue
         target = files[key]
         ufo, master_report = ufo_with_alternates(
-            master.font, concept, {base: per_master[index] for base, per_master in outlines.items()}, target,
-            family_name=family_name, keep_family=keep_family,
-            inline_includes=include_root(target) != include_root(Path(master.font.path)),
+            master.font, concept,
+            {base: per_master[index] for base, per_master in outlines.items() if per_master[index] is not None}, target,
+            family_name=family_name, keep_family=keep_family, move_includes=move,
         )
         built[key] = ufo
         if report is None:
@@ -350,6 +412,9 @@ def _master_ufos(
         if key not in built:
             # A UFO only layer sources use: its default layer is no master and gets no alternate.
             built[key] = copy.deepcopy(master.font.ufo)
+            features = read_features(master.font.ufo.features.text or "", master.font.ufo.keys(),
+                                     Path(master.font.path), master.font.include_root)
+            built[key].features.text = relocate_includes(features, move.base, move.folder, move.copies)
     return built, report
 
 
@@ -365,23 +430,118 @@ def _draw_compatibly(
         ufo = built[os.path.realpath(master.font.path)]
         layer = ufo.layers[master.layer] if master.layer is not None else ufo.layers.defaultLayer
         for base, name in report.alternates.items():
+            if points[base][index] is None:
+                continue  # a sparse master without the base: varLib interpolates the alternate there too
             if name not in layer:
                 fill_alternate(layer.newGlyph(name), layer[base], [])
             _draw_points(layer[name], points[base][index])
 
 
+def _own_features(masters: DesignspaceMasters) -> set[str]:
+    """The UFOs (real paths) that fontmake compiles features for one by one and whose features substitute
+    nothing: there wai-font's features stay out, so the master's GSUB stays absent as in the input.
+
+    ufo2ft compiles the default master's features once for the whole family when every master's
+    features (includes followed, comments and whitespace left out) are the same tokens, or only the
+    default has any; otherwise each master's own, and varLib merges their GSUBs, which must then have
+    the same features: a sparse master that has none (it is skipped by the merge) must not get only
+    wai-font's. The includes are followed as :func:`read_features` checks them, never by ufo2ft's lexer.
+    """
+    fonts = {os.path.realpath(m.font.path): m.font for m in masters.masters if m.layer is None}
+    default_key = os.path.realpath(masters.default.font.path)
+    features = {key: read_features(font.ufo.features.text or "", font.ufo.keys(), Path(font.path), font.include_root)
+                for key, font in fonts.items()}
+    tokens = {key: [(kind, token) for kind, token, _ in Lexer(read.inlined, "features.fea") if kind != Lexer.COMMENT]
+              for key, read in features.items()}
+    others = [found for key, found in tokens.items() if key != default_key]
+    if all(found == tokens[default_key] for found in others) or not any(others):
+        return set()
+    return {key for key, read in features.items() if key != default_key and not defines_gsub(read.tree)}
+
+
+def _record_rule_forms(path: Path, font: FontSource, default_ufo: ufoLib2.Font, report: WriteReport) -> None:
+    """Step: each new record gets the forms the document's ``<rules>`` swap in for its base (``dollar`` ->
+    ``dollar.rvrn`` at wght >= 600), so the feature writer maps them to the alternate as well; a form a
+    character maps to is text of its own and is left alone."""
+    encoded = set(font.character_map().values())
+    forms: dict[str, list[str]] = {}
+    for rule in read_document(path).rules:
+        for base, form in rule.subs:
+            wanted = base in report.alternates and form not in encoded and form in default_ufo
+            if wanted and form not in forms.setdefault(base, []):
+                forms[base].append(form)
+    for record in default_ufo.lib[ALTERNATES_LIB_KEY]:
+        if record["name"] in report.alternates.values() and forms.get(record["base"]):
+            record["forms"] = " ".join(forms[record["base"]])
+
+
 def _share_default_records(masters: DesignspaceMasters, built: Mapping[str, ufoLib2.Font]) -> None:
-    """Step: every UFO of the family gets the default master's wai-font record and feature writers."""
+    """Step: every UFO of the family gets the default master's wai-font record and feature writers, but for
+    a master compiled on its own features without a GSUB (:func:`_own_features`): that one keeps its lib
+    as it was, its alternate glyphs only interpolated."""
     default_ufo = built[os.path.realpath(masters.default.font.path)]
-    for ufo in built.values():
+    fonts = {os.path.realpath(m.font.path): m.font for m in masters.masters}
+    apart = _own_features(masters)
+    for key, ufo in built.items():
+        if key in apart:
+            original = fonts[key].ufo.lib
+            for lib_key in (ALTERNATES_LIB_KEY, FEATURE_WRITERS_KEY):
+                if lib_key in original:
+                    ufo.lib[lib_key] = copy.deepcopy(original[lib_key])
+                else:
+                    ufo.lib.pop(lib_key, None)
+            continue
         # One record and one list of feature writers for the family: the default master's.
         ufo.lib[ALTERNATES_LIB_KEY] = [dict(record) for record in default_ufo.lib[ALTERNATES_LIB_KEY]]
         ufo.lib[FEATURE_WRITERS_KEY] = [dict(writer) for writer in default_ufo.lib[FEATURE_WRITERS_KEY]]
 
 
+def _compile_family(path: Path, masters: DesignspaceMasters, fonts: Mapping[str, ufoLib2.Font]) -> str | None:
+    """Compile the document at ``path`` with ``fonts`` (real input path -> UFO) as its masters, in memory, as
+    ``fontmake -m ... -o variable`` does (features inlined, so includes resolve wherever the UFOs will go):
+    None when it compiles, else ufo2ft's reason on one line."""
+    import ufo2ft
+    from ufoLib2.objects import Features
+
+    document = read_document(path)
+    originals = {os.path.realpath(m.font.path): m.font for m in masters.masters}
+    inlined: dict[str, ufoLib2.Font] = {}
+    for key, ufo in fonts.items():
+        source = originals[key]
+        features = read_features(source.ufo.features.text or "", source.ufo.keys(), Path(source.path),
+                                 source.include_root)
+        inlined[key] = copy.copy(ufo)
+        inlined[key].features = Features(features.inlined)
+    for source in document.sources:
+        source.font = inlined[os.path.realpath(source.path)]
+    try:
+        ufo2ft.compileVariableTTF(document, optimizeGvar=False)
+    except Exception as error:  # ufo2ft, feaLib and varLib raise many kinds; each means it does not compile
+        return error_reason(error)
+    return None
+
+
+def _check_compiles(path: Path, masters: DesignspaceMasters, built: Mapping[str, ufoLib2.Font]) -> None:
+    """Step (dry run): the new family compiles as fontmake compiles it wherever the input family does.
+
+    Raises:
+        OutputError: the new masters do not compile into a variable font although the input's do.
+    """
+    failure = _compile_family(path, masters, built)
+    if failure is None:
+        return
+    if _compile_family(path, masters, {os.path.realpath(m.font.path): m.font.ufo for m in masters.masters}) is not None:
+        return  # the input does not compile either: nothing wai-font changed
+    raise OutputError(
+        f"The new masters of {path.name} would not compile into a variable font ({failure}) although the input's "
+        "do: this is a wai-font bug, please report it; nothing was written."
+    )
+
+
 def _write_family(path: Path, masters: DesignspaceMasters, files: Mapping[str, Path], built: Mapping[str, ufoLib2.Font],
-                  out: Path, old_family: str, new_family: str | None) -> None:
-    """Save the UFOs and the document into a scratch folder beside ``out``, then move them into place."""
+                  out: Path, old_family: str, new_family: str | None, move: IncludeMove) -> None:
+    """Save the UFOs, the copied feature files and the document into a scratch folder beside ``out``, then
+    move them into place."""
     try:
         scratch = Path(tempfile.mkdtemp(dir=out.parent, prefix=temporary_prefix(out), suffix=".tmp"))
     except OSError as error:
@@ -392,11 +552,22 @@ def _write_family(path: Path, masters: DesignspaceMasters, files: Mapping[str, P
                 ufo.save(scratch / files[key].name, overwrite=True)
             except (UFOLibError, OSError) as error:
                 raise OutputError(f"ufoLib could not save {files[key]}: {error_reason(error)}; nothing was written.") from error
+        copied = []
+        if move.copies:
+            real = Path(os.path.realpath(move.folder))
+            try:
+                for copy_path, text in move.copies.items():
+                    target = scratch / move.folder.name / os.path.relpath(copy_path, real)
+                    target.parent.mkdir(parents=True, exist_ok=True)
+                    target.write_text(text, encoding="utf-8")
+            except OSError as error:
+                raise OutputError(f"Cannot write {move.folder}: {error.strerror}; nothing was written.") from error
+            copied.append(move.folder)
         document = _new_document(path, masters, files, scratch, old_family, new_family)
         try:
             document.write(scratch / out.name)
         except OSError as error:
             raise OutputError(f"Cannot write {out}: {error.strerror}; nothing was written.") from error
-        _swap_in(scratch, [*(files[key] for key in built), out])
+        _swap_in(scratch, [*copied, *(files[key] for key in built), out])
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
