@@ -41,6 +41,8 @@ CASES = {
     # Found by the fuzzer: designspaceLib keeps the string and logs it with a format that fails itself.
     "a location that is no number": ((BLACK, '<dimension name="Weight" xvalue="abc"/>'),
                                      ["source 'master.Black'", "Weight='abc'", "not a number"]),
+    # Found by the fuzzer: designspaceLib's writer overflowed on the label when the new document was saved.
+    "a label at infinity": (('uservalue="700"', 'uservalue="inf"'), ["axis 'Weight'", "label 'Bold'", "finite"]),
     "a format from the future": (('format="5.0"', 'format="99.0"'), ["format 99.0", "up to 5.1"]),
     # varLib: "Invalid axis values" (nan) and "mapping output values must be in ascending order."
     "avar to NaN": (("<labels>", '<map input="400" output="nan"/><map input="900" output="900"/><labels>'),

@@ -173,6 +173,13 @@ def _check_axes(path: Path, document: DesignSpaceDocument) -> None:
                 f"{path}: axis {axis.name!r} has minimum {axis.minimum:g}, default {axis.default:g} and maximum "
                 f"{axis.maximum:g}; an axis needs finite values with minimum <= default <= maximum."
             )
+        for label in axis.axisLabels:
+            values = (label.userValue, label.userMinimum, label.userMaximum, label.linkedUserValue)
+            if not all(v is None or (isinstance(v, (int, float)) and math.isfinite(v)) for v in values):
+                raise InputFontError(
+                    f"{path}: axis {axis.name!r} has the label {label.name!r} at a value that is not a finite "
+                    "number; fix its <label>."
+                )
         pairs = sorted(axis.map)
         if not all(math.isfinite(u) and math.isfinite(d) for u, d in pairs):
             raise InputFontError(f"{path}: axis {axis.name!r} maps to a value that is not a finite number; fix its <map>.")
