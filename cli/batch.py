@@ -23,7 +23,7 @@ import click
               help="Glyph cache folder [$WAI_FONT_CACHE, else the user cache folder].")
 @click.option("--executor", default="local", show_default=True, help="local, dask-local:N, or dask://HOST:PORT (a running scheduler; docs/batch.md).")
 @click.option("--dry-run", is_flag=True, help="Print the expanded job list with cache hits and an estimate; run nothing.")
-@click.option("--force", is_flag=True, help="Replace existing outputs (a rerun).")
+@click.option("--force", is_flag=True, help="Rewrite every output, up to date or not, and replace outputs no batch wrote.")
 @click.option("--progress", type=click.Choice(["text", "jsonl"]), default="text", show_default=True,
               help="jsonl: one JSON object per event on stderr.")
 @click.option("-q", "--quiet", is_flag=True, help="Only errors, warnings and the written fonts' count.")
@@ -44,7 +44,7 @@ def batch(manifest: Path, out: Path | None, cache_dir: Path | None, executor: st
     jobs = read_manifest(manifest)
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
-    plan = plan_batch(jobs, out=out, cache=GlyphCache(cache_dir or default_cache_dir()), force=force)
+    plan = plan_batch(jobs, out=out, cache=GlyphCache(cache_dir or default_cache_dir()), force=force, dry_run=dry_run)
     look_up(plan)
     groups = list(plan.groups())
     total = sum(len(g.plan.names) for g in groups)
@@ -64,8 +64,10 @@ def batch(manifest: Path, out: Path | None, cache_dir: Path | None, executor: st
     for where, message in summary.failed:
         click.echo(f"error: {where}: {message}", err=True)
     if progress == "text":
-        click.echo(f"{summary.jobs} glyph jobs: {summary.optimised} optimised, {summary.cached} from the cache, "
-                   f"{len(summary.failed)} failed; {len(summary.fonts)} fonts written in "
+        current = (f", {summary.up_to_date_jobs} up to date" if summary.up_to_date_jobs else "")
+        kept = (f", {len(summary.up_to_date)} up to date" if summary.up_to_date else "")
+        click.echo(f"{summary.jobs} glyph jobs: {summary.optimised} optimised, {summary.cached} from the cache{current}, "
+                   f"{len(summary.failed)} failed; {len(summary.fonts)} fonts written{kept} in "
                    f"{summary.seconds:.1f} s" + (f"; summary {summary.summary}" if summary.summary else ""),
                    err=quiet)
     if summary.failed:
@@ -74,12 +76,12 @@ def batch(manifest: Path, out: Path | None, cache_dir: Path | None, executor: st
 
 
 def _print_dry_run(plan, groups, total: int) -> None:
-    from wai_font.batch.jobs import estimate
+    from wai_font.batch.jobs import estimate, to_optimise
     from wai_font_cli.batch_progress import clock_text
 
     hits = 0
     for font in plan.fonts:
-        click.echo(f"{font.entry.font} -> {font.output}")
+        click.echo(f"{font.entry.font} -> {font.output}{_dry_run_state(font)}")
         for group in font.groups:
             found = [e is not None for e in group.entries]
             hits += sum(found)
@@ -87,8 +89,12 @@ def _print_dry_run(plan, groups, total: int) -> None:
             click.echo(f"  {group.config.concept}: {glyphs}" + ("" if group.keys or not plan.cache else
                                                               "  (model not downloaded yet: no cache keys)"))
     guess = estimate(plan)
-    click.echo(f"{total} glyph jobs, {hits} cached; {total - hits} to optimise in "
-               f"{sum(1 for g in groups if not g.cached)} groups ({guess.glyph_view_steps} glyph-view steps)")
+    todo = to_optimise(plan)
+    current = sum(len(g.plan.names) for f in plan.fonts if f.up_to_date for g in f.groups)
+    missing = sum(e is None for g in todo for e in g.entries)
+    click.echo(f"{total} glyph jobs, {hits} cached" + (f", {current} of fonts up to date" if current else "") +
+               f"; {missing} to optimise in {len(todo)} groups "
+               f"({guess.glyph_view_steps} glyph-view steps)")
     if not guess.glyph_view_steps:
         return
     if guess.seconds is None:
@@ -98,3 +104,14 @@ def _print_dry_run(plan, groups, total: int) -> None:
         click.echo(f"estimate: {clock_text(guess.seconds)} of optimisation ({guess.seconds:.0f} s): "
                    f"{guess.rate:.3g} s per glyph-view step, measured with this cache over {guess.measured_steps} "
                    "steps of the same model, device and precision")
+
+
+def _dry_run_state(font) -> str:
+    """What a run would do with the font's outputs: leave them (up to date), write, or refuse them."""
+    if font.refused is not None:
+        return f"  (a run refuses it: {font.refused})"
+    if font.up_to_date:
+        return "  (up to date: left alone)"
+    if font.previous is not None:
+        return "  (changed since the run that wrote it: written again)"
+    return ""

@@ -1,7 +1,7 @@
 """The progress of ``wai-font batch``: one overall line for people, JSON lines for pipelines.
 
 A batch reports events (:mod:`wai_font.batch.jobs`): one ``job`` event per finished glyph job (font ×
-concept × glyph, cached or optimised, ok or failed), one ``font`` event per font written, a ``summary``.
+concept × glyph, cached or optimised, ok or failed), one ``font`` event per font written or left alone as up to date, a ``summary``.
 People want one line that answers "how far, how long": glyph jobs done of the total, cache hits,
 failures, time spent and time left. On a terminal that line is redrawn in place on stderr (and once a
 second, so the clock moves while a long group runs); the fonts written are printed above it on stdout.
@@ -82,9 +82,10 @@ class BatchProgress:
                 else:
                     click.echo(f"{self._counts()} {Path(str(event['font'])).name} {event['concept']} {event['glyph']}: "
                                f"{'cached' if event['cached'] else event['status']}", file=self.stream)
-            elif event["event"] == "font" and event["status"] == "ok" and not self.quiet:
+            elif event["event"] == "font" and event["status"] in ("ok", "up-to-date") and not self.quiet:
                 self._clear()
-                click.echo(f"wrote {event['output']}")
+                click.echo(f"wrote {event['output']}" if event["status"] == "ok" else
+                           f"up to date: {event['output']} (same inputs and settings as the run that wrote it)")
                 if self.redraws:
                     self._draw()
 

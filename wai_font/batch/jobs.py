@@ -22,6 +22,15 @@ worker that takes a group over from a dead one, or a rerun after a crash, contin
 whole state is in it (:mod:`wai_font.store.checkpoint`), so the result is the same bytes. A checkpoint that does
 not fit is ignored with a warning and the group starts again; it is removed once the group is cached.
 
+**Reruns, like make.** Each font's report keeps a *stamp*, a digest of everything that decides the
+font (the wai-font and library versions, the input font's bytes, every concept's config and cache
+keys), and the digest of the font it wrote. A rerun whose stamp for a font equals its report's, with
+every output still there and the font still the bytes the report names, leaves that font alone and
+says it is up to date; a font whose stamp changed (a glyph, a setting, the input) is written again
+over the outputs the batch wrote. An output the batch did not write (no report of this batch names
+it, or it was changed since) is refused unless ``--force``, which rewrites every font. A dry run
+refuses nothing: it says which fonts are up to date, which would be written and which refused.
+
 **Failures.** A mistake in the manifest or the fonts stops the run before it starts. A group that fails
 while running (a diverged optimisation, a model that cannot load) is reported with its table and key;
 its font is not written, every other group and font goes on, and :attr:`BatchSummary.failed` says so.
@@ -29,16 +38,17 @@ its font is not written, every other group and font goes on, and :attr:`BatchSum
 
 from __future__ import annotations
 
+import hashlib
 import json
 import logging
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
-
+from wai_font import __version__
 from wai_font.batch.manifest import FontEntry, Manifest, manifest_key
-from wai_font.errors import WaiFontError
+from wai_font.errors import OutputError, WaiFontError
 from wai_font.fontio import atomic_write_bytes, open_font
 from wai_font.fontio.naming import default_output_path
 from wai_font.fontio.location import parse_location
@@ -47,7 +57,8 @@ from wai_font.pipeline.job import BuildConfig, BuildPlan
 from wai_font.pipeline.optimise import (glyph_cache_keys, load_components_once, loop_settings, optimise_stored_group,
                                         resolve_device, resume_if_fits, step_profile)
 from wai_font.pipeline.plan import plan_build, plan_font
-from wai_font.store.cache import GlyphCache, GlyphEntry
+from wai_font.store.cache import GlyphCache, GlyphEntry, library_versions
+from wai_font.store.canonical import canonical_json, path_digest
 
 log = logging.getLogger(__name__)
 
@@ -104,6 +115,18 @@ class FontPlan:
     groups: list[GroupPlan]
     written: Path | None = None
     error: WaiFontError | None = None
+    previous: dict | None = None
+    """The report an earlier run of a batch wrote for this output, when the output is still what it wrote."""
+    refused: OutputError | None = None
+    """Why a run would refuse the outputs already there (a dry run says it instead of raising)."""
+    stamp: str | None = None
+    """Digest of everything that decides the font (:func:`font_stamp`); None while a model is unidentified."""
+    up_to_date: bool = False
+    """The outputs are there and were written from the same stamp: the run leaves them alone."""
+
+    @property
+    def report(self) -> Path:
+        return self.groups[0].plan.paths.report
 
 
 @dataclass(frozen=True)
@@ -132,17 +155,28 @@ class BatchSummary:
     """The fonts written."""
     summary: Path | None
     seconds: float
+    up_to_date: tuple[Path, ...] = ()
+    """The fonts left alone: written by an earlier run from the same inputs and settings."""
+    up_to_date_jobs: int = 0
+    """Glyph jobs of those fonts."""
 
 
-def plan_batch(manifest: Manifest, *, out: Path | None, cache: GlyphCache | None, force: bool = False) -> BatchPlan:
+def plan_batch(manifest: Manifest, *, out: Path | None, cache: GlyphCache | None, force: bool = False,
+               dry_run: bool = False) -> BatchPlan:
     """Every check that needs the fonts, without torch: glyphs, outputs, model, the final write's dry run.
 
-    Raises the first :class:`WaiFontError`, its message prefixed with the manifest entry it concerns.
+    Outputs already there are replaced when an earlier run of a batch wrote them (its report names
+    them and their digest); others are refused without ``force``, except in a ``dry_run``, which
+    records the refusal in :attr:`FontPlan.refused` instead. Raises the first :class:`WaiFontError`,
+    its message prefixed with the manifest entry it concerns.
     """
     fonts = []
     for entry in manifest.fonts:
         try:
-            fonts.append(_plan_font(entry, out, cache, force))
+            font = _plan_font(entry, out, cache, force)
+            if font.refused and not dry_run:
+                raise font.refused
+            fonts.append(font)
         except WaiFontError as error:
             raise _in_entry(manifest, entry, error) from None
     outputs: dict[Path, str] = {}
@@ -176,16 +210,64 @@ def _plan_font(entry: FontEntry, out: Path | None, cache: GlyphCache | None, for
         font=entry.font, concept=concept, glyphs=specs, output=output,
         family_name=family if number == 0 else None,  # type: ignore[arg-type]
         keep_family=bool(options.get("keep_family", False)), preview_dir=options.get("preview_dir"),  # type: ignore[arg-type]
-        face=options.get("face"), force=force or bool(options.get("force", False)),  # type: ignore[arg-type]
+        face=options.get("face"), force=True,  # type: ignore[arg-type]
         cache=cache.folder if cache else None,
         checkpoint_every=options.get("checkpoint_every", CHECKPOINT_EVERY),  # type: ignore[arg-type]
         location=tuple(sorted(parse_location(str(options["location"])).items())) if "location" in options else (),
         **{k: v for k, v in options.items() if k in _BUILD_FIELDS})  # type: ignore[arg-type]
         for number, (concept, specs) in enumerate(entry.concepts)]
-    plans = plan_font(configs)
+    plans = plan_font(configs)  # with force: which outputs there may be replaced is decided below
     groups = [GroupPlan(where=f"{entry.where}.concepts.{config.concept}", config=config, plan=plan)
               for config, plan in zip(configs, plans)]
-    return FontPlan(entry=entry, output=output, groups=groups)
+    font_plan = FontPlan(entry=entry, output=output, groups=groups)
+    there = [path for plan in plans for path in (plan.paths.font, *plan.paths.svgs, plan.paths.proof,
+                                                 plan.paths.report, plan.paths.specimen) if path.exists()]
+    if force or options.get("force", False):
+        return font_plan  # every output rewritten, up to date or not
+    font_plan.previous = previous_report(font_plan.report, output)
+    if there and font_plan.previous is None:
+        font_plan.refused = OutputError(
+            f"Output {there[0]} already exists and is not what a batch wrote there (no batch report {font_plan.report} "
+            "names it with its digest); pass --force to replace it, or choose another --out folder",
+            path=there[0])
+    return font_plan
+
+
+MAX_REPORT_BYTES = 16 * 1024 * 1024
+"""A report larger than this is not one wai-font wrote."""
+
+
+def previous_report(report: Path, output: Path) -> dict | None:
+    """The batch report at ``report`` when it names ``output`` and ``output`` is still the font it wrote."""
+    try:
+        if report.is_symlink() or not report.is_file() or report.stat().st_size > MAX_REPORT_BYTES:
+            return None
+        data = json.loads(report.read_text(encoding="utf-8"))
+    except (OSError, ValueError, RecursionError):
+        return None
+    if not isinstance(data, dict) or data.get("output") != str(output) or not isinstance(data.get("stamp"), str):
+        return None
+    return data if data.get("output_digest") == path_digest(output) else None
+
+
+def font_stamp(font: FontPlan) -> str | None:
+    """A digest of everything that decides ``font``'s outputs: the versions, the input's bytes, and every
+    concept's config and cache keys (so a new glyph, setting or model gives another stamp).
+
+    Whether outputs may be replaced (``force``) and where the cache lives are left out; None when a
+    group has no cache keys yet (its model is not identified).
+    """
+    if any(group.keys is None for group in font.groups):
+        return None
+    concepts = [{"config": {k: v for k, v in asdict(group.config).items() if k not in _NOT_STAMPED},
+                 "keys": list(group.keys or ())} for group in font.groups]
+    value = {"wai_font": __version__, "libraries": library_versions(), "input": path_digest(font.entry.font),
+             "concepts": concepts}
+    return hashlib.sha256(canonical_json(json.loads(json.dumps(value, default=str)))).hexdigest()
+
+
+_NOT_STAMPED = ("force", "cache", "checkpoint_every", "resume")
+"""BuildConfig fields that do not change what a font's outputs hold."""
 
 
 _BUILD_FIELDS = ("model", "allow_pickle", "seed", "device", "precision", "prompt", "negative_prompt", "vary",
@@ -213,6 +295,10 @@ def look_up(batch: BatchPlan) -> None:
             group.entries = ([batch.cache.get(k) for k in group.keys] if batch.cache and group.keys
                              else [None] * len(group.plan.names))
             group.cached = all(e is not None for e in group.entries)
+        font.stamp = font_stamp(font)
+        font.up_to_date = bool(font.previous and font.stamp and font.previous.get("stamp") == font.stamp
+                               and all(p.exists() for g in font.groups for p in (*g.plan.paths.svgs, g.plan.paths.proof,
+                                                                                 g.plan.paths.specimen)))
 
 
 def glyph_view_steps(group: GroupPlan) -> int:
@@ -237,7 +323,7 @@ class Estimate:
 
 def estimate(batch: BatchPlan) -> Estimate:
     """The measured seconds per glyph-view step of each group's profile, times its steps still to run."""
-    todo = [g for g in batch.groups() if not g.cached]
+    todo = to_optimise(batch)
     work = sum(glyph_view_steps(g) for g in todo)
     records: dict[str, tuple[float, int]] = {}
     total = 0.0
@@ -252,10 +338,16 @@ def estimate(batch: BatchPlan) -> Estimate:
     return Estimate(seconds=total, glyph_view_steps=work, measured_steps=measured, rate=rate)
 
 
+def to_optimise(batch: BatchPlan) -> list[GroupPlan]:
+    """The groups whose glyphs are not all cached, of fonts that are not up to date."""
+    return [g for font in batch.fonts if not font.up_to_date for g in font.groups if not g.cached]
+
+
 def tasks(batch: BatchPlan) -> list[GroupTask]:
     """The groups that need optimising, in manifest order."""
+    todo = {id(g) for g in to_optimise(batch)}
     return [GroupTask(index=i, config=g.config, keys=g.keys, profile=g.profile)
-            for i, g in enumerate(batch.groups()) if not g.cached]
+            for i, g in enumerate(batch.groups()) if id(g) in todo]
 
 
 def run_group(task: GroupTask, plan: BuildPlan | None = None) -> GroupResult:
@@ -293,9 +385,12 @@ def run_batch(batch: BatchPlan, execute: Callable[[Sequence[GroupTask], Mapping[
     groups = list(batch.groups())
     owner = {id(g): font for font in batch.fonts for g in font.groups}
     for group in groups:
-        if group.cached:
+        if group.cached or owner[id(group)].up_to_date:
             _group_events(group, owner[id(group)], emit)
     for font in batch.fonts:
+        if font.up_to_date:
+            log.info("%s is up to date (written by an earlier run from the same inputs and settings)", font.output)
+            emit({"event": "font", "font": str(font.entry.font), "status": "up-to-date", "output": str(font.output)})
         _finish_font_if_done(font, emit)
     todo = tasks(batch)
     for index, outcome, seconds in execute(todo, {t.index: groups[t.index].plan for t in todo}):
@@ -312,8 +407,9 @@ def run_batch(batch: BatchPlan, execute: Callable[[Sequence[GroupTask], Mapping[
 
 def _group_events(group: GroupPlan, font: FontPlan, emit: Callable[[Event], None]) -> None:
     for name in group.plan.names:
+        status = "failed" if group.error else "up-to-date" if font.up_to_date else "ok"
         event: Event = {"event": "job", "font": str(font.entry.font), "concept": group.config.concept,
-                        "glyph": name, "cached": group.cached, "status": "failed" if group.error else "ok",
+                        "glyph": name, "cached": group.cached and not font.up_to_date, "status": status,
                         "seconds": round(group.seconds, 3)}
         if group.resumed_from:
             event["resumed_from_step"] = group.resumed_from
@@ -324,7 +420,7 @@ def _group_events(group: GroupPlan, font: FontPlan, emit: Callable[[Event], None
 
 
 def _finish_font_if_done(font: FontPlan, emit: Callable[[Event], None]) -> None:
-    if font.written or font.error or not all(g.error or all(e is not None for e in g.entries) for g in font.groups):
+    if font.up_to_date or font.written or font.error or not all(g.error or all(e is not None for e in g.entries) for g in font.groups):
         return
     failed = [g for g in font.groups if g.error]
     if failed:
@@ -333,7 +429,7 @@ def _finish_font_if_done(font: FontPlan, emit: Callable[[Event], None]) -> None:
         return
     try:
         finish([GroupOutcome(g.config, g.plan, g.entries, cached=g.cached, seconds=g.seconds, keys=g.keys)  # type: ignore[arg-type]
-                for g in font.groups], entry=font.entry.where)
+                for g in font.groups], entry=font.entry.where, stamp=font.stamp)
         font.written = font.output
         emit({"event": "font", "font": str(font.entry.font), "status": "ok", "output": str(font.output)})
     except WaiFontError as error:
@@ -345,17 +441,22 @@ def _finish_font_if_done(font: FontPlan, emit: Callable[[Event], None]) -> None:
 def _summary(batch: BatchPlan, groups: Sequence[GroupPlan], seconds: float,
              emit: Callable[[Event], None]) -> BatchSummary:
     jobs = sum(len(g.plan.names) for g in groups)
-    cached = sum(len(g.plan.names) for g in groups if g.cached)
+    current = {id(g) for f in batch.fonts if f.up_to_date for g in f.groups}
+    cached = sum(len(g.plan.names) for g in groups if g.cached and id(g) not in current)
+    up_to_date_jobs = sum(len(g.plan.names) for g in groups if id(g) in current)
     failed = tuple((f"{g.where} ({f.entry.font.name})", g.error.describe(manifest_key))
                    for f in batch.fonts for g in f.groups if g.error)
     failed += tuple((f"{f.entry.where} ({f.entry.font.name})", f.error.describe(manifest_key)) for f in batch.fonts
                     if f.error and not any(g.error for g in f.groups))
-    optimised = sum(len(g.plan.names) for g in groups if not g.cached and not g.error)
+    optimised = sum(len(g.plan.names) for g in groups if not g.cached and not g.error and id(g) not in current)
     written = tuple(f.written for f in batch.fonts if f.written)
+    kept = tuple(f.output for f in batch.fonts if f.up_to_date)
     data = {"manifest": str(batch.manifest.path), "jobs": jobs, "cached": cached, "optimised": optimised,
+            "up_to_date": up_to_date_jobs,
             "failed": [{"where": w, "error": e} for w, e in failed], "seconds": round(seconds, 3),
-            "fonts": [{"font": str(f.entry.font), "output": str(f.written) if f.written else None,
-                       "status": "ok" if f.written else "failed"} for f in batch.fonts]}
+            "fonts": [{"font": str(f.entry.font), "output": str(f.written or f.output) if f.written or f.up_to_date
+                       else None, "status": "ok" if f.written else "up-to-date" if f.up_to_date else "failed"}
+                      for f in batch.fonts]}
     folder = batch.out or batch.manifest.path.parent
     path = folder / f"{batch.manifest.path.stem}.summary.json"
     try:
@@ -363,7 +464,7 @@ def _summary(batch: BatchPlan, groups: Sequence[GroupPlan], seconds: float,
     except WaiFontError as error:
         log.warning("the summary could not be written: %s", error)
         path = None  # type: ignore[assignment]
-    emit({"event": "summary", **{k: data[k] for k in ("jobs", "cached", "optimised", "seconds")},
+    emit({"event": "summary", **{k: data[k] for k in ("jobs", "cached", "optimised", "up_to_date", "seconds")},
           "failed": len(failed), "summary": str(path) if path else None})
     return BatchSummary(jobs=jobs, cached=cached, optimised=optimised, failed=failed, fonts=written, summary=path,
-                        seconds=seconds)
+                        seconds=seconds, up_to_date=kept, up_to_date_jobs=up_to_date_jobs)

@@ -40,6 +40,7 @@ from wai_font.pipeline.canvas import glyph_frame, glyph_split_plan
 from wai_font.pipeline.job import BuildConfig, BuildPlan
 from wai_font.pipeline.staging import Staging
 from wai_font.store.cache import GlyphEntry
+from wai_font.store.canonical import path_digest
 
 if TYPE_CHECKING:
     import torch
@@ -96,12 +97,14 @@ class Finished:
     """Per concept, each glyph's chosen entry (the best candidate)."""
 
 
-def finish(groups: Sequence[GroupOutcome], *, run: BuildRun | None = None, entry: str | None = None) -> Finished:
+def finish(groups: Sequence[GroupOutcome], *, run: BuildRun | None = None, entry: str | None = None,
+           stamp: str | None = None) -> Finished:
     """Write the font of ``groups`` (one font, one group per concept) and everything that goes with it.
 
     ``run``: a single build's loop, device, history and timings, which its report holds; without it the
     report is a batch's font report, which holds each concept's config, cache keys and time instead,
-    and names the manifest ``entry``.
+    names the manifest ``entry``, and keeps the batch's ``stamp`` of what decided the font with the
+    digest of the font written, so a rerun knows the output is up to date (:mod:`wai_font.batch.jobs`).
     """
     started = time.perf_counter()
     first = groups[0].plan
@@ -127,6 +130,7 @@ def finish(groups: Sequence[GroupOutcome], *, run: BuildRun | None = None, entry
             report = build_report(groups[0], run, written[0], chosen[0], scores[0], ranked[0])
         else:
             report = font_report(groups, written, chosen, scores, entry)
+            report["stamp"], report["output_digest"] = stamp, path_digest(font)
         atomic_write_bytes(staging.path(paths.report), (json.dumps(report, indent=2, default=str) + "\n").encode())
         staging.commit()
     except WaiFontError as error:
