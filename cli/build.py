@@ -98,6 +98,7 @@ def build(font: Path, concept: str, word: str | None, glyphs: tuple[str, ...], o
     """Optimise GLYPHS of FONT so they depict CONCEPT and write a new font with them as alternates."""
     from wai_font.store.cache import default_cache_dir
     from wai_font.build import BuildConfig, plan_build
+    from wai_font.errors import WaiFontError
     from wai_font.extras import require_generate
     from wai_font.model_source import DEFAULT_MODEL
 
@@ -121,7 +122,10 @@ def build(font: Path, concept: str, word: str | None, glyphs: tuple[str, ...], o
                           cache=None if no_cache else cache_dir or default_cache_dir())
     if recipe is not None:
         checked = _from_report(recipe, checked)
-    plan = plan_build(checked)  # no torch yet: a mistake is one line in a second
+    try:
+        plan = plan_build(checked)  # no torch yet: a mistake is one line in a second
+    except WaiFontError as error:
+        raise _said_of_report(error, recipe, checked) if recipe is not None else error from None
     require_generate("wai-font build")  # `pip install wai-font` has no torch: after the checks, before it loads
     try:
         with _hub_progress_bars_off(quiet):
@@ -197,6 +201,24 @@ def _require(**values: object) -> None:
 _FIELDS = {"cache_dir": "cache", "no_cache": "cache", "location_text": "location"}
 """Options whose BuildConfig field has another name (the rest have the option's name)."""
 _LOOP = {"steps": "steps", "lr": "lr", "acap_weight": "acap_weight", "tone_weight": "tone_peak", "views": "views"}
+
+
+def _said_of_report(error, recipe: Path, config):
+    """``error`` with a note when the font or model it is about was read from the report ``recipe``."""
+    from click.core import ParameterSource
+
+    from wai_font.errors import InputFontError, ModelError
+
+    ctx = click.get_current_context()
+    given = {name for name in ("font", "model")
+             if ctx.get_parameter_source(name) in (ParameterSource.COMMANDLINE, ParameterSource.ENVIRONMENT)}
+    about = ("font" if isinstance(error, InputFontError) or (error.path is not None and Path(error.path) == config.font)
+             else "model" if isinstance(error, ModelError) else None)
+    if about is None or about in given:
+        return error
+    flag = "FONT" if about == "font" else "--model"
+    return error.with_message(f"{error.template.rstrip('.')} (this {about} path, {getattr(config, about)}, came from the "
+                              f"report {recipe}, config.{about}; give {flag} on the command line to use another)")
 
 
 def _from_report(path: Path, flags) -> object:

@@ -160,3 +160,51 @@ def test_a_report_decides_neither_where_files_go_nor_the_cache_nor_pickles(tiny_
     assert out.exists() and not elsewhere.exists()
     config = json.loads(out.with_name("QB-Regular.report.json").read_text())["config"]
     assert config["allow_pickle"] is False and config["cache"] is None and config["preview_dir"] is None
+
+
+def test_a_report_builds_again_from_another_folder_and_says_which_path_it_gave(tiny_model_dir, tmp_path, monkeypatch):
+    """Issue 21: the report's font and model resolve from anywhere; a bad one is said to come from the report."""
+    import shutil
+
+    project = tmp_path / "project"
+    (project / "fonts").mkdir(parents=True)
+    shutil.copy(QUICKSAND, project / "fonts" / "Quicksand-Regular.ttf")
+    shutil.copytree(tiny_model_dir, project / "tiny")
+    monkeypatch.chdir(project)
+    made = build("fonts/Quicksand-Regular.ttf", "--concept", "bear", "--glyphs", "B", "--steps", "2", "--model", "tiny",
+                 "-o", "out/QB-Regular.ttf", "--quiet")
+    assert made.exit_code == 0, made.output
+    report = project / "out" / "QB-Regular.report.json"
+    config = json.loads(report.read_text())["config"]
+    assert (config["font"], config["model"]) == (str(project / "fonts" / "Quicksand-Regular.ttf"), str(project / "tiny"))
+
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    monkeypatch.chdir(elsewhere)
+    again = build("--config", report, "-o", "QB-Regular.ttf", "--quiet")
+    assert again.exit_code == 0, again.output
+    assert sha(elsewhere / "QB-Regular.ttf") == sha(project / "out" / "QB-Regular.ttf")
+
+    # A report with relative paths (an older version, or moved with its font): relative to the report.
+    data = json.loads(report.read_text())
+    data["config"].update(font="../fonts/Quicksand-Regular.ttf", model="../tiny")
+    relative = project / "out" / "relative.report.json"
+    relative.write_text(json.dumps(data))
+    again = build("--config", relative, "-o", "QB2-Regular.ttf", "--quiet")
+    assert again.exit_code == 0, again.output
+    assert sha(elsewhere / "QB2-Regular.ttf") == sha(project / "out" / "QB-Regular.ttf")
+
+    data["config"].update(font="../fonts/Gone-Regular.ttf")
+    relative.write_text(json.dumps(data))
+    gone = build("--config", relative, "-o", "QB3-Regular.ttf", "--quiet")
+    assert gone.exit_code == 3, gone.output
+    assert (f"error: {project / 'out' / '../fonts/Gone-Regular.ttf'} does not exist; give the path to a .ttf, .otf or "
+            f".ufo font (this font path, {project / 'out' / '../fonts/Gone-Regular.ttf'}, came from the report "
+            f"{relative}, config.font; give FONT on the command line to use another)") in gone.stderr
+    assert build("--config", relative, QUICKSAND, "-o", "QB3-Regular.ttf", "--quiet").exit_code == 0
+
+    data["config"].update(font=str(QUICKSAND), model="../no-model")
+    relative.write_text(json.dumps(data))
+    no_model = build("--config", relative, "-o", "QB4-Regular.ttf", "--quiet")
+    assert no_model.exit_code == 7, no_model.output
+    assert f"came from the report {relative}, config.model; give --model on the command line" in no_model.stderr

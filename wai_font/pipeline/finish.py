@@ -347,9 +347,10 @@ def build_report(group: GroupOutcome, run: BuildRun, written: WriteReport, entri
 
     config, plan, history = group.config, group.plan, run.history
     timings = run.timings
+    config = portable_paths(config, plan)
     return {
         "wai_font": __version__,
-        "inputs": {"font": str(plan.font.path), "face": config.face, "concept": config.concept,
+        "inputs": {"font": str(config.font), "face": config.face, "concept": config.concept,
                    "glyphs": list(plan.names), "model": config.model, "seed": config.seed, "device": str(run.device)},
         "config": asdict(replace(config, optimize=run.loop, sds=config.sds or SDSConfig())),
         "output": {"font": written.output, "specimen": str(plan.paths.specimen), "feature_tag": written.feature_tag,
@@ -370,6 +371,13 @@ def build_report(group: GroupOutcome, run: BuildRun, written: WriteReport, entri
     }
 
 
+def portable_paths(config: BuildConfig, plan: BuildPlan) -> BuildConfig:
+    """``config`` with the font and a local model folder as absolute paths, so a report that holds it
+    builds again from any working directory (``wai-font build --config``)."""
+    model = str(plan.model.folder.absolute()) if plan.model and plan.model.folder else config.model
+    return replace(config, font=Path(config.font).absolute(), model=model)
+
+
 def font_report(groups: Sequence[GroupOutcome], written: Sequence[WriteReport],
                 entries: Sequence[Sequence[GlyphEntry]], scores: Sequence[Mapping[str, GlyphScore | None]],
                 entry: str | None) -> dict:
@@ -383,7 +391,7 @@ def font_report(groups: Sequence[GroupOutcome], written: Sequence[WriteReport],
 
 def concept_report(group: GroupOutcome, written: WriteReport, entries: Sequence[GlyphEntry],
                    scores: Mapping[str, GlyphScore | None]) -> dict[str, object]:
-    config = asdict(replace(group.config, glyphs=list(group.config.glyphs)))  # type: ignore[arg-type]
+    config = asdict(replace(portable_paths(group.config, group.plan), glyphs=list(group.config.glyphs)))  # type: ignore[arg-type]
     return {"feature_tag": written.feature_tag, "cached": group.cached, "seconds": round(group.seconds, 3),
             "config": config,
             "glyphs": {name: {"alternate": written.alternates[name], "key": key, "acap_final": e.acap_final,

@@ -12,7 +12,12 @@ same bytes. Each config checks its own values when it is built; a report that is
 
 A report says what was optimised, nothing else: how the run went (``resume``, ``force``), where it wrote
 (``output``, ``preview_dir``), the cache it used and its pickle permission are never taken from it
-(:data:`NOT_A_RECIPE`); they come from the command line or its defaults. This module imports torch (through the loop's config); it sits beside the job it describes (:mod:`wai_font.pipeline.job`).
+(:data:`NOT_A_RECIPE`); they come from the command line or its defaults.
+
+The font and a local model folder are stored as absolute paths, so a report builds again from any
+working directory; a relative one (a report of an older version, or one moved with its font) is taken
+relative to the report's folder, or, when nothing is there, the working directory.
+:data:`FROM_REPORT` names the fields a message can then say came from the report. This module imports torch (through the loop's config); it sits beside the job it describes (:mod:`wai_font.pipeline.job`).
 """
 
 from __future__ import annotations
@@ -22,15 +27,18 @@ from collections.abc import Mapping
 from dataclasses import fields
 from pathlib import Path
 
-from wai_font.pipeline.job import BuildConfig
 from wai_font.errors import ConfigError, WaiFontError
 from wai_font.files import read_plain_file
+from wai_font.model_source import looks_like_path
+from wai_font.pipeline.job import BuildConfig
 
 _PATHS = ("font", "output", "preview_dir", "cache")
 NOT_A_RECIPE = ("resume", "force", "output", "preview_dir", "cache", "allow_pickle")
 """Not taken from a report: how the first run went (a rebuild starts afresh and refuses to overwrite),
 and where it wrote, which cache it trusted and whether it ran pickles. A report received from someone
 else decides what is optimised, never where files go or what code runs."""
+FROM_REPORT = ("font", "model")
+"""The report's paths a rebuild reads (the font, a local model folder), resolved by :func:`report_path`."""
 MAX_REPORT_BYTES = 64 << 20
 """A report holds settings and a few thousand diagnostics; a larger file is not one."""
 _KINDS: dict[str, tuple[type, ...]] = {
@@ -61,8 +69,21 @@ def read_report(path: Path) -> dict:
     return data
 
 
+def report_path(value: str, report: Path) -> Path:
+    """A path the report holds, as the rebuild reads it: absolute as stored; a relative one from the
+    report's folder, or from the working directory when only there it names something."""
+    path = Path(value).expanduser()
+    if path.is_absolute():
+        return path
+    beside = Path(report).parent / path
+    return path if not beside.exists() and path.exists() else beside
+
+
 def build_config_from_report(data: Mapping[str, object], source: str | Path = "the report") -> BuildConfig:
-    """The :class:`BuildConfig` (loop and SDS settings included) of a build report's ``config``."""
+    """The :class:`BuildConfig` (loop and SDS settings included) of a build report's ``config``.
+
+    ``source``: the report's path (relative paths in it are resolved from its folder, :func:`report_path`).
+    """
     from wai_font.augment import AugmentConfig
     from wai_font.guidance import SDSConfig
     from wai_font.optimize import OptimizeConfig
@@ -111,6 +132,12 @@ def build_config_from_report(data: Mapping[str, object], source: str | Path = "t
     for name in _PATHS:
         if config.get(name) is not None:
             config[name] = Path(str(config[name]))
+    if isinstance(config.get("font"), Path):
+        config["font"] = report_path(str(config["font"]), Path(source))
+    model = config.get("model")
+    if isinstance(model, str) and not Path(model).is_absolute() and (
+            looks_like_path(model) or (Path(source).parent / model).exists()):
+        config["model"] = str(report_path(model, Path(source)))
     config["glyphs"] = tuple(glyphs)
     if "location" in config:
         config["location"] = tuple(tuple(pair) for pair in location)
