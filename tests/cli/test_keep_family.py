@@ -96,7 +96,7 @@ def test_family_and_keep_family_together_is_one_error_line(command, tmp_path, qu
     assert not output.exists()
 
 
-def test_build_on_a_written_font_adds_the_next_concept_and_keeps_names(tmp_path, quicksand, tiny_model_dir):
+def test_build_on_a_written_font_adds_the_next_concept_and_names_the_set_unless_kept(tmp_path, quicksand, tiny_model_dir):
     first = tmp_path / "bear.ttf"
     svg = write_outline_svg(quicksand, "B", tmp_path / "B.svg")
     assert run("add", quicksand, "--glyph", "B", "--concept", "bear", "--outline", svg, "-o", first).exit_code == 0
@@ -105,4 +105,8 @@ def test_build_on_a_written_font_adds_the_next_concept_and_keeps_names(tmp_path,
                      "-o", output, "--quiet", *extra)
         assert result.exit_code == 0, result.output
         assert shape_names(output, "B", {"salt": 2}) == ["B.cat"] and shape_names(output, "B", {"ss02": True}) == ["B.cat"]
-        assert_names_kept(TTFont(first), TTFont(output))  # renamed once, by the first run
+        if extra:
+            assert_names_kept(TTFont(first), TTFont(output))
+        else:  # the concept set's name, never the one-concept font's (issue 21)
+            names = TTFont(output)["name"]
+            assert (names.getDebugName(1), names.getDebugName(6)) == ("Quicksand Bear Cat", "QuicksandBearCat-Regular")

@@ -208,14 +208,14 @@ def _plan_font(entry: FontEntry, out: Path | None, cache: GlyphCache | None, for
         output = Path(out) / output.name
     configs = [BuildConfig(
         font=entry.font, concept=concept, glyphs=specs, output=output,
-        family_name=family if number == 0 else None,  # type: ignore[arg-type]
+        family_name=family,  # type: ignore[arg-type]
         keep_family=bool(options.get("keep_family", False)), preview_dir=options.get("preview_dir"),  # type: ignore[arg-type]
         face=options.get("face"), force=True,  # type: ignore[arg-type]
         cache=cache.folder if cache else None,
         checkpoint_every=options.get("checkpoint_every", CHECKPOINT_EVERY),  # type: ignore[arg-type]
         location=tuple(sorted(parse_location(str(options["location"])).items())) if "location" in options else (),
         **{k: v for k, v in options.items() if k in _BUILD_FIELDS})  # type: ignore[arg-type]
-        for number, (concept, specs) in enumerate(entry.concepts)]
+        for concept, specs in entry.concepts]
     plans = plan_font(configs)  # with force: which outputs there may be replaced is decided below
     groups = [GroupPlan(where=f"{entry.where}.concepts.{config.concept}", config=config, plan=plan)
               for config, plan in zip(configs, plans)]

@@ -8,10 +8,12 @@ concept is folded to ASCII and everything else becomes ``_``: ``teddy bear`` -> 
 
 The output font must install beside the original, so its family is renamed (``Quicksand`` ->
 ``Quicksand Bear``) in every name record that carries the family and in the CFF name strings, and
-the default file name follows the ``FamilyConcept-Style.ext`` convention font tools expect. The family
-is renamed once (:func:`output_family`): a second concept on a font wai-font wrote keeps its name
-(``Quicksand Bear``, file ``QuicksandBearCat-Regular.ttf``), and ``--keep-family`` keeps the input's
-names byte for byte, for a foundry's release build.
+the default file name follows the ``FamilyConcept-Style.ext`` convention font tools expect. Family,
+file and PostScript names agree and are unique per concept set (:func:`output_family`): a second
+concept on a font wai-font named ``Quicksand Bear`` makes ``Quicksand Bear Cat``, file
+``QuicksandBearCat-Regular.ttf``, PostScript ``QuicksandBearCat-Regular``, so it installs beside the
+one-concept font. A family given with ``--family`` is kept by later concepts, and ``--keep-family``
+keeps the input's names byte for byte, for a foundry's release build.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ import re
 import unicodedata
 import zlib
 from pathlib import Path
-from collections.abc import Collection, Iterable, Mapping
+from collections.abc import Collection, Iterable, Mapping, Sequence
 from typing import TYPE_CHECKING
 
 from wai_font.errors import ConfigError, GlyphError
@@ -139,14 +141,17 @@ def check_family_options(family_name: str | None, keep_family: bool) -> None:
 
 
 def output_family(
-    family: str, concept: str, *, family_name: str | None, keep_family: bool, written_by_wai_font: bool
+    family: str, concept: str, *, family_name: str | None, keep_family: bool, written_by_wai_font: bool,
+    earlier_concepts: Sequence[str] = (),
 ) -> str | None:
     """The family the output is renamed to, or None when its names stay exactly as the input's.
 
-    The family is renamed once: a font wai-font has not written becomes ``family + concept``
-    (``Quicksand Bear``); one it wrote already has its own name, and the next concept goes in without
-    a second rename (not ``Quicksand Bear Cat``). ``family_name`` (``--family``) names it explicitly;
-    ``keep_family`` (``--keep-family``, a foundry's release build) leaves every name as it is.
+    A font wai-font has not written becomes ``family + concept`` (``Quicksand Bear``). On a font it
+    wrote (``earlier_concepts``: the concepts it holds, in the order they were added) a new concept
+    extends the name wai-font gave it (``Quicksand Bear`` -> ``Quicksand Bear Cat``, the name of
+    a font made with both at once), so no two concept sets share a family; a family of its own (given
+    with ``--family``, or kept) stays. ``family_name`` names it explicitly; ``keep_family``
+    (``--keep-family``, a foundry's release build) leaves every name as it is.
 
     Raises:
         ConfigError: from :func:`check_family_options`.
@@ -157,7 +162,18 @@ def output_family(
     if family_name is not None:
         # The input's own name asks for no rename (and renaming to it would hash the PostScript name).
         return None if family_name.strip() == family else family_name.strip()
-    return None if written_by_wai_font else family_with_concept(family, concept)
+    if not written_by_wai_font:
+        return family_with_concept(family, concept)
+    if concept in earlier_concepts or not named_by_wai_font(family, earlier_concepts):
+        return None
+    return family_with_concept(family, concept)
+
+
+def named_by_wai_font(family: str, concepts: Sequence[str]) -> bool:
+    """Whether ``family`` is the name wai-font gives a font with ``concepts`` (``Quicksand Bear Cat`` for
+    bear, cat): a family + concepts rename, not one given with ``--family`` or kept."""
+    words = _title_words(" ".join(dict.fromkeys(concepts)))
+    return bool(words) and family.endswith(f" {words}")
 
 
 def postscript_part(text: str) -> str:

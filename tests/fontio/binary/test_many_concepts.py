@@ -2,7 +2,8 @@
 
 Bear, then cat on the same ``B``: each concept gets a stylistic set of its own, named for it (the
 ``featureNames`` read back from the name table), ``salt`` 1 gives the bear and 2 the cat, and the family
-is renamed once (``Quicksand Bear``, never ``Quicksand Bear Cat``). Run on Quicksand (glyf), Cantarell
+names the concept set (``Quicksand Bear Cat``: never the one-concept font's ``Quicksand Bear``, with
+which it would clash when both are installed; issue 21). Run on Quicksand (glyf), Cantarell
 (CFF, whose ss01 and salt are the designer's), the sample UFO with the second concept compiled, and the
 sample UFO compiled first (the compiled font carries wai-font's markers, so the cat joins its family).
 ``inspect --json`` lists both concepts with their sets, glyphs and the wai-font version.
@@ -48,10 +49,11 @@ def set_names(path: Path) -> dict[str, str]:
 
 CASES = {
     # id: (fixture, first output, second output, family, bear tag, cat tag, B's name in the output)
-    "quicksand": ("quicksand", "bear.ttf", "cat.ttf", "Quicksand Bear", "ss01", "ss02", "B"),
-    "cantarell": ("cantarell", "bear.otf", "cat.otf", "Cantarell Bear", "ss02", "ss03", "B"),
-    "ufo-then-compiled": ("sample_ufo", "bear.ufo", "cat.ttf", "Quicksand Sample Bear", "ss02", "ss03", "uni0042"),
-    "compiled-then-binary": ("sample_ufo", "bear.otf", "cat.otf", "Quicksand Sample Bear", "ss02", "ss03", "uni0042"),
+    "quicksand": ("quicksand", "bear.ttf", "cat.ttf", "Quicksand Bear Cat", "ss01", "ss02", "B"),
+    "cantarell": ("cantarell", "bear.otf", "cat.otf", "Cantarell Bear Cat", "ss02", "ss03", "B"),
+    "ufo-then-compiled": ("sample_ufo", "bear.ufo", "cat.ttf", "Quicksand Sample Bear Cat", "ss02", "ss03", "uni0042"),
+    "compiled-then-binary": ("sample_ufo", "bear.otf", "cat.otf", "Quicksand Sample Bear Cat", "ss02", "ss03",
+                             "uni0042"),
 }
 
 
@@ -83,11 +85,12 @@ def test_both_sets_named_and_reached_salt_one_and_two(two_concepts):
     assert ots_passes(output, work)[0]
 
 
-def test_family_renamed_once(two_concepts):
+def test_family_names_the_concept_set(two_concepts):
     _, output, family, *_ = two_concepts
     ttfont = TTFont(output)
     assert ttfont["name"].getDebugName(16) in (None, family) and ttfont["name"].getDebugName(1) == family
-    assert not [r.nameID for r in ttfont["name"].names if r.nameID < 256 and "Cat" in r.toUnicode()]
+    assert ttfont["name"].getDebugName(6) == family.replace(" ", "") + "-Regular"
+    assert not [r.nameID for r in ttfont["name"].names if r.nameID < 256 and "Cat Cat" in r.toUnicode()]
     if "CFF " in ttfont:
         cff = ttfont["CFF "].cff
         assert cff.fontNames[0] == family.replace(" ", "") + "-Regular"
@@ -111,7 +114,7 @@ def test_inspect_json_lists_both_concepts(two_concepts):
     assert f"  'cat'  {cat_tag}  wai-font {__version__}  glyphs {base}.cat (salt 2)" in text
 
 
-def test_default_output_name_says_both_concepts_and_family_names_one(tmp_path, quicksand):
+def test_default_output_name_family_and_postscript_name_say_both_concepts(tmp_path, quicksand):
     shutil.copy(quicksand, tmp_path / quicksand.name)
     bear = write_outline_svg(quicksand, "B", tmp_path / "B.bear.svg")
     assert run("add", tmp_path / quicksand.name, "--glyph", "B", "--concept", "bear", "--outline", bear).exit_code == 0
@@ -121,7 +124,7 @@ def test_default_output_name_says_both_concepts_and_family_names_one(tmp_path, q
     second = tmp_path / "QuicksandBearCat-Regular.ttf"
     assert result.stdout.splitlines()[0] == f"wrote {second}"
     names = TTFont(second)["name"]
-    assert (names.getDebugName(1), names.getDebugName(6)) == ("Quicksand Bear", "QuicksandBear-Regular")
+    assert (names.getDebugName(1), names.getDebugName(6)) == ("Quicksand Bear Cat", "QuicksandBearCat-Regular")
     # --family names the output explicitly, on a font wai-font wrote too.
     zoo = tmp_path / "zoo.ttf"
     assert run("add", first, "--glyph", "a", "--concept", "cat", "--outline", tmp_path / "a.svg", "--family", "Quicksand Zoo",
@@ -150,5 +153,5 @@ def test_dejavu_single_substitution_salt_keeps_salt_one_and_ours_come_next(tmp_p
     assert shape_names(second.output, "a", {"ss02": True}) == ["a.cat"]
     found = [(a.name, a.feature_tag, a.salt_index) for a in inspect_font(open_font(second.output)).alternates]
     assert found == [("a.bear", "ss01", 2), ("a.cat", "ss02", 3)]
-    assert TTFont(second.output)["name"].getDebugName(1) == "DejaVu Sans Bear"
+    assert TTFont(second.output)["name"].getDebugName(1) == "DejaVu Sans Bear Cat"
     assert ots_passes(Path(second.output), tmp_path)[0]

@@ -320,14 +320,14 @@ def test_sample_designspace_is_what_its_script_makes(tmp_path: Path) -> None:
     assert tree_digest(made.parent) == tree_digest(SAMPLES)
 
 
-def test_a_second_concept_keeps_the_family_and_takes_the_next_set(written, tmp_path: Path) -> None:
+def test_a_second_concept_names_the_concept_set_and_takes_the_next_set(written, tmp_path: Path) -> None:
     folder, _, _ = written
     font = open_font(folder / "out.designspace")
     report = write_alternates(font, "cat", {"B": moved_alternate(designspace_glyph_masters(font, "B"), 2816)},
                               tmp_path / "cat.designspace")
     assert (report.feature_tag, report.salt_index) == ("ss03", {"B": 2})
     again = open_font(tmp_path / "cat.designspace")
-    assert again.family == "Inter Sample Bear"
+    assert again.family == "Inter Sample Bear Cat"
     assert [c.concept for c in inspect_font(again).concepts] == ["bear", "cat"]
     assert "B.bear" in again.designspace.masters[1].glyphs() and "B.cat" in again.designspace.masters[1].glyphs()
 

@@ -159,7 +159,7 @@ def test_inspect_lists_wai_alternates(bear) -> None:
     info = inspect_ufo(open_font(bear[1]))
     found = [(a.base, a.name, a.concept, a.feature_tag, a.salt_index) for a in info.alternates]
     assert found == [("B", "B.bear", "bear", "ss02", 1), ("B", "B.cat", "cat", "ss03", 2), ("a", "a.cat", "cat", "ss03", 1)]
-    assert info.format == "ufo" and info.flavor == "UFO" and info.family == "Quicksand Sample Bear"  # renamed once
+    assert info.format == "ufo" and info.flavor == "UFO" and info.family == "Quicksand Sample Bear Cat"  # the concept set
     assert {"kern", "liga", "mark", "salt", "ss01", "ss02", "ss03"} <= set(info.features)
     assert info.free_stylistic_sets[0] == "ss04" and len(info.free_stylistic_sets) == 17
 

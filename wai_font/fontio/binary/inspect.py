@@ -91,6 +91,15 @@ def written_by_wai_font(ttfont) -> bool:
     return bool(_unmarked(ttfont, ttfont["GSUB"].table))
 
 
+def earlier_concepts(ttfont) -> tuple[str, ...]:
+    """The concepts earlier wai-font runs added to a binary font, in the order they were added."""
+    if read_marker_records(ttfont):
+        return tuple(dict.fromkeys(concept for concept, _, _ in read_marker_records(ttfont)))
+    if "GSUB" not in ttfont or ttfont["GSUB"].table.FeatureList is None:
+        return ()
+    return tuple(dict.fromkeys(concept for _, _, concept, _ in _unmarked(ttfont, ttfont["GSUB"].table)))
+
+
 def wai_alternates(font: FontSource) -> tuple[WaiAlternate, ...]:
     """Alternates added by earlier wai-font runs, in the order the runs added them."""
     ttfont = font.ttfont

@@ -81,7 +81,7 @@ from fontTools.ttLib.tables.TupleVariation import TupleVariation
 
 from wai_font.errors import GlyphError, InputFontError, OutputError
 from wai_font.fontio.binary.features import FeatureMerge, add_alternate_features
-from wai_font.fontio.binary.inspect import written_by_wai_font
+from wai_font.fontio.binary.inspect import earlier_concepts, written_by_wai_font
 from wai_font.fontio.binary.kerning import inherit_positioning
 from wai_font.fontio.binary.morph import add_morph_axis
 from wai_font.fontio.binary.reader import decompile_tables
@@ -587,7 +587,8 @@ def _new_family(font: FontSource, concept: str, family_name: str | None, keep_fa
     """Step: the family the output is renamed to (:func:`output_family`), or None; the input's markers say
     whether wai-font wrote it already."""
     return output_family(font.family, concept, family_name=family_name, keep_family=keep_family,
-                         written_by_wai_font=font.ttfont is not None and written_by_wai_font(font.ttfont))
+                         written_by_wai_font=font.ttfont is not None and written_by_wai_font(font.ttfont),
+                         earlier_concepts=earlier_concepts(font.ttfont) if font.ttfont is not None else ())
 
 
 def _ranked_outlines(

@@ -266,7 +266,8 @@ def write_designspace_alternates(
     path = Path(font.path)
     previous = [r for r in wai_records(font.ufo, masters.default.font.path) if r["name"] in font.ufo]
     new_family = output_family(font.family, concept, family_name=family_name, keep_family=keep_family,
-                               written_by_wai_font=bool(previous))
+                               written_by_wai_font=bool(previous),
+                               earlier_concepts=tuple(dict.fromkeys(r["concept"] for r in previous)))
     out = Path(output) if output is not None else default_output_path(font, concept, family_name)
     files = _checked_outputs(font, masters, out, force)
     warnings: list[str] = []

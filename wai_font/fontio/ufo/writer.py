@@ -160,7 +160,8 @@ def ufo_with_alternates(
     features = read_features(font.ufo.features.text or "", font.ufo.keys(), path)
     previous = [r for r in wai_records(font.ufo, path) if r["name"] in font.ufo]
     new_family = output_family(font.family, concept, family_name=family_name, keep_family=keep_family,
-                               written_by_wai_font=bool(previous))
+                               written_by_wai_font=bool(previous),
+                               earlier_concepts=tuple(dict.fromkeys(r["concept"] for r in previous)))
     ufo = copy.deepcopy(font.ufo)
     tag = first_free_set(feature_file_tags(features.tree) | record_tags(previous))
     warnings: list[str] = []
