@@ -12,10 +12,10 @@ from pathlib import Path
 import ufoLib2
 from click.testing import CliRunner
 from fontTools.ttLib import TTFont
+from wai_font_cli.main import cli
 
 from tests.batch.test_batch import SAMPLES, batch, manifest
 from tests.cli import write_outline_svg
-from wai_font_cli.main import cli
 
 
 def names(path: Path) -> tuple[str, str, str]:
