@@ -1,7 +1,8 @@
 """The progress of ``wai-font batch``: one overall line for people, JSON lines for pipelines.
 
 A batch reports events (:mod:`wai_font.batch.jobs`): one ``job`` event per finished glyph job (font ×
-concept × glyph, cached or optimised, ok or failed), one ``font`` event per font written or left alone as up to date, a ``summary``.
+concept × glyph, cached or optimised, ok or failed), a ``writing`` event when a font's outputs start to be written, one ``font`` event per font written
+or left alone as up to date, a ``summary``.
 People want one line that answers "how far, how long": glyph jobs done of the total, cache hits,
 failures, time spent and time left. On a terminal that line is redrawn in place on stderr (and once a
 second, so the clock moves while a long group runs); the fonts written are printed above it on stdout.
@@ -82,6 +83,11 @@ class BatchProgress:
                 else:
                     click.echo(f"{self._counts()} {Path(str(event['font'])).name} {event['concept']} {event['glyph']}: "
                                f"{'cached' if event['cached'] else event['status']}", file=self.stream)
+            elif event["event"] == "writing" and not self.quiet:
+                self._clear()
+                click.echo(f"writing {event['output']} (font, SVGs, proof, specimen, report)", file=self.stream)
+                if self.redraws:
+                    self._draw()
             elif event["event"] == "font" and event["status"] in ("ok", "up-to-date") and not self.quiet:
                 self._clear()
                 click.echo(f"wrote {event['output']}" if event["status"] == "ok" else

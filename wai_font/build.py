@@ -8,11 +8,14 @@ This is the local driver of :mod:`wai_font.pipeline`; ``wai-font batch`` (:mod:`
 is the other one, over many plans and an executor. Nothing but the checkpoint is written until the
 optimisation has finished, and every file is written atomically. The SVG of each optimised alternate
 is written before the font: a build whose font still fails to write keeps them, and its error says
-where they are (``wai-font add`` puts them into a font).
+where they are (``wai-font add`` puts them into a font). Progress beyond the loop's steps is logging
+at INFO (the command line shows it unless ``--quiet``): each glyph taken from the cache, and each
+output as finishing writes it.
 """
 
 from __future__ import annotations
 
+import logging
 import time
 from collections.abc import Callable
 from typing import TYPE_CHECKING
@@ -29,6 +32,8 @@ if TYPE_CHECKING:
 
 __all__ = ["BuildConfig", "BuildPlan", "BuildResult", "build", "plan_build"]
 
+log = logging.getLogger(__name__)
+
 
 def build(config: BuildConfig, on_step: Callable[[StepReport], None] | None = None, *,
           plan: BuildPlan | None = None) -> BuildResult:
@@ -40,6 +45,8 @@ def build(config: BuildConfig, on_step: Callable[[StepReport], None] | None = No
     keys = glyph_cache_keys(config, loop, plan, device) if config.cache else None
     entries = all_cached(GlyphCache(config.cache), keys) if config.cache and keys else None
     cached = entries is not None
+    for name in plan.names if cached else ():
+        log.info("%s: from the cache (optimised before with these settings; --no-cache optimises it again)", name)
     run = BuildRun(loop=loop, device=device, history=(), timings={"prepare_s": time.perf_counter() - started})
     if not cached:
         optimised = optimise_stored_group(config, plan, loop, device, keys=keys, checkpoint=plan.paths.checkpoint,

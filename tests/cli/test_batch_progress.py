@@ -92,8 +92,9 @@ def test_the_command_prints_the_progress_lines_and_quiet_silences_them(tiny_mode
     result = batch(jobs, tmp_path / "out", tmp_path / "cache")
     assert result.exit_code == 0, result.output
     lines = result.stderr.splitlines()
-    assert len(lines) == 1 and lines[0].startswith("1/1 glyph jobs, 0 cached, 0 failed, ")
+    assert len(lines) == 2 and lines[0].startswith("1/1 glyph jobs, 0 cached, 0 failed, ")
     assert lines[0].endswith(" Quicksand-Regular.ttf bear B: ok") and "\r" not in result.stderr
+    assert lines[1] == f"writing {tmp_path / 'out' / 'QuicksandBear-Regular.ttf'} (font, SVGs, proof, specimen, report)"
     wrote, summary = result.stdout.splitlines()
     assert wrote == f"wrote {tmp_path / 'out' / 'QuicksandBear-Regular.ttf'}"
     assert summary.startswith("1 glyph jobs: 1 optimised, 0 from the cache, 0 failed; 1 fonts written")

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-from wai_font.optimize import StepReport
 from wai_font_cli.progress import StepPrinter
+
+from wai_font.optimize import StepReport
 
 
 def report(step: int, timesteps: tuple[int, ...]) -> StepReport:
@@ -29,3 +30,34 @@ def test_many_timesteps_show_their_range_and_none_without_a_model(capsys) -> Non
     first, second = capsys.readouterr().err.splitlines()
     assert "  t 50..948  " in first
     assert "  t " not in second and "grad 4  acap" in second
+
+
+def test_a_build_says_cache_hits_and_what_it_writes(quicksand, tiny_model_dir, tmp_path):
+    """Issue 21: a cached build said only its `wrote` lines; the write phase was silent for a minute."""
+    from click.testing import CliRunner
+    from wai_font_cli.main import cli
+
+    out = tmp_path / "QB-Regular.ttf"
+    args = ["build", str(quicksand), "--concept", "bear", "--glyphs", "B,e", "--steps", "2", "--model",
+            str(tiny_model_dir), "-o", str(out)]
+    first = CliRunner().invoke(cli, args)
+    assert first.exit_code == 0, first.output
+    lines = first.stderr.splitlines()
+    assert not [line for line in lines if "from the cache" in line]
+    written = [f"info: writing {tmp_path / 'QB-Regular.B.bear.svg'}, {tmp_path / 'QB-Regular.e.bear.svg'}",
+               f"info: writing {out} (bear)", "info: scoring the written alternates (letter classifier)",
+               f"info: writing {tmp_path / 'QB-Regular.proof.png'}", f"info: writing {tmp_path / 'QB-Regular.specimen.html'}",
+               f"info: writing {tmp_path / 'QB-Regular.report.json'}"]
+    last_step = max(i for i, line in enumerate(lines) if line.startswith("step "))
+    assert [line for line in lines[last_step + 1:] if line.startswith("info: ")] == written
+
+    again = CliRunner().invoke(cli, [*args, "--force"])
+    assert again.exit_code == 0, again.output
+    lines = again.stderr.splitlines()
+    assert [line for line in lines if "from the cache" in line] == [
+        f"info: {name}: from the cache (optimised before with these settings; --no-cache optimises it again)"
+        for name in ("B", "e")]
+    assert not [line for line in lines if line.startswith("step ")]
+    assert [line for line in lines if line.startswith("info: writing")] == [w for w in written if "writing" in w]
+    quiet = CliRunner().invoke(cli, [*args, "--force", "--quiet"])
+    assert quiet.exit_code == 0 and quiet.stderr == ""

@@ -427,6 +427,7 @@ def _finish_font_if_done(font: FontPlan, emit: Callable[[Event], None]) -> None:
         font.error = failed[0].error
         emit({"event": "font", "font": str(font.entry.font), "status": "failed", "output": None})
         return
+    emit({"event": "writing", "font": str(font.entry.font), "output": str(font.output)})
     try:
         finish([GroupOutcome(g.config, g.plan, g.entries, cached=g.cached, seconds=g.seconds, keys=g.keys)  # type: ignore[arg-type]
                 for g in font.groups], entry=font.entry.where, stamp=font.stamp)

@@ -18,6 +18,7 @@ is the alternate, the others follow it in salt; the SVG and the proof show the b
 from __future__ import annotations
 
 import json
+import logging
 import platform
 import tempfile
 import time
@@ -47,6 +48,8 @@ if TYPE_CHECKING:
 
     from wai_font.evaluate import GlyphScore
     from wai_font.optimize import OptimizeConfig, StepReport
+
+log = logging.getLogger(__name__)
 
 Outline = Sequence[np.ndarray] | VaryingOutline
 """What the writer takes for one glyph: closed cubic contours in font units, or one per master."""
@@ -110,6 +113,7 @@ def finish(groups: Sequence[GroupOutcome], *, run: BuildRun | None = None, entry
     first = groups[0].plan
     ranked = [ranked_candidates(g.config, g.plan, g.config.optimize, g.entries) for g in groups]
     for group, ranks in zip(groups, ranked):
+        log.info("writing %s", ", ".join(str(path) for path in group.plan.paths.svgs))
         write_svgs(group.plan, {name: ranks[name][0] for name in group.plan.names})
     writes = [ConceptWrite(g.config, {name: ranks[name][0].outline for name in g.plan.names},
                            {name: [c.outline for c in ranks[name][1:]] for name in g.plan.names}
@@ -120,9 +124,13 @@ def finish(groups: Sequence[GroupOutcome], *, run: BuildRun | None = None, entry
     staging = Staging([paths.font, paths.proof, paths.specimen, paths.report])
     try:
         font = staging.path(paths.font)
+        log.info("writing %s (%s)", paths.font, ", ".join(g.config.concept for g in groups))
         written = write_concepts(first.font, writes, font)
+        log.info("scoring the written alternates (letter classifier)")
         scores = score_concepts(font, written, first.font.family)
+        log.info("writing %s", paths.proof)
         save_png(proof_of(groups, written, scores, font), staging.path(paths.proof))
+        log.info("writing %s", paths.specimen)
         write_specimen(font, staging.path(paths.specimen), groups[0].config.concept if len(groups) == 1 else None)
         written = [replace(report, output=str(paths.font)) for report in written]
         if run is not None:
@@ -131,6 +139,7 @@ def finish(groups: Sequence[GroupOutcome], *, run: BuildRun | None = None, entry
         else:
             report = font_report(groups, written, chosen, scores, entry)
             report["stamp"], report["output_digest"] = stamp, path_digest(font)
+        log.info("writing %s", paths.report)
         atomic_write_bytes(staging.path(paths.report), (json.dumps(report, indent=2, default=str) + "\n").encode())
         staging.commit()
     except WaiFontError as error:
