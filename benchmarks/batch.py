@@ -1,7 +1,7 @@
 """Scheduling overhead per group job of ``wai-font batch``: ``local`` against ``dask-local:N``.
 
 Runs manifests of G and 2G single-glyph groups (Quicksand, one concept per letter, one step each, the
-tiny random Stable Diffusion of tests/tiny_sd.py) with each executor on a fresh cache. One step of the
+tiny random Stable Diffusion of wai_font/testing/tiny_model.py) with each executor on a fresh cache. One step of the
 tiny model is tens of milliseconds, so what is left is the executor's own cost. For each run it prints
 the wall time, the time the groups themselves took (``seconds`` of the job events: run_group on the
 worker, model load included), and the marginal wall time per group, ``(wall(2G) - wall(G)) / G``:
@@ -34,7 +34,7 @@ def main() -> None:
     import sys
 
     sys.path.insert(0, str(ROOT))
-    from tests.tiny_sd import save_tiny_sd
+    from wai_font.testing.tiny_model import save_tiny_sd
     from wai_font.store.cache import GlyphCache
     from wai_font.batch.executors import executor_for
     from wai_font.batch.jobs import look_up, plan_batch, run_batch

@@ -61,7 +61,7 @@ def sample_ufo() -> Path:
 @pytest.fixture(scope="session")
 def tiny_model_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """A tiny random Stable Diffusion saved as a diffusers folder, loaded like a user's ``--model DIR``."""
-    from tests.tiny_sd import save_tiny_sd
+    from wai_font.testing.tiny_model import save_tiny_sd
 
     return save_tiny_sd(tmp_path_factory.mktemp("tiny_sd"))
 

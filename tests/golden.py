@@ -1,7 +1,7 @@
 """Golden outputs: what `add`, a tiny-model `build` and a two-font `batch` write, as sha256 per file.
 
 Every sample font (static TTF, CFF OTF, variable TTF, CFF2 VF, UFO, designspace) is built with the tiny
-random Stable Diffusion of :mod:`tests.tiny_sd` for two steps, then the SVG that build wrote is added
+random Stable Diffusion of :mod:`wai_font.testing.tiny_model` for two steps, then the SVG that build wrote is added
 back into the same input with ``wai-font add``; a batch runs two fonts with two concepts each. The
 digests of every font file, UFO/designspace file and SVG those commands wrote are compared with
 ``tests/data/golden.json`` (:mod:`tests.test_golden`): a change of code that is meant to leave the
@@ -92,7 +92,7 @@ def main() -> int:
     args = parser.parse_args()
     os.environ.setdefault("HF_HUB_OFFLINE", "1")
     os.environ.setdefault("SOURCE_DATE_EPOCH", "1700000000")
-    from tests.tiny_sd import save_tiny_sd
+    from wai_font.testing.tiny_model import save_tiny_sd
 
     with tempfile.TemporaryDirectory() as folder:
         model = Path(folder) / "model"

@@ -20,7 +20,7 @@ HEAVY = ("torch", "diffusers", "transformers", "kornia", "accelerate", "safetens
 
 LAYERS = (
     ("wai_font_cli", "wai_font.__main__"),
-    ("wai_font.build", "wai_font.batch", "wai_font.ufo2ft", "wai_font.fontforge_plugin"),
+    ("wai_font.build", "wai_font.batch", "wai_font.ufo2ft", "wai_font.fontforge_plugin", "wai_font.testing"),
     ("wai_font.pipeline",),
     ("wai_font.store", "wai_font.evaluate", "wai_font.proof"),
     ("wai_font.optimize",),

@@ -206,7 +206,7 @@ def test_damaged_part_is_one_model_error(model_copy: Path, part: str, damage) ->
 def test_parts_that_do_not_fit_each_other(model_copy: Path) -> None:
     from transformers import CLIPTextConfig, CLIPTextModel
 
-    from tests.tiny_sd import byte_level_vocab
+    from wai_font.testing.tiny_model import byte_level_vocab
 
     vocab = byte_level_vocab()
     wide = CLIPTextModel(CLIPTextConfig(hidden_size=48, intermediate_size=37, num_attention_heads=4,

@@ -1,4 +1,4 @@
-"""format_prompt and encode_prompts, on the tiny CLIP of tests/tiny_sd.py."""
+"""format_prompt and encode_prompts, on the tiny CLIP of wai_font/testing/tiny_model.py."""
 
 from __future__ import annotations
 

@@ -1,4 +1,13 @@
-"""A tiny random Stable Diffusion, saved as a diffusers folder, for tests that must not download weights.
+"""TINY: a tiny random Stable Diffusion, saved as a diffusers folder, for runs that must not download weights.
+
+    python -m wai_font.testing.tiny_model DIR      # about 7 MB, seconds, no network
+    wai-font build FONT --concept bear --glyphs B --model DIR
+
+The tests build it for every session (``tests/conftest.py``), and the README's proof was made with it
+(``--model TINY`` there is this folder). Its weights are random: a build guided by it runs every stage of
+the real one (guidance, the loop, the font, the proof) in seconds on a CPU, but the score it gives means
+nothing, so the glyph moves without turning into the concept; only the angle and tone losses keep it a
+letter. It is for trying the tool and its tests, never for results.
 
 Every component has SD-1.5's *kind* and interfaces but toy widths, so a whole score-distillation step at
 512x512 runs on a CPU in well under a second:
@@ -11,14 +20,19 @@ Every component has SD-1.5's *kind* and interfaces but toy widths, so a whole sc
 - DDPMScheduler with SD-1.5's scaled-linear betas.
 
 The folder is written with ``StableDiffusionPipeline.save_pretrained``, i.e. the layout a user's
-``--model DIR`` has, and tests load it back through :func:`wai_font.guidance.load_components`.
+``--model DIR`` has, and tests load it back through :func:`wai_font.guidance.load_components`. The same
+seed gives the same weights, so every folder it makes is the same model (the same cache keys).
 """
 
 from __future__ import annotations
 
+import argparse
+import sys
+from collections.abc import Sequence
 from pathlib import Path
 
-import torch
+from wai_font.errors import OutputError, WaiFontError
+from wai_font.extras import require_generate
 
 TINY_SEED = 0
 """Seed of the random weights: the same fixture bytes on every run."""
@@ -49,6 +63,7 @@ def save_tiny_sd(directory: Path) -> Path:
     Returns:
         ``directory``, for chaining into ``load_components(str(...))``.
     """
+    import torch
     from diffusers import AutoencoderKL, DDPMScheduler, StableDiffusionPipeline, UNet2DConditionModel
     from transformers import CLIPTextConfig, CLIPTextModel, CLIPTokenizer
 
@@ -114,3 +129,29 @@ def save_tiny_sd(directory: Path) -> Path:
     )
     pipeline.save_pretrained(directory)
     return directory
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m wai_font.testing.tiny_model DIR``: write the tiny model into DIR (new, or empty)."""
+    parser = argparse.ArgumentParser(prog="python -m wai_font.testing.tiny_model",
+                                     description="Write TINY, a tiny random Stable Diffusion for trying wai-font and its "
+                                                 "tests offline (its glyphs do not turn into the concept).")
+    parser.add_argument("directory", type=Path, metavar="DIR", help="folder to create (or an empty one)")
+    folder = parser.parse_args(argv).directory
+    try:
+        require_generate("python -m wai_font.testing.tiny_model")
+        if folder.exists() and (not folder.is_dir() or any(folder.iterdir())):
+            raise OutputError(f"{folder} exists and is not an empty folder; give a new folder for the tiny model",
+                              path=folder)
+        folder.mkdir(parents=True, exist_ok=True)
+        save_tiny_sd(folder)
+    except WaiFontError as error:
+        sys.stderr.write(f"error: {error}\n")
+        return error.exit_code
+    sys.stdout.write(f"wrote {folder}: TINY, a tiny random Stable Diffusion; use it with --model {folder} "
+                     "(random weights: every stage runs, no concept appears)\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
