@@ -9,9 +9,9 @@ import sys
 from pathlib import Path
 
 from click.testing import CliRunner
+from wai_font_cli.main import cli
 
 from tests.test_build import shaped_names
-from wai_font_cli.main import cli
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -64,7 +64,12 @@ def save_tiny_sd(directory: Path) -> Path:
         ``directory``, for chaining into ``load_components(str(...))``.
     """
     import torch
-    from diffusers import AutoencoderKL, DDPMScheduler, StableDiffusionPipeline, UNet2DConditionModel
+    from diffusers import (
+        AutoencoderKL,
+        DDPMScheduler,
+        StableDiffusionPipeline,
+        UNet2DConditionModel,
+    )
     from transformers import CLIPTextConfig, CLIPTextModel, CLIPTokenizer
 
     vocab = byte_level_vocab()
