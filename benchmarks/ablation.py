@@ -83,9 +83,7 @@ def regularised_config(steps: int, regularised: bool, scale: float = 1.0, lr: fl
     ``lr`` is the peak learning rate in pixels of the paper's 600 px canvas (the paper: 1).
     """
     paper = OptimizeConfig()
-    length = steps / paper.steps
-    config = replace(paper, steps=steps, tone_center=paper.tone_center * length, tone_width=paper.tone_width * length,
-                     canvas_size=round(paper.canvas_size * scale), lr=lr * scale,
+    config = replace(paper, steps=steps, canvas_size=round(paper.canvas_size * scale), lr=lr * scale,
                      tone_sigma=paper.tone_sigma * scale, tone_kernel=2 * round(paper.tone_kernel // 2 * scale) + 1,
                      augment=replace(paper.augment, crop_size=round(paper.augment.crop_size * scale)))
     return config if regularised else replace(config, acap_weight=0.0, tone_peak=0.0)

@@ -8,7 +8,8 @@ import pytest
 import torch
 
 from wai_font.errors import ConfigError
-from wai_font.losses import acap_loss, acap_losses, gaussian_blur, tone_loss, tone_weight, triangle_angles
+from wai_font.losses import (acap_loss, acap_losses, gaussian_blur, tone_loss, tone_schedule, tone_weight,
+                             triangle_angles)
 
 
 def _fan(n: int = 7, dtype: torch.dtype = torch.float64) -> tuple[torch.Tensor, torch.Tensor]:
@@ -179,6 +180,17 @@ def test_tone_weight_matches_design_schedule() -> None:
         assert tone_weight(step) == pytest.approx(100 * math.exp(-((step - 300) ** 2) / 1800), rel=1e-12)
     assert tone_weight(300) == 100.0
     assert tone_weight(240) == pytest.approx(13.5335, rel=1e-4)
+
+
+def test_tone_schedule_scales_with_the_run_and_is_the_papers_at_500_steps() -> None:
+    """Issue 21: the bump stayed at step 300 whatever --steps was, so a 100-step run had no tone loss."""
+    assert all(tone_schedule(step, 500) == tone_weight(step) for step in range(500))
+    short = [tone_schedule(step, 100) for step in range(100)]
+    assert max(short) == 100.0 and short.index(100.0) == 60
+    assert short[54] == pytest.approx(100 * math.exp(-0.5), rel=1e-12)  # one width (6 steps) away
+    assert max(tone_weight(step) for step in range(100)) < 1e-7  # the fixed bump never arrived
+    with pytest.raises(ConfigError):
+        tone_schedule(0, 0)
 
 
 # gradcheck

@@ -229,7 +229,7 @@ def test_skipped_steps_report_non_finite_grad_norms(glyph_b):
 
     history = optimize([glyph_b], broken, replace(SMALL, steps=2), generator()).history
     assert all(not math.isfinite(h.grad_norm[0]) for h in history)
-    series = diagnostics_series(history)
+    series = [{k: v for k, v in part.items() if k != "tone_weight_max"} for part in diagnostics_series(history)]
     assert series == [{"steps": [0, 0], "grad_norm": None, "timestep": None, "skipped": 1},
                       {"steps": [1, 1], "grad_norm": None, "timestep": None, "skipped": 1}]
 

@@ -243,6 +243,19 @@ def tone_loss(render: Tensor, reference_blurred: Tensor, sigma: float = 30.0, ke
     return (blurred - reference_blurred.to(blurred)).square().mean(dim=(-2, -1))
 
 
+def tone_schedule(step: int, steps: int, *, peak: float = 100.0, center_fraction: float = 0.6,
+                  width_fraction: float = 0.06) -> float:
+    """β_t of a run of ``steps``: the paper's bump (:func:`tone_weight`) with its centre and width scaled
+    with the run, as the learning-rate warm-up is (the paper: centre 300, width 30 of 500 steps).
+
+    A 500-step run gets exactly the paper's weights; a 100-step run its bump at step 60, width 6, so a
+    short trial run gets the tone loss too instead of none (a fixed bump at step 300 never arrives).
+    """
+    if not steps >= 1:
+        raise ConfigError(f"The tone schedule needs at least one step, got {steps}.")
+    return tone_weight(step, peak, center_fraction * steps, width_fraction * steps)
+
+
 def tone_weight(step: int, peak: float = 100.0, center: float = 300.0, width: float = 30.0) -> float:
     """The paper's tone-loss schedule ``beta_t = peak * exp(-(t - center)^2 / (2 * width^2))``.
 

@@ -13,7 +13,7 @@ Paper symbol -> name here:
     x = R(θ) rendered glyph, black on white            ``images`` (from ``coverage``, the rasterizer output)
     L_SDS    score distillation (guidance/sds.py)     ``sds``, weighted by ``sds_weight`` (1 in the paper)
     α        ACAP weight, 0.5                         ``acap_weight``
-    β_t      tone weight, a Gaussian bump over steps  :func:`wai_font.losses.tone_weight`
+    β_t      tone weight, a Gaussian bump over steps  :func:`wai_font.losses.tone_schedule` (scaled with the run)
     lr(t)    learning-rate schedule                   :func:`learning_rate`
 
 Several glyphs (and, optionally, several augmented views of each) share one batched guidance call,
@@ -54,7 +54,7 @@ from wai_font.augment import AugmentConfig, augment
 from wai_font.errors import ConfigError, check_number
 from wai_font.geometry import Outline, triangulate
 from wai_font.guidance.sds import SDSOutput
-from wai_font.losses import acap_losses, gaussian_blur, tone_loss, tone_weight, triangle_angles
+from wai_font.losses import acap_losses, gaussian_blur, tone_loss, tone_schedule, triangle_angles
 from wai_font.render import rasterize_outlines
 
 
@@ -100,10 +100,11 @@ class OptimizeConfig:
     """α, the weight of the as-conformal-as-possible angle loss; 0 disables it."""
     tone_peak: float = 100.0
     """Peak of the tone weight β_t; 0 disables the tone loss."""
-    tone_center: float = 300.0
-    """Step at which β_t peaks."""
-    tone_width: float = 30.0
-    """Width (standard deviation, in steps) of the β_t bump."""
+    tone_center_fraction: float = 0.6
+    """Where in the run β_t peaks, as a share of ``steps`` (the paper: step 300 of 500), so a short run
+    gets its tone bump too, as it gets its learning-rate warm-up."""
+    tone_width_fraction: float = 0.06
+    """Width (standard deviation) of the β_t bump as a share of ``steps`` (the paper: 30 of 500)."""
     tone_sigma: float = 30.0
     """Gaussian blur sigma of the tone loss, in canvas pixels."""
     tone_kernel: int = 201
@@ -123,11 +124,11 @@ class OptimizeConfig:
         check_number("lr", self.lr, above=0, hint="the paper's peak is 1 canvas pixel")
         for name in ("lr_warmup_fraction", "lr_warmup_start"):
             check_number(name, getattr(self, name), low=0, high=1)
-        for name in ("lr_final_ratio", "sds_weight", "acap_weight", "tone_peak", "tone_center"):
+        for name in ("lr_final_ratio", "sds_weight", "acap_weight", "tone_peak", "tone_center_fraction"):
             check_number(name, getattr(self, name), low=0)
         for beta in self.adam_betas:
             check_number("adam_betas", beta, low=0, below=1)
-        for name in ("adam_eps", "tone_width", "tone_sigma"):
+        for name in ("adam_eps", "tone_width_fraction", "tone_sigma"):
             check_number(name, getattr(self, name), above=0)
         check_number("canvas_size", self.canvas_size, low=self.augment.crop_size, integer=True,
                      hint="the canvas must hold the augmentation's crop")
@@ -266,7 +267,8 @@ def optimize(outlines: Sequence[Outline], guidance: Guidance | None, config: Opt
                                        warmup_start=config.lr_warmup_start, final_ratio=config.lr_final_ratio)
         for group in adam.param_groups:
             group["lr"] = lr
-        beta = tone_weight(step, config.tone_peak, config.tone_center, config.tone_width)
+        beta = tone_schedule(step, config.steps, peak=config.tone_peak, center_fraction=config.tone_center_fraction,
+                             width_fraction=config.tone_width_fraction)
         # 2. Render every glyph, black on white.
         current = [o.with_points(p) for o, p in zip(outlines, drawn())]
         coverage = rasterize_outlines(current, size, size)
@@ -351,7 +353,8 @@ def diagnostics_series(history: Sequence[StepReport], bins: int = 10) -> list[di
 
     Each entry covers steps ``[first, last]`` (0-based, inclusive) and gives ``[min, median, max]`` of the
     point-gradient norms of every glyph over those steps (finite ones only: skipped steps are counted in
-    ``skipped``) and of the timesteps drawn (None without a diffusion model). Ten entries describe a
+    ``skipped``), of the timesteps drawn (None without a diffusion model), and the largest tone weight
+    β_t of those steps (where the tone loss acted). Ten entries describe a
     500-step run in a few hundred bytes: whether the gradient grows or collapses, and where.
     """
     if not history:
@@ -364,5 +367,6 @@ def diagnostics_series(history: Sequence[StepReport], bins: int = 10) -> list[di
         series.append({"steps": [part[0].step, part[-1].step],
                        "grad_norm": _spread([g for h in part for g in h.grad_norm]),
                        "timestep": _spread([float(t) for h in part for t in h.timesteps]),
+                       "tone_weight_max": max(h.tone_weight for h in part),
                        "skipped": sum(h.skipped for h in part)})
     return series

@@ -79,6 +79,19 @@ def report_path(value: str, report: Path) -> Path:
     return path if not beside.exists() and path.exists() else beside
 
 
+def with_tone_fractions(loop: Mapping[str, object]) -> dict[str, object]:
+    """A report's loop settings with an older version's tone bump in steps (``tone_center`` 300,
+    ``tone_width`` 30) as the shares of the run this version takes, so the rebuild has the same weights."""
+    settings = dict(loop)
+    steps = settings.get("steps", 500)
+    for old, new in (("tone_center", "tone_center_fraction"), ("tone_width", "tone_width_fraction")):
+        value = settings.get(old)
+        if (old in settings and new not in settings and isinstance(value, (int, float)) and not isinstance(value, bool)
+                and isinstance(steps, int) and not isinstance(steps, bool) and steps > 0):
+            settings[new] = settings.pop(old) / steps
+    return settings
+
+
 def build_config_from_report(data: Mapping[str, object], source: str | Path = "the report") -> BuildConfig:
     """The :class:`BuildConfig` (loop and SDS settings included) of a build report's ``config``.
 
@@ -148,6 +161,7 @@ def build_config_from_report(data: Mapping[str, object], source: str | Path = "t
         parts: dict[str, object] = {}
         if "augment" in loop:
             parts["augment"] = built(AugmentConfig, loop["augment"], "optimize.augment")
+        loop = with_tone_fractions(loop)
         if isinstance(loop.get("adam_betas"), list):
             parts["adam_betas"] = tuple(loop["adam_betas"])
         nested["optimize"] = built(OptimizeConfig, loop, "optimize", parts)
