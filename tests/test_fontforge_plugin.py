@@ -35,7 +35,7 @@ import json, sys
 from pathlib import Path
 import fontforge
 from wai_font.errors import WaiFontError
-from wai_font.fontforge_plugin import import_alternate, run_wai_font_add
+from wai_font.fontforge_plugin import import_alternate, run_wai_font_add, wai_font_add_command
 args = json.loads(sys.argv[1])
 
 def failure(call):
@@ -194,3 +194,24 @@ def test_fontforge_discovers_the_plugin_and_it_registers_two_menu_items(quicksan
     assert found["items"] == [["Font", "wai-font", "Import alternate SVG...", "_import_menu"],
                               ["Font", "wai-font", "Run wai-font add...", "_add_menu"]]
     assert found["enabled"] == [True]  # Run wai-font add is offered for a font file wai-font reads
+
+
+NO_COMMAND = """
+import os
+os.environ["PATH"] = "/usr/bin:/bin"  # FontForge started without the environment wai-font is installed in
+source = fontforge.open(args["font"])
+print(json.dumps({"error": failure(lambda: wai_font_add_command(source, ["B"], "bear", [Path(args["svg"])],
+                                                                Path(args["out"])))}))
+"""
+
+
+def test_without_the_command_on_path_the_plugin_says_how_to_start_fontforge(quicksand: Path, tmp_path: Path) -> None:
+    """Issue 21: the plugin's error said `pip install wai-font`, which is not published (and PEP 668 refuses)."""
+    svg = moved_b_svg(quicksand, tmp_path / "Quicksand.B.bear.svg")
+    found = run_fontforge(NO_COMMAND, {"font": str(quicksand), "svg": str(svg), "out": str(tmp_path / "o.ttf")}, tmp_path)
+    said = ("The wai-font command is not on PATH; start FontForge with the bin folder of the environment wai-font is "
+            "installed in on PATH (pip install -e . in a wai-font checkout (once published: pip install wai-font); "
+            "docs/toolchain.md, FontForge).")
+    assert found["error"] == ["OutputError", said]
+    toolchain = (ROOT / "docs" / "toolchain.md").read_text()
+    assert "/usr/bin/python3 -m venv --system-site-packages ~/.local/share/wai-font-fontforge" in toolchain

@@ -90,7 +90,8 @@ def test_add_and_inspect_run_on_every_sample_font_without_torch_and_build_says_w
         assert [alt["name"] for alt in json.loads(run["stdout"])["alternates"]] == [name]
     assert build["code"] == 8 and build["stderr"].count("\n") == 1
     assert build["stderr"].startswith("error: `wai-font build` needs the generate extra")
-    assert 'pip install "wai-font[generate]"' in build["stderr"] and "torch" in build["stderr"]
+    assert 'pip install -e ".[generate]" in a wai-font checkout' in build["stderr"] and "torch" in build["stderr"]
+    assert "--index-url https://download.pytorch.org/whl/cpu" in build["stderr"]
 
 
 def test_python_m_wai_font_runs_the_cli(tmp_path: Path) -> None:

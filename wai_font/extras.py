@@ -1,9 +1,11 @@
-"""The two halves of wai-font and what each installs.
+"""The two halves of wai-font, what each installs, and the install lines messages give.
 
-``pip install wai-font`` is the *compile* half: reading and writing fonts, ``wai-font add`` and
+wai-font is installed from a checkout of its repository (``pip install -e .``) until it is published on
+PyPI as ``wai-font``; the lines below say both. ``pip install wai-font`` (today ``pip install -e .``) is
+the *compile* half: reading and writing fonts, ``wai-font add`` and
 ``inspect``, and the ufo2ft feature writer and filter that fontmake runs (:mod:`wai_font.ufo2ft`). It
 never imports torch, so a foundry's CI compiles fonts without the machine-learning stack.
-``pip install "wai-font[generate]"`` adds the *generate* half that ``wai-font build`` runs once, on a
+``pip install "wai-font[generate]"`` (today ``pip install -e ".[generate]"``) adds the *generate* half that ``wai-font build`` runs once, on a
 GPU if there is one: torch, Stable Diffusion (diffusers, transformers) and kornia's warps.
 :func:`require_generate` is the one place that says so, before anything of it is imported.
 """
@@ -16,7 +18,16 @@ from wai_font.errors import MissingExtraError
 
 GENERATE_MODULES = ("torch", "diffusers", "transformers", "kornia", "safetensors")
 """The top-level modules of the ``generate`` extra that ``wai-font build`` imports."""
-INSTALL_GENERATE = 'pip install "wai-font[generate]"'
+PUBLISHED_NAME = "wai-font"
+"""The name the package will have on PyPI (``pip install wai-font`` does not work before that)."""
+INSTALL_COMPILE = f"pip install -e . in a wai-font checkout (once published: pip install {PUBLISHED_NAME})"
+"""How to install the compile half today: from the repository."""
+INSTALL_GENERATE = (f'pip install -e ".[generate]" in a wai-font checkout (once published: '
+                    f'pip install "{PUBLISHED_NAME}[generate]")')
+"""How to install the generate half today."""
+INSTALL_DASK = f'pip install -e ".[dask]" in a wai-font checkout (once published: pip install "{PUBLISHED_NAME}[dask]")'
+INSTALL_CPU_TORCH = "pip install torch==2.13.0 --index-url https://download.pytorch.org/whl/cpu"
+"""The CPU-only torch wheel (about 200 MB); PyPI's default Linux wheel is the CUDA build (several GB)."""
 
 
 def missing_generate_modules() -> tuple[str, ...]:
@@ -42,5 +53,5 @@ def require_generate(command: str) -> None:
     if missing:
         raise MissingExtraError(
             f"`{command}` needs the generate extra, which is not installed (missing: {', '.join(missing)}); "
-            f"install it with {INSTALL_GENERATE} (for the CPU-only torch wheel, install torch==2.13.0 first)."
+            f"install it with {INSTALL_GENERATE}; for a CPU-only torch run {INSTALL_CPU_TORCH} first."
         )

@@ -17,7 +17,9 @@ calls its :func:`fontforge_plugin_init`, which registers the menu items with
 The menu callbacks only ask for paths and names; the work is done by :func:`import_alternate` and
 :func:`run_wai_font_add`, which take a FontForge font object and paths, so they run the same headless
 (``fontforge -lang=py -script``) as in the application. FontForge's Python must be able to import
-wai-font (``pip install wai-font`` for the Python FontForge uses).
+wai-font: install it into a virtual environment of FontForge's Python and start FontForge with that
+environment's ``site-packages`` on ``PYTHONPATH`` and its ``bin`` on ``PATH`` (docs/toolchain.md,
+"FontForge": Debian's system Python refuses ``pip install``, PEP 668).
 
 Outlines reach FontForge through the pen protocol: :func:`wai_font.fontio.ufo.writer.draw_alternate`
 draws the contours as the UFO writer stores them (integer points, straight segments as lines) into
@@ -37,6 +39,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from wai_font.errors import GlyphError, InputFontError, OutputError, WaiFontError
+from wai_font.extras import INSTALL_COMPILE
 from wai_font.fontio.naming import alternate_glyph_name, concept_suffix
 from wai_font.fontio.policy import first_free_set
 from wai_font.fontio.svg import read_glyph_svg
@@ -139,7 +142,8 @@ def wai_font_add_command(font, glyphs: Sequence[str], concept: str, outlines: Se
                              "generate the font to that file first, or use Import alternate SVG.")
     program = executable or shutil.which("wai-font")
     if program is None:
-        raise OutputError("The wai-font command is not on PATH; install it with pip install wai-font.")
+        raise OutputError("The wai-font command is not on PATH; start FontForge with the bin folder of the environment "
+                          f"wai-font is installed in on PATH ({INSTALL_COMPILE}; docs/toolchain.md, FontForge).")
     command = [program, "add", str(path), "--concept", concept]
     for glyph, outline in zip(glyphs, outlines, strict=True):
         command += ["--glyph", glyph, "--outline", str(outline)]

@@ -194,7 +194,7 @@ def test_an_unloadable_feature_writer_fails_the_compile(project: Path, tmp_path:
     with pytest.raises(OutputError, match="does not name wai_font.ufo2ft.features::AlternatesFeatureWriter"):
         compile_ufo(ufo, "ttf", tmp_path / "x.ttf", original_path=project / "Bear.ufo")
     ufo.lib[FEATURE_WRITERS_KEY].insert(0, {"module": "wai_font.ufo2ft.features", "class": "AlternatesFeatureWriter"})
-    with pytest.raises(OutputError, match="does not load .*ModuleNotFoundError.*pip install wai-font"):
+    with pytest.raises(OutputError, match="does not load .*ModuleNotFoundError.*pip install -e . in a wai-font checkout"):
         compile_ufo(ufo, "ttf", tmp_path / "x.ttf", original_path=project / "Bear.ufo")
 
 

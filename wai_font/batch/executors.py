@@ -37,6 +37,7 @@ from collections.abc import Callable, Iterator, Mapping, Sequence
 from wai_font.batch.jobs import GroupResult, GroupTask, run_group
 from wai_font.pipeline.job import BuildPlan
 from wai_font.errors import ConfigError, WaiFontError
+from wai_font.extras import INSTALL_DASK
 
 log = logging.getLogger(__name__)
 
@@ -86,7 +87,7 @@ def _distributed():
     try:
         import distributed
     except ImportError:
-        raise ConfigError("--executor dask needs Dask: pip install \"wai-font[dask]\"") from None
+        raise ConfigError(f"--executor dask needs Dask: {INSTALL_DASK}") from None
     return distributed
 
 

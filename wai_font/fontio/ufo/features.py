@@ -22,6 +22,7 @@ from collections.abc import Collection, Mapping, Sequence
 from fontTools.feaLib import ast
 
 from wai_font.errors import InputFontError, OutputError
+from wai_font.extras import INSTALL_COMPILE
 from wai_font.fontio.policy import (
     ALTERNATES_LIB_KEY,
     FEATURE_WRITER,
@@ -148,5 +149,5 @@ def check_feature_writers(ufo: object, source: str) -> None:
         raise OutputError(
             f"{source}: a feature writer its lib declares does not load ({type(error).__name__}: {error}); ufo2ft "
             f"would skip it and drop the alternates' features. Install wai-font where the font is compiled "
-            f"(pip install wai-font) so {spec} imports."
+            f"({INSTALL_COMPILE}) so {spec} imports."
         ) from error
