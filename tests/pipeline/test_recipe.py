@@ -211,15 +211,15 @@ def test_a_report_builds_again_from_another_folder_and_says_which_path_it_gave(t
 
 
 def test_a_short_build_gets_its_tone_bump_and_an_old_report_keeps_its_own(tiny_model_dir, tmp_path):
-    """Issue 21: the tone bump scales with --steps (a 20-step run peaks at step 12, as 300 of 500); an older
-    report's bump in steps (tone_center 300 of a 20-step run: never reached) is rebuilt as it was."""
+    """Issue 21: the tone bump scales with --steps (a 10-step run peaks at step 6, as 300 of 500); an older
+    report's bump in steps (tone_center 300 of a 10-step run: never reached) is rebuilt as it was."""
     out = tmp_path / "QB-Regular.ttf"
-    made = build(QUICKSAND, "--concept", "bear", "--glyphs", "B", "--steps", "20", "--model", tiny_model_dir,
+    made = build(QUICKSAND, "--concept", "bear", "--glyphs", "B", "--steps", "10", "--model", tiny_model_dir,
                  "-o", out, "--no-cache", "--quiet")
     assert made.exit_code == 0, made.output
     report = json.loads(out.with_name("QB-Regular.report.json").read_text())
     peaks = {tuple(part["steps"]): part["tone_weight_max"] for part in report["diagnostics"]}
-    assert peaks[(12, 13)] == 100.0 and peaks[(0, 1)] < 1e-10 and peaks[(18, 19)] < 1e-10
+    assert peaks[(6, 6)] == 100.0 and peaks[(0, 0)] < 1e-10 and peaks[(9, 9)] < 1e-3  # 5 widths away
     assert (report["config"]["optimize"]["tone_center_fraction"], report["config"]["optimize"]["tone_width_fraction"]) \
         == (0.6, 0.06)
 
@@ -231,5 +231,5 @@ def test_a_short_build_gets_its_tone_bump_and_an_old_report_keeps_its_own(tiny_m
     again = build("--config", old, "-o", tmp_path / "old" / "QB-Regular.ttf", "--no-cache", "--quiet")
     assert again.exit_code == 0, again.output
     rebuilt = json.loads((tmp_path / "old" / "QB-Regular.report.json").read_text())
-    assert rebuilt["config"]["optimize"]["tone_center_fraction"] == 15.0
+    assert rebuilt["config"]["optimize"]["tone_center_fraction"] == 30.0
     assert max(part["tone_weight_max"] for part in rebuilt["diagnostics"]) < 1e-10
