@@ -136,7 +136,7 @@ def test_second_concept_takes_next_set_and_salt_two(outputs, tmp_path):
     assert shape_names(report.output, "B", {"ss02": True}) == ["B.cat"]
     found = {(a.name, a.concept, a.feature_tag, a.salt_index) for a in inspect_font(open_font(report.output)).alternates}
     assert found == {("B.bear", "bear", "ss01", 1), ("B.cat", "cat", "ss02", 2)}
-    assert TTFont(report.output)["name"].getDebugName(1) == "Quicksand Bear"  # renamed once
+    assert TTFont(report.output)["name"].getDebugName(1) == "Quicksand Bear Cat"  # the concept set (issue 21)
 
 
 def test_same_inputs_same_bytes(quicksand, tmp_path):
