@@ -22,7 +22,7 @@ import click
 @click.option("--cache", "cache_dir", type=click.Path(path_type=Path, file_okay=False),
               help="Glyph cache folder [$WAI_FONT_CACHE, else the user cache folder].")
 @click.option("--executor", default="local", show_default=True, help="local, dask-local:N, or dask://HOST:PORT (a running scheduler; docs/batch.md).")
-@click.option("--dry-run", is_flag=True, help="Print the expanded job list with cache hits and an estimate; run nothing.")
+@click.option("--dry-run", is_flag=True, help="Print the job list with cache hits, which fonts are up to date, and an estimate; run and refuse nothing.")
 @click.option("--force", is_flag=True, help="Rewrite every output, up to date or not, and replace outputs no batch wrote.")
 @click.option("--progress", type=click.Choice(["text", "jsonl"]), default="text", show_default=True,
               help="jsonl: one JSON object per event on stderr.")
