@@ -68,11 +68,12 @@ class Seeds:
 def seeds(workdir: Path) -> Seeds:
     """Make the tiny model, one report and one cache under ``workdir/seeds`` (once per process and folder)."""
     from tests.cli import write_outline_svg
-    from tests.tiny_sd import save_tiny_sd
+    from wai_font.testing.tiny_model import save_tiny_sd
 
     folder = workdir / "seeds"
     shutil.rmtree(folder, ignore_errors=True)
     folder.mkdir(parents=True)
+    (folder / "tiny-model").mkdir()
     model = save_tiny_sd(folder / "tiny-model")
     outline = write_outline_svg(QUICKSAND, "B", folder / "B.svg")
     output = folder / "QuicksandBear-Regular.ttf"

@@ -18,6 +18,7 @@ is the alternate, the others follow it in salt; the SVG and the proof show the b
 from __future__ import annotations
 
 import json
+import logging
 import platform
 import tempfile
 import time
@@ -40,12 +41,15 @@ from wai_font.pipeline.canvas import glyph_frame, glyph_split_plan
 from wai_font.pipeline.job import BuildConfig, BuildPlan
 from wai_font.pipeline.staging import Staging
 from wai_font.store.cache import GlyphEntry
+from wai_font.store.canonical import path_digest
 
 if TYPE_CHECKING:
     import torch
 
     from wai_font.evaluate import GlyphScore
     from wai_font.optimize import OptimizeConfig, StepReport
+
+log = logging.getLogger(__name__)
 
 Outline = Sequence[np.ndarray] | VaryingOutline
 """What the writer takes for one glyph: closed cubic contours in font units, or one per master."""
@@ -96,17 +100,20 @@ class Finished:
     """Per concept, each glyph's chosen entry (the best candidate)."""
 
 
-def finish(groups: Sequence[GroupOutcome], *, run: BuildRun | None = None, entry: str | None = None) -> Finished:
+def finish(groups: Sequence[GroupOutcome], *, run: BuildRun | None = None, entry: str | None = None,
+           stamp: str | None = None) -> Finished:
     """Write the font of ``groups`` (one font, one group per concept) and everything that goes with it.
 
     ``run``: a single build's loop, device, history and timings, which its report holds; without it the
     report is a batch's font report, which holds each concept's config, cache keys and time instead,
-    and names the manifest ``entry``.
+    names the manifest ``entry``, and keeps the batch's ``stamp`` of what decided the font with the
+    digest of the font written, so a rerun knows the output is up to date (:mod:`wai_font.batch.jobs`).
     """
     started = time.perf_counter()
     first = groups[0].plan
     ranked = [ranked_candidates(g.config, g.plan, g.config.optimize, g.entries) for g in groups]
     for group, ranks in zip(groups, ranked):
+        log.info("writing %s", ", ".join(str(path) for path in group.plan.paths.svgs))
         write_svgs(group.plan, {name: ranks[name][0] for name in group.plan.names})
     writes = [ConceptWrite(g.config, {name: ranks[name][0].outline for name in g.plan.names},
                            {name: [c.outline for c in ranks[name][1:]] for name in g.plan.names}
@@ -117,9 +124,13 @@ def finish(groups: Sequence[GroupOutcome], *, run: BuildRun | None = None, entry
     staging = Staging([paths.font, paths.proof, paths.specimen, paths.report])
     try:
         font = staging.path(paths.font)
+        log.info("writing %s (%s)", paths.font, ", ".join(g.config.concept for g in groups))
         written = write_concepts(first.font, writes, font)
+        log.info("scoring the written alternates (letter classifier)")
         scores = score_concepts(font, written, first.font.family)
+        log.info("writing %s", paths.proof)
         save_png(proof_of(groups, written, scores, font), staging.path(paths.proof))
+        log.info("writing %s", paths.specimen)
         write_specimen(font, staging.path(paths.specimen), groups[0].config.concept if len(groups) == 1 else None)
         written = [replace(report, output=str(paths.font)) for report in written]
         if run is not None:
@@ -127,6 +138,8 @@ def finish(groups: Sequence[GroupOutcome], *, run: BuildRun | None = None, entry
             report = build_report(groups[0], run, written[0], chosen[0], scores[0], ranked[0])
         else:
             report = font_report(groups, written, chosen, scores, entry)
+            report["stamp"], report["output_digest"] = stamp, path_digest(font)
+        log.info("writing %s", paths.report)
         atomic_write_bytes(staging.path(paths.report), (json.dumps(report, indent=2, default=str) + "\n").encode())
         staging.commit()
     except WaiFontError as error:
@@ -343,9 +356,10 @@ def build_report(group: GroupOutcome, run: BuildRun, written: WriteReport, entri
 
     config, plan, history = group.config, group.plan, run.history
     timings = run.timings
+    config = portable_paths(config, plan)
     return {
         "wai_font": __version__,
-        "inputs": {"font": str(plan.font.path), "face": config.face, "concept": config.concept,
+        "inputs": {"font": str(config.font), "face": config.face, "concept": config.concept,
                    "glyphs": list(plan.names), "model": config.model, "seed": config.seed, "device": str(run.device)},
         "config": asdict(replace(config, optimize=run.loop, sds=config.sds or SDSConfig())),
         "output": {"font": written.output, "specimen": str(plan.paths.specimen), "feature_tag": written.feature_tag,
@@ -366,6 +380,13 @@ def build_report(group: GroupOutcome, run: BuildRun, written: WriteReport, entri
     }
 
 
+def portable_paths(config: BuildConfig, plan: BuildPlan) -> BuildConfig:
+    """``config`` with the font and a local model folder as absolute paths, so a report that holds it
+    builds again from any working directory (``wai-font build --config``)."""
+    model = str(plan.model.folder.absolute()) if plan.model and plan.model.folder else config.model
+    return replace(config, font=Path(config.font).absolute(), model=model)
+
+
 def font_report(groups: Sequence[GroupOutcome], written: Sequence[WriteReport],
                 entries: Sequence[Sequence[GlyphEntry]], scores: Sequence[Mapping[str, GlyphScore | None]],
                 entry: str | None) -> dict:
@@ -379,7 +400,7 @@ def font_report(groups: Sequence[GroupOutcome], written: Sequence[WriteReport],
 
 def concept_report(group: GroupOutcome, written: WriteReport, entries: Sequence[GlyphEntry],
                    scores: Mapping[str, GlyphScore | None]) -> dict[str, object]:
-    config = asdict(replace(group.config, glyphs=list(group.config.glyphs)))  # type: ignore[arg-type]
+    config = asdict(replace(portable_paths(group.config, group.plan), glyphs=list(group.config.glyphs)))  # type: ignore[arg-type]
     return {"feature_tag": written.feature_tag, "cached": group.cached, "seconds": round(group.seconds, 3),
             "config": config,
             "glyphs": {name: {"alternate": written.alternates[name], "key": key, "acap_final": e.acap_final,
