@@ -194,6 +194,7 @@ def _edit_json(path: Path, **changes) -> None:
         ("unet/", lambda m: (m / "unet/config.json").write_text("")),
         # Found by the fuzzer: without it the tokenizer pads to 10**30 tokens (OverflowError at the first prompt).
         ("tokenizer/", lambda m: (m / "tokenizer/tokenizer_config.json").unlink()),
+        ("tokenizer/", lambda m: _edit_json(m / "tokenizer/tokenizer_config.json", model_max_length=3.5)),
         ("unet/", lambda m: _edit_json(m / "unet/config.json", block_out_channels="abc")),
         ("unet/", lambda m: _edit_json(m / "unet/config.json", cross_attention_dim=64)),  # weights' shapes differ
         ("text_encoder/", lambda m: _edit_json(m / "text_encoder/config.json", hidden_size=64)),

@@ -163,8 +163,9 @@ def _load(folder: Path, name: str, pickled: tuple[str, ...], *, device: torch.de
     tokenizer = _load_part(CLIPTokenizer, folder, name, "tokenizer", also=(Exception,))
     scheduler = _load_part(DDPMScheduler, folder, name, "scheduler")
     positions = text_encoder.config.max_position_embeddings
-    if not 1 <= tokenizer.model_max_length <= positions:  # without tokenizer_config.json it is 10**30
-        raise ModelError(f"{name} has an unreadable tokenizer/ (it pads prompts to {tokenizer.model_max_length:.3g} "
+    length = tokenizer.model_max_length  # without tokenizer_config.json it is 10**30
+    if not (isinstance(length, int) and 1 <= length <= positions):
+        raise ModelError(f"{name} has an unreadable tokenizer/ (it pads prompts to {length:.3g} "
                          f"tokens, the text encoder reads at most {positions}: is tokenizer_config.json missing?); "
                          f"replace it with a complete copy, or pass --model DIR pointing at {FOLDER_HINT}, or a hub "
                          f"id such as {DEFAULT_MODEL}.")

@@ -52,6 +52,8 @@ CASES = {
     # varLib: "Missing glyphs are referenced in conditional substitution rules: A.nothere"
     "a rule to a missing glyph": (("</sources>", RULES.format(axis="Weight", glyph="A.nothere")),
                                   ["rule 'heavy'", "A.nothere", "default master does not have"]),
+    "a rule with an infinite bound": (("</sources>", RULES.format(axis="Weight", glyph="B").replace(
+        'minimum="600"', 'minimum="inf"')), ["rule 'heavy'", "not a finite number"]),
     "a rule on a missing axis": (("</sources>", RULES.format(axis="Slant", glyph="B")),
                                  ["rule 'heavy'", "axis 'Slant'"]),
     "a 5,000-character source filename": (('filename="InterSample-Black.ufo"', f'filename="{"x" * 5000}.ufo"'),

@@ -247,6 +247,12 @@ def _check_rules(path: Path, document: DesignSpaceDocument, default: FontSource)
                         f"{path}: rule {rule.name!r} has a condition on the axis {condition['name']!r}, which the "
                         "document does not define; fix the rule."
                     )
+                bounds = (condition.get("minimum"), condition.get("maximum"))
+                if not all(b is None or (isinstance(b, (int, float)) and math.isfinite(b)) for b in bounds):
+                    raise InputFontError(
+                        f"{path}: rule {rule.name!r} has a condition on {condition['name']!r} with a bound that is "
+                        "not a finite number; fix the rule."
+                    )
         missing = sorted({glyph for pair in rule.subs for glyph in pair if glyph not in glyphs})
         if missing:
             raise InputFontError(
