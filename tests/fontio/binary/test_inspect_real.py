@@ -72,14 +72,16 @@ def test_marker_keeps_non_ascii_concepts_and_is_ascii(quicksand, tmp_path):
     assert (found.name, found.concept) == ("B.ours_cafe", 'ours "café"')
 
 
-def test_output_without_marker_is_read_by_its_named_set(quicksand, tmp_path):
-    # A font written before markers: the ssNN named after the concept still identifies it.
+def test_output_without_marker_is_not_ours(quicksand, tmp_path):
+    # Only the marker says wai-font wrote a glyph: without it, the ssNN named after the concept is
+    # a designer's set like any other (Heebo names its own sets "ss06" and "ss07"), and the next run renames.
     report = _add(quicksand, tmp_path / "QuicksandBear.ttf")
     ttfont = TTFont(report.output)
     ttfont["name"].names = [r for r in ttfont["name"].names if not r.toUnicode().startswith(MARKER_PREFIX)]
     ttfont.save(tmp_path / "Unmarked.ttf")
-    (found,) = inspect_font(open_font(tmp_path / "Unmarked.ttf")).alternates
-    assert (found.name, found.feature_tag, found.salt_index) == ("B.bear", "ss01", 1)
+    assert inspect_font(open_font(tmp_path / "Unmarked.ttf")).alternates == ()
+    second = _add(tmp_path / "Unmarked.ttf", tmp_path / "UnmarkedCat.ttf", base="g", concept="cat")
+    assert TTFont(second.output)["name"].getDebugName(1) == "Quicksand Bear Cat"
 
 
 @pytest.mark.parametrize("flavor", ["woff", "woff2"])

@@ -3,14 +3,12 @@
 wai-font alternates are recognised by the marker each run writes (see :mod:`wai_font.fontio.binary.features`):
 a name record (ID >= 256) ``wai-font alternates for "bear": B.bear g.bear; made by wai-font 0.1.0``.
 Only glyphs a marker names, that are still in the font, count; the version is None for markers written
-before it was recorded. Structure alone cannot tell them apart from a designer's:
-DejaVu Serif's salt lists ``g -> g.alt``, and Scheherazade's lists ``uni06DD.alt`` and
-``uni06DD.altB``, unencoded glyphs reached by no other feature, exactly as a salt-only run of ours.
-
-A font written before markers existed is read by the stricter of the old rules (a font compiled from
-a UFO gets the markers from the UFO's own record, see :mod:`wai_font.fontio.ufo.compile`): an ``ssNN`` whose ``FeatureParams`` UI name is a concept, with a
-single substitution ``base -> base.<concept_suffix(concept)>`` to an unencoded glyph. A designer's set
-named "Closed S" mapping ``S -> S.closed`` is not one (``S.Closed_S`` would be).
+before it was recorded. The marker is the only sign: structure cannot tell wai-font's glyphs from a
+designer's. DejaVu Serif's salt lists ``g -> g.alt``, Scheherazade's lists ``uni06DD.alt`` and
+``uni06DD.altB``, unencoded glyphs reached by no other feature, exactly as a salt-only run of ours; and
+Heebo's own ``ss06``, whose UI name is "ss06", maps ``C -> C.ss06``, exactly as a run for the concept
+"ss06" would. So a font without a marker has no wai-font alternates and is renamed on its first run (a
+font compiled from a UFO gets the markers from the UFO's own record, see :mod:`wai_font.fontio.ufo.compile`).
 
 The stylistic set and salt index reported are what HarfBuzz does with the font
 (:class:`wai_font.fontio.binary.features.GsubShaper`): the ``ssNN`` that shapes the base to the
@@ -30,7 +28,7 @@ from wai_font.fontio.binary.features import (
     single_substitutions,
 )
 from wai_font.fontio.inspect import group_concepts
-from wai_font.fontio.naming import candidate_root, concept_suffix
+from wai_font.fontio.naming import candidate_root
 from wai_font.fontio.types import FontInfo, FontSource, WaiAlternate
 
 
@@ -60,35 +58,13 @@ def _marked(ttfont) -> list[tuple[str, str, str, str | None]]:
     return found
 
 
-def _unmarked(ttfont, gsub) -> list[tuple[str, str, str, str | None]]:
-    """``(base, alternate, concept, None)`` by the ssNN rule, for fonts written before markers."""
-    encoded = set((ttfont.getBestCmap() or {}).values())
-    found: list[tuple[str, str, str, str | None]] = []
-    for record in gsub.FeatureList.FeatureRecord:
-        params = record.Feature.FeatureParams
-        if record.FeatureTag not in STYLISTIC_SETS or params is None or not getattr(params, "UINameID", 0):
-            continue
-        concept = ttfont["name"].getDebugName(params.UINameID)
-        if not concept or not concept.strip():
-            continue
-        suffix = concept_suffix(concept)
-        for base, alt in single_substitutions(gsub, record).items():
-            if alt == f"{base}.{suffix}" and alt not in encoded and all(alt != entry[1] for entry in found):
-                found.append((base, alt, concept, None))
-    return found
-
-
 def written_by_wai_font(ttfont) -> bool:
-    """Whether a binary font holds alternates an earlier wai-font run added (its marker, or the old ssNN rule).
+    """Whether an earlier wai-font run wrote this binary font: it holds a wai-font marker record.
 
     A font wai-font wrote is named already (``Quicksand Bear``): the next concept goes in without a
-    second rename.
+    second rename. A designer's stylistic sets, whatever they are called, never count.
     """
-    if read_marker_records(ttfont):
-        return True
-    if "GSUB" not in ttfont or ttfont["GSUB"].table.FeatureList is None:
-        return False
-    return bool(_unmarked(ttfont, ttfont["GSUB"].table))
+    return bool(read_marker_records(ttfont))
 
 
 def wai_alternates(font: FontSource) -> tuple[WaiAlternate, ...]:
@@ -97,7 +73,7 @@ def wai_alternates(font: FontSource) -> tuple[WaiAlternate, ...]:
     if ttfont is None or "GSUB" not in ttfont or ttfont["GSUB"].table.FeatureList is None:
         return ()
     gsub = ttfont["GSUB"].table
-    found = _marked(ttfont) if read_marker_records(ttfont) else _unmarked(ttfont, gsub)
+    found = _marked(ttfont)
     if not found:
         return ()
     shaper = GsubShaper(ttfont, sorted({base for base, _, _, _ in found}))
