@@ -79,11 +79,12 @@ def test_existing_salt_lists_and_aalt_are_extended(quicksand, cantarell):
     assert len(features_with_tag(gsub, "salt")) == 1
 
 
-def test_ensure_gsub_creates_default_and_latin(quicksand):
+def test_ensure_gsub_creates_an_empty_table(quicksand):
+    # No script yet: the merge adds only the scripts the bases' text needs, never DFLT (issue 22).
     ttfont = TTFont(quicksand)
     del ttfont["GSUB"]
     gsub = ensure_gsub(ttfont)
-    assert [r.ScriptTag for r in gsub.ScriptList.ScriptRecord] == ["DFLT", "latn"]
+    assert gsub.ScriptList.ScriptRecord == []
     assert gsub.LookupList.Lookup == [] and gsub.FeatureList.FeatureRecord == []
 
 

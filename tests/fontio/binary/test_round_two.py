@@ -7,30 +7,36 @@ each feature of the font on (:func:`shaping_changes`): what wai-font adds must n
 
 from __future__ import annotations
 
+import unicodedata
 from pathlib import Path
 
 import uharfbuzz as hb
 from fontTools.ttLib import TTFont
+from fontTools.unicodedata import script as unicode_script
 
 from tests.fontio.helpers import ots_passes, warped
 from wai_font.fontio import inspect_font, open_font, read_glyph, write_alternates
 
 DATA = Path(__file__).resolve().parents[2] / "data"
 HEEBO = DATA / "heebo" / "HeeboSubset-wght.ttf"
+RAMABHADRA = DATA / "ramabhadra" / "RamabhadraSubset-Regular.ttf"
+NOTO_JP = DATA / "noto-sans-jp" / "noto-sans-jp-100-400-normal.woff2"
 
 
 def _hb_font(path: Path) -> hb.Font:
     return hb.Font(hb.Face(Path(path).read_bytes()))
 
 
-def _shaped(font: hb.Font, text: str, features: dict[str, bool], direction: str | None = None) -> list[tuple]:
+def _shaped(font: hb.Font, text: str, features: dict[str, bool], direction: str | None = None,
+            names: bool = True) -> list[tuple]:
+    """``(glyph name, or id where not ``names``, cluster, advances, offsets)`` of each glyph HarfBuzz gives."""
     buffer = hb.Buffer()
     buffer.add_str(text)
     buffer.guess_segment_properties()
     if direction is not None:
         buffer.direction = direction
     hb.shape(font, buffer, features)
-    return [(font.glyph_to_string(info.codepoint), info.cluster, pos.x_advance, pos.y_advance, pos.x_offset, pos.y_offset)
+    return [(font.glyph_to_string(info.codepoint) if names else info.codepoint, info.cluster, pos.x_advance, pos.y_advance, pos.x_offset, pos.y_offset)
             for info, pos in zip(buffer.glyph_infos, buffer.glyph_positions)]
 
 
@@ -44,21 +50,35 @@ def font_features(path: Path) -> list[str]:
     return sorted(tags)
 
 
+def cmap_texts(path: Path) -> list[str]:
+    """Texts that cover the whole cmap: each character alone, runs of eight in code point order and within
+    each script, and each letter followed by each combining mark (where dotted circles and attachment show)."""
+    codes = sorted(TTFont(path, lazy=True).getBestCmap())
+    chars = [chr(code) for code in codes]
+    texts = chars + ["".join(chars[start:start + 8]) for start in range(0, len(chars), 8)]
+    scripts: dict[str, list[str]] = {}
+    for char in chars:
+        scripts.setdefault(unicode_script(char), []).append(char)
+    for script, members in scripts.items():
+        if script not in ("Zyyy", "Zinh", "Zzzz"):
+            texts += ["".join(members[start:start + 8]) for start in range(0, len(members), 8)]
+    marks = [char for char in chars if unicodedata.category(char) in ("Mn", "Mc", "Me")]
+    letters = [char for char in chars if unicodedata.category(char).startswith(("L", "N", "S"))]
+    return texts + [letter + mark for letter in letters for mark in marks]
+
+
 def shaping_changes(before: Path, after: Path, texts: list[str] | None = None, limit: int = 5) -> list[str]:
     """Texts the output shapes differently from the input: by default, and with each of the input's features on.
 
-    ``texts`` defaults to every character of the input's cmap alone and the cmap in runs of eight
-    characters (so contextual rules and mark attachment are seen too).
+    ``texts`` defaults to :func:`cmap_texts` of the input.
     """
-    if texts is None:
-        codes = sorted(TTFont(before, lazy=True).getBestCmap())
-        chars = [chr(code) for code in codes]
-        texts = chars + ["".join(chars[start:start + 8]) for start in range(0, len(chars), 8)]
+    texts = cmap_texts(before) if texts is None else texts
     old, new = _hb_font(before), _hb_font(after)
     changed: list[str] = []
     for features in [{}] + [{tag: True} for tag in font_features(before)]:
         for text in texts:
-            if _shaped(old, text, features) != _shaped(new, text, features):
+            # By glyph id: a font without glyph names (post format 3) gets them written.
+            if _shaped(old, text, features, names=False) != _shaped(new, text, features, names=False):
                 changed.append(f"{text!r} {features}")
                 if len(changed) >= limit:
                     return changed
@@ -91,3 +111,66 @@ def test_first_run_on_heebo_renames_the_family(tmp_path):
     assert [(a.base, a.name, a.feature_tag, a.salt_index) for a in info.alternates] == [("B", "B.bear", "ss01", 1)]
     assert ots_passes(report.output, tmp_path)[0]
     assert shaping_changes(HEEBO, Path(report.output)) == []
+
+
+# 2. No DFLT that did not exist: default shaping of untouched text is unchanged.
+
+
+def _script_tags(path: Path) -> list[str]:
+    return [record.ScriptTag for record in TTFont(path)["GSUB"].table.ScriptList.ScriptRecord]
+
+
+def test_latin_base_in_a_font_listing_only_telugu_keeps_devanagari_shaping(tmp_path):
+    # Ramabhadra lists only "telu". A DFLT (or a bare latn) would send its Devanagari to the default
+    # shaper: "om" + udatta would lose the dotted circle HarfBuzz's Indic shaper gives it.
+    report = _add(RAMABHADRA, tmp_path / "RamabhadraBear.ttf", "A")
+    assert "DFLT" not in _script_tags(report.output)
+    assert _script_tags(report.output) == ["deva", "latn", "telu"]
+    dotted = TTFont(RAMABHADRA).getBestCmap()[0x25CC]
+    assert [glyph[0] for glyph in _shaped(_hb_font(RAMABHADRA), "\u0950\u0952", {})][1] == dotted
+    assert [glyph[0] for glyph in _shaped(_hb_font(Path(report.output)), "\u0950\u0952", {})][1] == dotted
+    assert shaping_changes(RAMABHADRA, Path(report.output)) == []
+    out = _hb_font(Path(report.output))
+    assert [glyph[0] for glyph in _shaped(out, "A", {"ss01": True})] == ["A.bear"]
+    assert [glyph[0] for glyph in _shaped(out, "A", {"salt": report.salt_index["A"]})] == ["A.bear"]
+    assert ots_passes(report.output, tmp_path)[0]
+
+
+def test_telugu_base_is_reached_through_its_own_script(tmp_path):
+    base = TTFont(RAMABHADRA).getBestCmap()[0x0C15]
+    report = _add(RAMABHADRA, tmp_path / "RamabhadraBear.ttf", base)
+    assert _script_tags(report.output) == ["telu"]
+    assert shaping_changes(RAMABHADRA, Path(report.output)) == []
+    out = _hb_font(Path(report.output))
+    assert [glyph[0] for glyph in _shaped(out, "\u0c15", {"ss01": True})] == [f"{base}.bear"]
+    assert report.salt_index == {base: 1}
+
+
+# 3. Reached without a language tag, under every language system of the base's script.
+
+
+def test_script_with_only_a_japanese_language_system_reaches_the_alternate_without_a_language(tmp_path):
+    # Each script of this @fontsource/noto-sans-jp 5.3.1 subset has only a "JAN " language system.
+    base = TTFont(NOTO_JP).getBestCmap()[ord("熊")]
+    report = _add(NOTO_JP, tmp_path / "NotoSansJPBear.woff2", base)
+    assert report.feature_tag == "ss01" and report.salt_index == {base: 1}
+    out = tmp_path / "NotoSansJPBear.ttf"
+    ttfont = TTFont(report.output)
+    ttfont.flavor = None
+    ttfont.save(out)
+    font = _hb_font(out)
+    for language in (None, "ja", "zh", "ko"):
+        for features in ({"ss01": True}, {"salt": 1}):
+            buffer = hb.Buffer()
+            buffer.add_str("熊")
+            buffer.guess_segment_properties()
+            if language is not None:
+                buffer.language = language
+            hb.shape(font, buffer, features)
+            assert [font.glyph_to_string(info.codepoint) for info in buffer.glyph_infos] == [f"{base}.bear"], (language, features)
+    source = tmp_path / "NotoSansJP.ttf"
+    original = TTFont(NOTO_JP)
+    original.flavor = None
+    original.save(source)
+    assert shaping_changes(source, out) == []
+    assert ots_passes(report.output, tmp_path)[0]

@@ -202,7 +202,9 @@ def test_font_without_gsub(quicksand, tmp_path):
     report = _write(tmp_path / "NoSub-Regular.ttf", tmp_path)
     assert report.feature_tag == "ss01"
     gsub = TTFont(report.output)["GSUB"].table
-    assert [r.ScriptTag for r in gsub.ScriptList.ScriptRecord] == ["DFLT", "latn"]
+    # B's script, and Quicksand's Greek (mu) keeps a record of its own so that it does not fall back to the
+    # new latn; no DFLT, which would change how text of every other script shapes (issue 22).
+    assert [r.ScriptTag for r in gsub.ScriptList.ScriptRecord] == ["grek", "latn"]
     for language in LANGUAGES:
         assert shape_names(report.output, "B", {"ss01": True}, language=language) == ["B.bear"]
     assert ots_passes(report.output, tmp_path)[0]

@@ -19,14 +19,19 @@ stylistic set's name. Instead new lookups are appended with ``fontTools.otlLib``
 * **Feature variations.** Where a variable font's FeatureVariations swap a base for another form at
   some locations (:func:`variation_forms`), the set and salt map that form to the alternate too.
 * Every new feature is added to **every** LangSys of every script: a feature only under ``DFLT`` passes
-  OTS yet does nothing for Latin text. A font without GSUB (or without scripts) gets ``DFLT`` and
-  ``latn``; one whose only script is ``math`` gets ``DFLT``, the script other text falls back to. ``sortFeatureList`` restores tag order and remaps every feature index afterwards.
+  OTS yet does nothing for Latin text. A script without a default LangSys gets an empty one first
+  (:func:`give_default_langsys`), so text without a language tag, or of a language the font does not
+  list, reaches the alternate too. ``DFLT`` is never added: where text of a base's script would select
+  no script at all (no GSUB, only ``math``, only ``telu``), that script is added instead
+  (:func:`reach_base_scripts`), and default shaping of every other text keeps its shaper.
+  ``sortFeatureList`` restores tag order and remaps every feature index afterwards.
 * **marker.** A name record (ID >= 256) ``wai-font alternates for "bear": B.bear g.bear; made by wai-font
   0.1.0`` says which glyphs this run added, and which version, so :mod:`wai_font.fontio.binary.inspect` tells them from a designer's ``.alt`` glyphs.
 
 What the merge reports is what HarfBuzz does, not what the tables seem to say (:class:`GsubShaper`):
-the salt index is the first value of ``salt`` for which shaping the base's character (in every
-language the font's GSUB lists for its script) gives the alternate. The same shaping, with default
+the stylistic set and the salt index are those with which shaping the base's character without a
+language tag (as most text comes) gives the alternate; one reached only in some languages is named in
+a warning with them. The same shaping, with default
 features only, finds bases the font always replaces before any ssNN runs (an Arabic letter whose
 ``init``/``medi``/``fina`` forms stand in for it in joined text, a glyph ``ccmp`` decomposes): their
 alternate is never shown, and a warning names the forms to give as glyphs instead. A font whose
@@ -44,15 +49,16 @@ from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import uharfbuzz as hb
-from fontTools.agl import toUnicode
 from fontTools.otlLib import builder as otl
 from fontTools.ttLib import TTFont, newTable
 from fontTools.ttLib.tables import otTables as ot
 from fontTools.ttLib.tables._c_m_a_p import CmapSubtable
+from fontTools.unicodedata import ot_tags_from_script
+from fontTools.unicodedata import script as unicode_script
 from fontTools.varLib.featureVars import sortFeatureList
 
 from wai_font import __version__
-from wai_font.fontio.policy import STYLISTIC_SETS, first_free_set, free_sets
+from wai_font.fontio.policy import STYLISTIC_SETS, first_free_set, free_sets  # noqa: F401  (re-exported)
 
 _ALTERNATE_SUBST = 3
 _SINGLE_SUBST = 1
@@ -185,9 +191,9 @@ def _script_record(tag: str) -> ot.ScriptRecord:
 
 
 def ensure_gsub(ttfont: TTFont) -> ot.GSUB:
-    """The font's GSUB, created (with ``DFLT`` and ``latn`` scripts) when missing or script-less.
+    """The font's GSUB, created empty (no scripts, features or lookups) when missing, its lists made present.
 
-    A GSUB whose scripts text never selects (none of ``DFLT``, ``dflt``, ``latn``) gets ``DFLT``.
+    No script is added here: :func:`reach_base_scripts` adds only the scripts the bases' text needs.
     """
     if "GSUB" not in ttfont:
         table = newTable("GSUB")
@@ -205,16 +211,78 @@ def ensure_gsub(ttfont: TTFont) -> ot.GSUB:
     if gsub.LookupList is None:
         gsub.LookupList = ot.LookupList()
         gsub.LookupList.Lookup = []
-    records = gsub.ScriptList.ScriptRecord
-    if not records:
-        gsub.ScriptList.ScriptRecord = [_script_record("DFLT"), _script_record("latn")]
-    elif not {record.ScriptTag for record in records} & {"DFLT", "dflt", "latn"}:
-        # Text of a script the font does not list falls back to DFLT, then latn. A GSUB of only "math"
-        # (DejaVu Math TeX Gyre) reaches no text at all without one; with just our features in it,
-        # default shaping stays as it was.
-        records.append(_script_record("DFLT"))
-        records.sort(key=lambda record: record.ScriptTag)
     return gsub
+
+
+_FALLBACK_SCRIPTS = ("DFLT", "dflt", "latn")
+"""The script tags a shaper falls back to, in order, for text of a script the font does not list."""
+_NEUTRAL_SCRIPTS = frozenset({"Zyyy", "Zinh", "Zzzz"})
+"""Common, inherited and unknown: such characters take the script of the text around them."""
+_NEW_TAG_SCRIPTS = frozenset({"Mymr"})
+"""Scripts whose shaper, for a font listing none of their tags, is the one the newest tag selects (HarfBuzz
+shapes Myanmar with its Myanmar shaper unless the script found is ``mymr``, ``DFLT`` or ``latn``). For the
+Indic scripts the reverse holds: listing none is the old specification (``deva``), not ``dev2``."""
+
+
+def _script_tag(script: str) -> str:
+    """The OpenType tag whose script record, added where the font lists none of the script's tags, keeps its
+    text shaped by the same shaper as before."""
+    tags = ot_tags_from_script(script)
+    return tags[0] if script in _NEW_TAG_SCRIPTS else tags[-1]
+
+
+def _text_scripts(ttfont: TTFont, glyphs: set[str] | None = None) -> list[str]:
+    """The Unicode scripts (ISO 15924) of the characters mapped to ``glyphs`` (every character when None),
+    common and inherited characters left out, in code point order."""
+    found: dict[str, None] = {}
+    for code, glyph in sorted((ttfont.getBestCmap() or {}).items()):
+        if glyphs is None or glyph in glyphs:
+            script = unicode_script(chr(code))
+            if script not in _NEUTRAL_SCRIPTS:
+                found.setdefault(script, None)
+    return list(found)
+
+
+def reach_base_scripts(ttfont: TTFont, gsub: ot.GSUB, bases: Sequence[str]) -> list[str]:
+    """Add a script record for each script of the bases' characters that text of it selects none of; returns
+    the tags added.
+
+    The script list keeps its meaning for all other text: ``DFLT`` (and ``latn``, the last fallback) is
+    never added as a stand-in, since a shaper then lays out every script the font does not list with
+    its default shaper (Ramabhadra, which lists only ``telu``, would lose the dotted circle of a
+    Devanagari mark). A base's own script is added, under the tag that keeps its shaper; where that
+    script is Latin, so that ``latn`` is new and would become every unlisted script's fallback, each
+    other script of the font's characters that the font does not list gets its own (empty) record too,
+    which keeps its shaper as it was. The new records hold no features of the font: only wai-font's
+    own join them, so default shaping is the same.
+    """
+    records = gsub.ScriptList.ScriptRecord
+    listed = {str(record.ScriptTag) for record in records}
+    if listed & set(_FALLBACK_SCRIPTS):
+        return []  # text of every unlisted script falls back to a script the new features join
+    needed = [script for script in _text_scripts(ttfont, set(bases))
+              if not listed & set(ot_tags_from_script(script))]
+    added = [_script_tag(script) for script in needed]
+    if "latn" in added:
+        added += [_script_tag(script) for script in _text_scripts(ttfont)
+                  if script not in needed and not listed & set(ot_tags_from_script(script))]
+    added = list(dict.fromkeys(tag for tag in added if tag not in listed))
+    records.extend(_script_record(tag) for tag in added)
+    records.sort(key=lambda record: record.ScriptTag)
+    return added
+
+
+def give_default_langsys(gsub: ot.GSUB) -> None:
+    """Give each script without a default language system an empty one, which the new features then join.
+
+    Text of a language the script does not list (or with no language at all, most web pages) takes the
+    default language system: in a font whose scripts list only ``JAN`` (a Noto Sans JP web subset), a
+    feature added to the listed languages would be reached with ``lang=ja`` only. An empty default
+    holds none of the font's features, so default shaping of that text is unchanged.
+    """
+    for record in gsub.ScriptList.ScriptRecord:
+        if record.Script.DefaultLangSys is None:
+            record.Script.DefaultLangSys = _new_langsys()
 
 
 def _all_langsys(gsub: ot.GSUB) -> Iterator[ot.LangSys]:
@@ -427,9 +495,7 @@ class GsubShaper:
         languages = languages if every_language else [None]
         for codes in contexts:
             for language in languages:
-                buffer = self._buffer(codes, language)
-                hb.shape(self._font, buffer, dict(features))
-                yield codes, [(self._order[info.codepoint], info.cluster) for info in buffer.glyph_infos]
+                yield codes, self._shaped(codes, language, features)
 
     def fate(self, base: str) -> BaseFate | None:
         """What default shaping does to ``base``; None for an unencoded base, which text never brings alone."""
@@ -460,10 +526,10 @@ class GsubShaper:
         return any(any(name == alt for name, _ in glyphs) for _, glyphs in runs)
 
     def salt_index(self, gsub: ot.GSUB, base: str, alt: str) -> int | None:
-        """The first value of ``salt`` HarfBuzz shapes ``base`` to ``alt`` with, or None.
+        """The first value of ``salt`` HarfBuzz shapes ``base`` to ``alt`` with, without a language tag, or None.
 
-        The value that works in the script's default language wins: a designer's salt may be absent
-        from some languages, or list other alternates there.
+        Without a language tag is how most text comes (a web page without ``lang``); a designer's salt
+        may be absent from some languages, or list other alternates there.
         """
         longest = 1
         for record in features_with_tag(gsub, "salt"):
@@ -471,11 +537,22 @@ class GsubShaper:
                 for lookup_type, subtable in lookup_subtables(gsub.LookupList.Lookup[index]):
                     if lookup_type == _ALTERNATE_SUBST and base in subtable.alternates:
                         longest = max(longest, len(subtable.alternates[base]))
-        for every_language in (False, True):
-            for value in range(1, longest + 1):
-                if self.reaches(base, alt, {"salt": value}, every_language):
-                    return value
+        for value in range(1, longest + 1):
+            if self.reaches(base, alt, {"salt": value}, every_language=False):
+                return value
         return None
+
+    def languages_reaching(self, base: str, alt: str, features: Mapping[str, int | bool]) -> list[str]:
+        """The language systems of the base's script in which ``features`` shape ``base`` to ``alt``."""
+        alone, joined, script = self._contexts(base)
+        languages = self._languages.get(script or "") or self._languages.get("DFLT") or [None]
+        return [language for language in languages if language is not None and any(
+            name == alt for codes in alone + joined for name, _ in self._shaped(codes, language, features))]
+
+    def _shaped(self, codes: Sequence[int], language: str | None, features: Mapping[str, int | bool]) -> list[tuple[str, int]]:
+        buffer = self._buffer(codes, language)
+        hb.shape(self._font, buffer, dict(features))
+        return [(self._order[info.codepoint], info.cluster) for info in buffer.glyph_infos]
 
 
 def marker_text(concept: str, names: Sequence[str], version: str | None = __version__) -> str:
@@ -563,13 +640,22 @@ def _reach_warnings(
         if fate is not None and not fate.shown:
             continue  # its own warning says why nothing reaches it
         missing = [] if index is not None else ["salt"]
-        if first and tag is not None and not shaper.reaches(base, alt, {tag: True}):
+        if first and tag is not None and not shaper.reaches(base, alt, {tag: True}, every_language=False):
             missing.append(tag)
-        if missing:
-            warnings.append(
-                f"HarfBuzz does not reach {alt} through {' or '.join(missing)} in {_font_name(ttfont)}: "
-                "an earlier lookup of the font acts on it first."
-            )
+        for feature in missing:
+            value: int | bool = True if feature == tag else 1
+            languages = shaper.languages_reaching(base, alt, {feature: value})
+            if languages:
+                warnings.append(
+                    f"HarfBuzz reaches {alt} through {feature} in {_font_name(ttfont)} only in text tagged with "
+                    f"the language{'s' if len(languages) > 1 else ''} {', '.join(repr(lang) for lang in languages)}: "
+                    "an earlier lookup of the font acts on it first elsewhere."
+                )
+            else:
+                warnings.append(
+                    f"HarfBuzz does not reach {alt} through {feature} in {_font_name(ttfont)}: "
+                    "an earlier lookup of the font acts on it first."
+                )
     return salt_index, candidate_index, warnings
 
 
@@ -587,6 +673,8 @@ def add_alternate_features(ttfont: TTFont, alternates: Mapping[str, str], concep
     more = {base: list(names) for base, names in (more or {}).items() if names}
     tag = first_free_set(font_feature_tags(ttfont))
     gsub = ensure_gsub(ttfont)
+    reach_base_scripts(ttfont, gsub, list(alternates))
+    give_default_langsys(gsub)
     forms = variation_forms(gsub, alternates, set((ttfont.getBestCmap() or {}).values()))
     reached = {**alternates, **forms}
     if tag is not None:

@@ -82,7 +82,7 @@ def wai_alternates(font: FontSource) -> tuple[WaiAlternate, ...]:
     for base, alt, concept, version in found:
         # The set named after this concept first; then any other set that substitutes the alternate.
         candidates = sorted(sets.get(alt, []), key=lambda entry: entry[1] != concept)
-        tag = next((tag for tag, _ in candidates if shaper.reaches(base, alt, {tag: True})), None)
+        tag = next((tag for tag, _ in candidates if shaper.reaches(base, alt, {tag: True}, every_language=False)), None)
         alternates.append(WaiAlternate(base, alt, concept, tag, shaper.salt_index(gsub, base, alt), version))
     return tuple(alternates)
 
