@@ -7,6 +7,7 @@ each feature of the font on (:func:`shaping_changes`): what wai-font adds must n
 
 from __future__ import annotations
 
+import itertools
 import unicodedata
 from pathlib import Path
 
@@ -14,6 +15,7 @@ import uharfbuzz as hb
 from fontTools.ttLib import TTFont
 from fontTools.unicodedata import script as unicode_script
 
+from tests.conftest import system_font
 from tests.fontio.helpers import ots_passes, warped
 from wai_font.fontio import inspect_font, open_font, read_glyph, write_alternates
 
@@ -173,4 +175,91 @@ def test_script_with_only_a_japanese_language_system_reaches_the_alternate_witho
     original.flavor = None
     original.save(source)
     assert shaping_changes(source, out) == []
+    assert ots_passes(report.output, tmp_path)[0]
+
+
+# 4. Contextual and chained rules naming the base name the alternate.
+
+NOTO_TAMIL = "/usr/share/fonts/truetype/noto/NotoSansTamil-Regular.ttf"
+NOTO_ARABIC = "/usr/share/fonts/truetype/noto/NotoSansArabic-Regular.ttf"
+
+
+def _positions_follow_base(before: Path, after: Path, base: str, alt: str, texts: list[str],
+                           old_features: dict, new_features: dict) -> tuple[int, list[str]]:
+    """``(texts showing the base, texts where the alternate is placed otherwise)``: with ``new_features`` the
+    output must give the alternate where the input gives the base, every glyph placed the same."""
+    old, new = _hb_font(before), _hb_font(after)
+    shown, differ = 0, []
+    for text in texts:
+        was = _shaped(old, text, old_features)
+        if not any(glyph[0] == base for glyph in was):
+            continue
+        shown += 1
+        expected = [(alt if glyph[0] == base else glyph[0], *glyph[1:]) for glyph in was]
+        if _shaped(new, text, new_features) != expected:
+            differ.append(text)
+    return shown, differ
+
+
+def _partners(path: Path, script: str) -> list[str]:
+    return [chr(code) for code in sorted(TTFont(path, lazy=True).getBestCmap())
+            if unicode_script(chr(code)) in (script, "Zinh")]
+
+
+def test_chained_class_positioning_after_a_tamil_alternate(tmp_path):
+    # Noto Sans Tamil's GPOS lookup 8 (class format) takes the anusvara's advance after katamil:
+    # after katamil.bear it took 352 units instead of 0.
+    path = system_font(NOTO_TAMIL)
+    report = _add(path, tmp_path / "NotoSansTamilBear.ttf", "katamil")
+    partners = _partners(path, "Taml")
+    texts = [a + b for a in "\u0b95" for b in partners] + [b + "\u0b95" + c for b in partners for c in partners]
+    shown, differ = _positions_follow_base(path, Path(report.output), "katamil", "katamil.bear", texts, {}, {"ss01": True})
+    assert shown > 1000 and differ == []
+    assert shaping_changes(path, Path(report.output), texts=texts[:400]) == []
+
+
+def test_chained_coverage_positioning_after_an_arabic_alternate(tmp_path):
+    # Noto Sans Arabic's chained lookups (coverage format) move a letter after reh: after the alternate
+    # reh 149 of 3,489 texts were placed otherwise.
+    path = system_font(NOTO_ARABIC)
+    report = _add(path, tmp_path / "NotoSansArabicBear.ttf", "uni0631")
+    partners = _partners(path, "Arab")
+    texts = ["\u0631" + b for b in partners] + [b + "\u0631" + c for b in partners[:60] for c in partners[:60]]
+    shown, differ = _positions_follow_base(path, Path(report.output), "uni0631", "uni0631.bear", texts, {}, {"ss01": True})
+    assert shown > 1000 and differ == []
+    assert ots_passes(report.output, tmp_path)[0]
+
+
+CONTEXT_FEA = """
+feature salt { sub B from [D]; } salt;
+lookup RAISE { pos A <0 120 0 0>; pos C <0 90 0 0>; } RAISE;
+lookup CTX useExtension { pos B A' lookup RAISE; pos A B C' lookup RAISE; } CTX;
+feature kern { lookup CTX; } kern;
+lookup SWAP { sub A by E; } SWAP;
+lookup CSUB useExtension { sub B A' lookup SWAP; } CSUB;
+feature calt { lookup CSUB; } calt;
+"""
+
+
+def test_glyph_format_rules_through_extensions(quicksand, tmp_path):
+    # Quicksand's outlines with layout of chained rules in extension lookups: GPOS in glyph format (B as
+    # backtrack and as input), GSUB in coverage format after a designer's salt that now lists B.bear.
+    from fontTools.feaLib.builder import addOpenTypeFeaturesFromString
+
+    source = TTFont(quicksand)
+    addOpenTypeFeaturesFromString(source, CONTEXT_FEA)
+    source.save(tmp_path / "Context-Regular.ttf")
+    source = TTFont(tmp_path / "Context-Regular.ttf")
+    formats = {(tag, lookup.LookupType, sub.ExtensionLookupType, sub.ExtSubTable.Format)
+               for tag in ("GPOS", "GSUB") for lookup in source[tag].table.LookupList.Lookup
+               for sub in lookup.SubTable if lookup.LookupType in (7, 9) and hasattr(sub, "ExtSubTable")}
+    assert formats == {("GPOS", 9, 8, 1), ("GSUB", 7, 6, 3)}
+    report = _add(tmp_path / "Context-Regular.ttf", tmp_path / "ContextBear.ttf", "B")
+    assert report.salt_index == {"B": 2}
+    texts = ["".join(letters) for size in (2, 3) for letters in itertools.product("ABC", repeat=size)]
+    for features in ({"ss01": True}, {"salt": 2}):
+        shown, differ = _positions_follow_base(tmp_path / "Context-Regular.ttf", Path(report.output), "B", "B.bear",
+                                               texts, {}, features)
+        assert shown == 24 and differ == [], features
+    assert [g[0] for g in _shaped(_hb_font(Path(report.output)), "BA", {"salt": 2})] == ["B.bear", "E"]
     assert ots_passes(report.output, tmp_path)[0]

@@ -22,19 +22,37 @@ appending them at the end of a coverage keeps it sorted by glyph ID and the para
 aligned. Coverages and class definitions are replaced by copies before editing, because fontTools
 may share one object between subtables whose record arrays differ.
 
-Not handled: contextual positioning (types 7 and 8) that names the base glyph; such rules do not
-fire for the alternate.
+* Contextual and chained contextual rules, of GPOS (types 7 and 8) and GSUB (types 5 and 6), through
+  extension lookups (:func:`inherit_contexts`): wherever a rule names the base (as its first glyph, in
+  its input, backtrack or lookahead), it names the alternate too. Class formats put the alternate in
+  the base's class of each class definition, coverage formats add it to each coverage holding the
+  base, and glyph formats get a copy of each rule with the alternate in the base's place (every
+  combination of places, up to :data:`MAX_RULE_VARIANTS` copies of one rule), right after the rule, and
+  a copy of the base's rule set for the alternate. So a Tamil anusvara after ``katamil.bear`` loses its
+  advance as after ``katamil``, and a reh after an alternate beh takes its offset. The GSUB rules matter
+  where a designer's ``salt`` list that now holds the alternate runs before them.
 """
 
 from __future__ import annotations
 
 import copy
-from collections.abc import Mapping
+import itertools
+from collections.abc import Mapping, Sequence
 
 from fontTools.ttLib import TTFont
 from fontTools.ttLib.tables import otTables as ot
 
 _EXTENSION_POS = 9
+_EXTENSION_SUBST = 7
+_CONTEXT_TYPES = {"GPOS": (7, 8, _EXTENSION_POS), "GSUB": (5, 6, _EXTENSION_SUBST)}
+"""Table -> (contextual type, chained contextual type, extension type)."""
+MAX_RULE_VARIANTS = 64
+"""A glyph-format rule naming bases in more places than this many copies cover gets one copy per place,
+and one with every place taken by its alternate, instead of every combination."""
+_RULE_SETS = ("PosRuleSet", "SubRuleSet", "ChainPosRuleSet", "ChainSubRuleSet")
+_SEQUENCES = ("Backtrack", "Input", "LookAhead")
+_CLASS_DEFS = ("ClassDef", "BacktrackClassDef", "InputClassDef", "LookAheadClassDef")
+_COVERAGE_LISTS = ("Coverage", "BacktrackCoverage", "InputCoverage", "LookAheadCoverage")
 
 
 def _with_glyphs(coverage: ot.Coverage, added: list[str]) -> ot.Coverage:
@@ -131,6 +149,73 @@ def _inherit_gpos(gpos: ot.GPOS, pairs: Mapping[str, str]) -> None:
                 _positioning_subtable(lookup.LookupType, subtable, pairs)
 
 
+def _rule_variants(rule, pairs: Mapping[str, str]) -> list:
+    """Copies of a glyph-format rule with alternates in the bases' places (the rule itself not included)."""
+    places = [(field, index) for field in _SEQUENCES for index, glyph in enumerate(getattr(rule, field, None) or [])
+              if glyph in pairs]
+    if not places:
+        return []
+    if 2 ** len(places) - 1 <= MAX_RULE_VARIANTS:
+        choices: Sequence[Sequence[tuple[str, int]]] = [
+            combination for size in range(1, len(places) + 1) for combination in itertools.combinations(places, size)]
+    else:
+        choices = [[place] for place in places] + [places]
+    variants = []
+    for chosen in choices:
+        variant = copy.deepcopy(rule)
+        for field, index in chosen:
+            sequence = getattr(variant, field)
+            sequence[index] = pairs[sequence[index]]
+        variants.append(variant)
+    return variants
+
+
+def _glyph_rules(subtable, pairs: Mapping[str, str]) -> None:
+    """Format 1: each rule naming a base gets its variants after it; the alternate gets the base's rule set."""
+    set_field = next(field for field in _RULE_SETS if hasattr(subtable, field))
+    rule_field = set_field[: -len("Set")]
+    rule_sets = getattr(subtable, set_field)
+    for rule_set in rule_sets:
+        rules = getattr(rule_set, rule_field, None) if rule_set is not None else None
+        if rules:
+            setattr(rule_set, rule_field, [kept for rule in rules for kept in (rule, *_rule_variants(rule, pairs))])
+    subtable.Coverage = _extend_parallel(subtable.Coverage, rule_sets, pairs)
+
+
+def _contextual_subtable(subtable, pairs: Mapping[str, str]) -> None:
+    """Name each alternate wherever a contextual or chained contextual subtable names its base."""
+    if subtable.Format == 1:
+        _glyph_rules(subtable, pairs)
+    elif subtable.Format == 2:
+        added = [alt for base, alt in pairs.items() if base in subtable.Coverage.glyphs]
+        if added:
+            subtable.Coverage = _with_glyphs(subtable.Coverage, added)
+        for field in _CLASS_DEFS:
+            if hasattr(subtable, field):
+                setattr(subtable, field, _copied_classes(getattr(subtable, field), pairs))
+    elif subtable.Format == 3:
+        for field in _COVERAGE_LISTS:
+            coverages = getattr(subtable, field, None)
+            if isinstance(coverages, list):
+                setattr(subtable, field, [
+                    _with_glyphs(coverage, [alt for base, alt in pairs.items() if base in coverage.glyphs])
+                    for coverage in coverages])
+
+
+def inherit_contexts(ttfont: TTFont, tag: str, pairs: Mapping[str, str]) -> None:
+    """In GPOS or GSUB (``tag``), every contextual and chained contextual rule that names a base names its
+    alternate too (``pairs``: base -> alternate, already at the end of the glyph order, in this order)."""
+    if tag not in ttfont or ttfont[tag].table.LookupList is None:
+        return
+    context, chained, extension = _CONTEXT_TYPES[tag]
+    for lookup in ttfont[tag].table.LookupList.Lookup:
+        for subtable in lookup.SubTable:
+            lookup_type, actual = ((subtable.ExtensionLookupType, subtable.ExtSubTable)
+                                   if lookup.LookupType == extension else (lookup.LookupType, subtable))
+            if lookup_type in (context, chained):
+                _contextual_subtable(actual, pairs)
+
+
 def _inherit_gdef(gdef: ot.GDEF, pairs: Mapping[str, str]) -> None:
     gdef.GlyphClassDef = _copied_classes(gdef.GlyphClassDef, pairs)
     gdef.MarkAttachClassDef = _copied_classes(gdef.MarkAttachClassDef, pairs)
@@ -169,7 +254,8 @@ def has_gpos_kerning(ttfont: TTFont) -> bool:
 
 
 def inherit_positioning(ttfont: TTFont, pairs: Mapping[str, str]) -> list[str]:
-    """Give each alternate (``pairs``: base -> alternate) its base's GPOS, GDEF and ``kern`` data.
+    """Give each alternate (``pairs``: base -> alternate) its base's GPOS, GDEF and ``kern`` data, and its
+    place in the contextual rules of GPOS and GSUB.
 
     The alternates must already be in the glyph order, after every other glyph, in the order of
     ``pairs``. Returns warnings for the user (a legacy ``kern`` table that now names alternates).
@@ -179,6 +265,8 @@ def inherit_positioning(ttfont: TTFont, pairs: Mapping[str, str]) -> list[str]:
         _inherit_gdef(ttfont["GDEF"].table, pairs)
     if "GPOS" in ttfont:
         _inherit_gpos(ttfont["GPOS"].table, pairs)
+    inherit_contexts(ttfont, "GPOS", pairs)
+    inherit_contexts(ttfont, "GSUB", pairs)
     if "kern" in ttfont and not has_gpos_kerning(ttfont):
         added = _inherit_legacy_kern(ttfont["kern"], pairs)
         if added:
