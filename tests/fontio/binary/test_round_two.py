@@ -263,3 +263,27 @@ def test_glyph_format_rules_through_extensions(quicksand, tmp_path):
         assert shown == 24 and differ == [], features
     assert [g[0] for g in _shaped(_hb_font(Path(report.output)), "BA", {"salt": 2})] == ["B.bear", "E"]
     assert ots_passes(report.output, tmp_path)[0]
+
+
+# 5. Vertical text: the alternate is placed like its base.
+
+DROID_FALLBACK = "/usr/share/fonts/truetype/droid/DroidSansFallbackFull.ttf"
+
+
+def test_vertical_origin_of_a_composite_base_without_vorg(tmp_path):
+    # Droid Sans Fallback has vmtx and no VORG; its 熊 is a composite whose component carries
+    # USE_MY_METRICS, so HarfBuzz takes its vertical origin from the component: 130, not the 221 its
+    # own box and top bearing give. The alternate was placed 91 of 256 units lower.
+    path = system_font(DROID_FALLBACK)
+    source = TTFont(path)
+    base = source.getBestCmap()[ord("熊")]
+    assert "VORG" not in source and source["glyf"][base].isComposite()
+    report = _add(path, tmp_path / "DroidBear.ttf", base)
+    old, new = _hb_font(path), _hb_font(Path(report.output))
+    (was,) = _shaped(old, "熊", {}, direction="ttb")
+    (now,) = _shaped(new, "熊", {"ss01": True}, direction="ttb")
+    assert now[0] == f"{base}.bear" and now[1:] == was[1:]
+    for text in ("熊一中", "日本語の熊"):  # post format 3 became 2: compare glyph ids
+        assert (_shaped(old, text, {}, direction="ttb", names=False)
+                == _shaped(new, text, {}, direction="ttb", names=False))
+    assert ots_passes(report.output, tmp_path)[0]

@@ -31,8 +31,9 @@ side bearings, ``maxp`` point and contour maxima. Everything else of the font is
    ``FDSelect`` entry and that font dict's private dict, and a CID-keyed alternate takes the next free
    CID (its glyph name is ``cidNNNNN``: a CID font's charset holds numbers, not names).
 4. **Metrics.** hmtx gets the base's advance and the new ``xMin``. ``vmtx`` gets the base's advance
-   height and the top bearing that puts the alternate's top where the base's vertical origin is
-   (``VORG`` gets the base's origin). ``hdmx`` gets the alternate's linear device advance at each size
+   height and the top bearing that puts the alternate's vertical origin where the base's is: the base's
+   ``VORG`` entry, or without VORG the origin HarfBuzz gives the base (its top phantom point, which a
+   composite with USE_MY_METRICS takes from its component), so vertical text places both alike. ``hdmx`` gets the alternate's linear device advance at each size
    (it has no instructions, so rasterizers round its scaled advance), ``LTSH`` 1 (linear from the first
    pixel size), ``VDMX`` each size's extremes widened to the alternate's scaled extent. In a variable
    font every alternate takes the base's HVAR advance mapping, so its advance follows the base along
@@ -69,6 +70,7 @@ from pathlib import Path
 import numpy as np
 import pathops
 import shapely
+import uharfbuzz as hb
 from fontTools.pens.boundsPen import BoundsPen
 from fontTools.pens.cu2quPen import Cu2QuPen
 from fontTools.pens.t2CharStringPen import T2CharStringPen
@@ -288,14 +290,36 @@ def _store_charstring(ttfont: TTFont, top, fd_index: int, name: str, char_string
     return box
 
 
-def _base_top(font: FontSource, base: str) -> float:
-    """The top of the base glyph as rasterizers take it: its stored glyf box, or its CFF curves' extent."""
-    ttfont = font.ttfont
-    if "glyf" in ttfont:
-        return float(getattr(ttfont["glyf"][base], "yMax", 0))
-    pen = BoundsPen(ttfont.getGlyphSet())
-    ttfont.getGlyphSet()[base].draw(pen)
-    return pen.bounds[3] if pen.bounds else 0.0
+def _sfnt_bytes(font: FontSource) -> bytes:
+    """The input face as sfnt bytes HarfBuzz reads: the file itself, or a WOFF/WOFF2 unwrapped."""
+    data = font.path.read_bytes()
+    if data[:4] not in (b"wOFF", b"wOF2"):
+        return data
+    unwrapped = TTFont(io.BytesIO(data), recalcBBoxes=False, recalcTimestamp=False)
+    unwrapped.flavor = None
+    buffer = io.BytesIO()
+    unwrapped.save(buffer)
+    return buffer.getvalue()
+
+
+def _vertical_origins(font: FontSource, bases: Sequence[str]) -> dict[str, float]:
+    """Each base's vertical origin (its y in font units) where the font has no VORG, as HarfBuzz places it.
+
+    Without VORG a shaper puts the origin at the top phantom point: the glyph's top plus its vmtx top
+    bearing, except that a composite whose component carries USE_MY_METRICS takes that component's
+    metrics (Droid Sans Fallback's 熊: 130, where its own box and bearing say 221). Asking HarfBuzz
+    covers every such rule.
+    """
+    face = hb.Face(_sfnt_bytes(font), font.face or 0)
+    shaper_font = hb.Font(face)
+    order = font.ttfont.getGlyphOrder()
+    ids = {name: index for index, name in enumerate(order)}
+    origins: dict[str, float] = {}
+    for base in bases:
+        origin = shaper_font.get_glyph_v_origin(ids[base])
+        if origin is not None:
+            origins[base] = float(origin[1])
+    return origins
 
 
 def _widen_aggregates(ttfont: TTFont, advance: int, box: tuple[int, int, int, int]) -> None:
@@ -316,9 +340,10 @@ def _device_advance(advance: int, ppem: int, units_per_em: int) -> int:
     return min(255, math.floor(advance * ppem / units_per_em + 0.5))
 
 
-def _fill_other_metrics(ttfont: TTFont, font: FontSource, base: str, name: str, box: tuple[int, int, int, int]) -> None:
+def _fill_other_metrics(ttfont: TTFont, base: str, name: str, box: tuple[int, int, int, int],
+                        origins: Mapping[str, float]) -> None:
     """vmtx, VORG, hdmx, LTSH and VDMX entries, which fontTools refuses to compile without (or which
-    would clip the alternate)."""
+    would clip the alternate); ``origins``: the bases' vertical origins where the font has no VORG."""
     units_per_em = ttfont["head"].unitsPerEm
     x_min, y_min, x_max, y_max = box
     if "vmtx" in ttfont:
@@ -327,7 +352,7 @@ def _fill_other_metrics(ttfont: TTFont, font: FontSource, base: str, name: str, 
             vorg = ttfont["VORG"]
             origin = vorg.VOriginRecords.get(base, vorg.defaultVertOriginY)
         else:
-            origin = top_bearing + _base_top(font, base)
+            origin = origins[base]
         new_bearing = int(round(origin - y_max))
         ttfont["vmtx"][name] = (height, new_bearing)
         if "vhea" in ttfont:
@@ -680,6 +705,8 @@ def _add_glyphs(
     its side bearing, and the aggregates and other metrics it widens. Returns the varying ones' masters."""
     outer_clockwise = "glyf" in ttfont
     written: dict[str, WrittenMasters] = {}
+    bases = list(dict.fromkeys(base for pairs in rank_names for base in pairs))
+    origins = _vertical_origins(font, bases) if "vmtx" in ttfont and "VORG" not in ttfont else {}
     for pairs, moving, fixed in zip(rank_names, varying, contours):
         for base, name in pairs.items():
             if base in moving:
@@ -689,7 +716,7 @@ def _add_glyphs(
             advance = ttfont["hmtx"][base][0]
             ttfont["hmtx"][name] = (advance, box[0])
             _widen_aggregates(ttfont, advance, box)
-            _fill_other_metrics(ttfont, font, base, name, box)
+            _fill_other_metrics(ttfont, base, name, box, origins)
             _check_metrics(ttfont, name, box, warnings)
     return written
 
