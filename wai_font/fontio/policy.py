@@ -12,7 +12,8 @@ writer (:mod:`wai_font.fontio.ufo.writer`) and, at compile time, the ufo2ft feat
   :func:`salt_index`). One list per base matters: two lookups for one glyph would leave the second
   unreachable, since the first already replaced the base.
 * **aalt.** When the font has an ``aalt`` feature, it gains the alternates too (glyph palettes show
-  them); a font without one does not get one.
+  them); a font without one does not get one. In a binary font a base its ``aalt`` did not cover is
+  listed before its alternates, so ``aalt`` on (value 1) leaves text as it was.
 
 The UFO form of a run is a record in the UFO lib (:data:`ALTERNATES_LIB_KEY`, a list of ``{base, name,
 concept, feature}`` in the order added) plus the feature writer declared under ufo2ft's lib key

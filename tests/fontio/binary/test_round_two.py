@@ -11,6 +11,7 @@ import itertools
 import unicodedata
 from pathlib import Path
 
+import pytest
 import uharfbuzz as hb
 from fontTools.ttLib import TTFont
 from fontTools.unicodedata import script as unicode_script
@@ -287,3 +288,35 @@ def test_vertical_origin_of_a_composite_base_without_vorg(tmp_path):
         assert (_shaped(old, text, {}, direction="ttb", names=False)
                 == _shaped(new, text, {}, direction="ttb", names=False))
     assert ots_passes(report.output, tmp_path)[0]
+
+
+# 6. The right reason: what fontTools cannot parse but no writer reads is not "truncated".
+
+ACCANTHIS = "/usr/share/fonts/truetype/adf/AccanthisADFStd-Regular.otf"
+AWAMI = "/usr/share/fonts/truetype/awami/AwamiNastaliq-Regular.ttf"
+
+
+def test_cff_font_with_a_dsig_fonttools_refuses_is_written(tmp_path):
+    # Accanthis ADF Std's DSIG has a version fontTools asserts on; the writer drops DSIG anyway.
+    path = system_font(ACCANTHIS)
+    assert inspect_font(open_font(path)).format == "otf"
+    report = _add(path, tmp_path / "AccanthisBear.otf", "B")
+    assert "DSIG" not in TTFont(report.output)
+    assert [g[0] for g in _shaped(_hb_font(Path(report.output)), "B", {report.feature_tag: True})] == ["B.bear"]
+    assert shaping_changes(path, Path(report.output)) == []
+    assert ots_passes(report.output, tmp_path)[0]
+
+
+def test_graphite_only_font_opens_and_is_refused_for_its_reason(tmp_path):
+    # Awami Nastaliq: Graphite tables fontTools cannot unpack (compressed Silf), and no GSUB.
+    from wai_font.errors import InputFontError
+
+    path = system_font(AWAMI)
+    font = open_font(path)
+    info = inspect_font(font)
+    assert info.family == "Awami Nastaliq" and info.alternates == ()
+    base = font.character_map()[0x0628]
+    contours = warped(read_glyph(font, base).contours, font.metrics.units_per_em)
+    with pytest.raises(InputFontError, match=r"laid out by Graphite alone \(Silf, no GSUB\)") as refused:
+        write_alternates(font, "bear", {base: contours}, tmp_path / "AwamiBear.ttf")
+    assert "\n" not in str(refused.value) and not (tmp_path / "AwamiBear.ttf").exists()

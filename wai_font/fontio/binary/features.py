@@ -14,7 +14,8 @@ stylistic set's name. Instead new lookups are appended with ``fontTools.otlLib``
   A designer's salt made of single substitutions (Roboto's ``g``) is turned into the same lookup as
   alternate substitutions, each list holding the designer's glyph first: ``salt=1`` still gives the
   designer's glyph for every glyph it covers, and ours comes at index 2. ``aalt`` is extended the same
-  way, so glyph palettes show the alternate. Further candidates of a base (``--candidates``: ``B.bear.2``,
+  way, so glyph palettes show the alternate; a base the font's ``aalt`` does not cover gets the list
+  ``[base, alternate]``, so text shaped with ``aalt`` on (value 1) is unchanged. Further candidates of a base (``--candidates``: ``B.bear.2``,
   ``B.bear.3``, best first) follow its alternate in the same lists, so they are the next salt values.
 * **Feature variations.** Where a variable font's FeatureVariations swap a base for another form at
   some locations (:func:`variation_forms`), the set and salt map that form to the alternate too.
@@ -231,14 +232,15 @@ def _script_tag(script: str) -> str:
     return tags[0] if script in _NEW_TAG_SCRIPTS else tags[-1]
 
 
-def _text_scripts(ttfont: TTFont, glyphs: set[str] | None = None) -> list[str]:
+def _text_scripts(ttfont: TTFont, glyphs: set[str] | None = None, neutral_as: str | None = None) -> list[str]:
     """The Unicode scripts (ISO 15924) of the characters mapped to ``glyphs`` (every character when None),
-    common and inherited characters left out, in code point order."""
+    in code point order; common, inherited and unknown characters count as ``neutral_as`` (None: left out)."""
     found: dict[str, None] = {}
     for code, glyph in sorted((ttfont.getBestCmap() or {}).items()):
         if glyphs is None or glyph in glyphs:
             script = unicode_script(chr(code))
-            if script not in _NEUTRAL_SCRIPTS:
+            script = neutral_as if script in _NEUTRAL_SCRIPTS else script
+            if script is not None:
                 found.setdefault(script, None)
     return list(found)
 
@@ -250,8 +252,9 @@ def reach_base_scripts(ttfont: TTFont, gsub: ot.GSUB, bases: Sequence[str]) -> l
     The script list keeps its meaning for all other text: ``DFLT`` (and ``latn``, the last fallback) is
     never added as a stand-in, since a shaper then lays out every script the font does not list with
     its default shaper (Ramabhadra, which lists only ``telu``, would lose the dotted circle of a
-    Devanagari mark). A base's own script is added, under the tag that keeps its shaper; where that
-    script is Latin, so that ``latn`` is new and would become every unlisted script's fallback, each
+    Devanagari mark). A base's own script is added, under the tag that keeps its shaper (``latn`` for
+    a character of no script of its own, such as Font Awesome's private-use icons: alone, its text
+    selects ``DFLT``, ``dflt`` or ``latn``); where ``latn`` is new and would become every unlisted script's fallback, each
     other script of the font's characters that the font does not list gets its own (empty) record too,
     which keeps its shaper as it was. The new records hold no features of the font: only wai-font's
     own join them, so default shaping is the same.
@@ -260,7 +263,9 @@ def reach_base_scripts(ttfont: TTFont, gsub: ot.GSUB, bases: Sequence[str]) -> l
     listed = {str(record.ScriptTag) for record in records}
     if listed & set(_FALLBACK_SCRIPTS):
         return []  # text of every unlisted script falls back to a script the new features join
-    needed = [script for script in _text_scripts(ttfont, set(bases))
+    # A character of no script of its own (a digit, a private-use icon) standing alone selects DFLT,
+    # dflt or latn: latn is the one that may be added.
+    needed = [script for script in _text_scripts(ttfont, set(bases), neutral_as="Latn")
               if not listed & set(ot_tags_from_script(script))]
     added = [_script_tag(script) for script in needed]
     if "latn" in added:
@@ -393,7 +398,9 @@ def _add_salt(gsub: ot.GSUB, alternates: Mapping[str, Sequence[str]]) -> None:
         aalt_lookup = len(gsub.LookupList.Lookup)
         _extend_alternates(gsub, "aalt", base, alts, extended, aalt_lookup)
         if any(aalt_lookup in record.Feature.LookupListIndex for record in gsub.FeatureList.FeatureRecord):
-            _append_lookup(gsub, otl.buildLookup([otl.buildAlternateSubstSubtable({base: list(alts)})]))
+            # A base the font's aalt left alone stays itself at aalt=1 (text with aalt on is unchanged);
+            # palettes list the alternates after it.
+            _append_lookup(gsub, otl.buildLookup([otl.buildAlternateSubstSubtable({base: [base, *alts]})]))
     if lacking:
         feature_index = _append_feature(gsub, "salt", fresh_lookups)
         for langsys in lacking:

@@ -25,6 +25,7 @@ from pathlib import Path
 
 from fontTools.pens.recordingPen import DecomposingRecordingPen
 from fontTools.ttLib import TTFont
+from fontTools.ttLib.tables.DefaultTable import DefaultTable
 
 from wai_font.errors import InputFontError
 from wai_font.fontio.glyphs import component_problem
@@ -133,13 +134,28 @@ def _name(ttfont: TTFont, preferred: int, fallback: int) -> str:
     return str(table.getDebugName(preferred) or table.getDebugName(fallback) or "")
 
 
+GRAPHITE_TABLES = ("Silf", "Glat", "Gloc", "Feat", "Sill")
+"""SIL Graphite's tables: kept as stored bytes (see :mod:`wai_font.fontio.binary.writer`)."""
+STORED_AS_BYTES = ("DSIG", *GRAPHITE_TABLES)
+"""Tables no writer reads, held as their stored bytes and never parsed: the digital signature, which
+the writer drops (any edit invalidates it; Accanthis ADF Std's has a version fontTools refuses), and the
+Graphite tables, kept byte for byte (Awami Nastaliq's Silf is compressed in a way fontTools cannot
+unpack, and fontTools' Graphite compilers need an entry for every glyph)."""
+
+
 def decompile_tables(ttfont: TTFont) -> None:
-    """Decompile every table now, except that glyf records stay packed until a glyph is drawn.
+    """Decompile every table now, except that glyf records stay packed until a glyph is drawn and the
+    tables of :data:`STORED_AS_BYTES` stay bytes.
 
     Tables parsed lazily after a writer grows the glyph order would be read against the wrong glyph
     count. Expanding every glyf record, on the other hand, costs 10 s on a 45,000-glyph CJK font, and
     a record is only ever needed when its glyph is drawn; the writers keep the others' bytes as stored.
     """
+    for tag in STORED_AS_BYTES:
+        if tag in ttfont and ttfont.reader is not None and tag in ttfont.reader and not ttfont.isLoaded(tag):
+            raw = DefaultTable(tag)
+            raw.data = ttfont.reader[tag]
+            ttfont[tag] = raw
     for tag in ttfont.keys():
         table = ttfont[tag]
         if tag != "glyf" and hasattr(table, "ensureDecompiled"):

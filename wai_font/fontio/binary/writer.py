@@ -47,9 +47,10 @@ side bearings, ``maxp`` point and contour maxima. Everything else of the font is
    the family name (:mod:`wai_font.fontio.naming`); ``post`` format 3 becomes 2 so shapers see the
    glyph names; DSIG, invalid after any edit, is dropped.
 6. **Graphite** tables (``Silf``, ``Glat``, ``Gloc``, ``Feat``, ``Sill``; SIL's Scheherazade) are kept
-   byte for byte: Graphite renderers shape the existing text exactly as before, and a glyph past the
+   byte for byte, never parsed (Awami Nastaliq's compressed ``Glat``/``Silf`` are beyond fontTools): Graphite renderers shape the existing text exactly as before, and a glyph past the
    end of ``Gloc`` simply has no Graphite attributes. They never substitute the alternate, which only
-   the OpenType tables reach, and the report says so in a warning.
+   the OpenType tables reach, and the report says so in a warning. A font laid out by Graphite alone
+   (no GSUB: Awami Nastaliq) is refused, since no reader would see its alternates.
 
 Nothing is written until every check has passed and the whole font has compiled; the file then
 appears atomically (:mod:`wai_font.fontio.output`). ``dry_run=True`` runs all of it, the compile
@@ -76,7 +77,6 @@ from fontTools.pens.cu2quPen import Cu2QuPen
 from fontTools.pens.t2CharStringPen import T2CharStringPen
 from fontTools.pens.ttGlyphPen import TTGlyphPen
 from fontTools.ttLib import TTFont
-from fontTools.ttLib.tables.DefaultTable import DefaultTable
 from fontTools.ttLib.tables._g_l_y_f import Glyph
 from fontTools.ttLib.tables import otTables as ot
 from fontTools.ttLib.tables.TupleVariation import TupleVariation
@@ -86,7 +86,7 @@ from wai_font.fontio.binary.features import FeatureMerge, add_alternate_features
 from wai_font.fontio.binary.inspect import written_by_wai_font
 from wai_font.fontio.binary.kerning import inherit_positioning
 from wai_font.fontio.binary.morph import add_morph_axis
-from wai_font.fontio.binary.reader import decompile_tables
+from wai_font.fontio.binary.reader import GRAPHITE_TABLES, decompile_tables
 from wai_font.fontio.binary.variation import (
     WrittenMasters,
     check_varying_outline,
@@ -171,8 +171,6 @@ def _without_overlaps(path: pathops.Path, glyph_name: str, warnings: list[str]) 
 
 INT16_RANGE = (-32768, 32767)
 """Coordinates, bounding boxes and side bearings of a binary font are 16-bit signed font units."""
-GRAPHITE_TABLES = ("Silf", "Glat", "Gloc", "Feat", "Sill")
-"""SIL Graphite's tables: kept as stored (see the module docstring)."""
 MAX_CID = 65535
 """A CFF charset stores CIDs as 16-bit numbers."""
 
@@ -451,15 +449,10 @@ def _load_copy(font: FontSource) -> tuple[TTFont, dict[str, bytes]]:
         raise InputFontError(f"Cannot read {font.path} again: {error.strerror}; check that it still exists.") from error
     number = -1 if font.face is None else font.face
     ttfont = TTFont(io.BytesIO(data), fontNumber=number, recalcBBoxes=False)
-    for tag in GRAPHITE_TABLES:
-        if tag in ttfont:
-            # fontTools' Graphite compilers need an entry for every glyph; stored bytes need none.
-            raw = DefaultTable(tag)
-            raw.data = ttfont.reader[tag]
-            ttfont[tag] = raw
     glyf_bytes: dict[str, bytes] = {}
     if "glyf" in ttfont:
-        # Before any other table is read: gvar's decompiler expands every glyph it counts points of.
+        # Before any other table is read: gvar's decompiler expands every glyph it counts points of. The
+    # Graphite tables and DSIG stay stored bytes (decompile_tables).
         glyf_bytes = {name: glyph.data for name, glyph in ttfont["glyf"].glyphs.items() if hasattr(glyph, "data")}
     decompile_tables(ttfont)
     return ttfont, glyf_bytes
@@ -576,6 +569,7 @@ def write_binary_alternates(
     is written, and the file appears only once the whole font has compiled.
     """
     more = more or {}
+    _refuse_graphite_only(font)
     check_output_path(font.path, output, force)
     new_family = _new_family(font, concept, family_name, keep_family)
     ranks, varying, contours = _ranked_outlines(font, alternates, more, morph_axis)
@@ -606,6 +600,21 @@ def write_binary_alternates(
         warnings=tuple(warnings),
         candidates=dict(merge.candidate_salt_index),
     )
+
+
+def _refuse_graphite_only(font: FontSource) -> None:
+    """Step: refuse a font laid out by Graphite alone, where no reader would see an alternate.
+
+    Raises:
+        InputFontError: the font has Graphite tables and no GSUB (SIL's Awami Nastaliq).
+    """
+    ttfont = font.ttfont
+    if ttfont is not None and "Silf" in ttfont and "GSUB" not in ttfont:
+        raise InputFontError(
+            f"{font.path.name} is laid out by Graphite alone (Silf, no GSUB): Graphite renderers never apply the "
+            "ssNN or salt wai-font adds and OpenType shapers do not lay its text out as designed, so no reader "
+            "would see an alternate; use a build of the font with OpenType layout (GSUB)."
+        )
 
 
 def _new_family(font: FontSource, concept: str, family_name: str | None, keep_family: bool) -> str | None:
