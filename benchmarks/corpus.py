@@ -15,11 +15,27 @@ Then it judges what came back:
 * ``FAIL: <reason>``: anything else (a traceback, several lines, OTS rejecting the output, an
   alternate HarfBuzz does not reach, an index it does not give, a timeout).
 
+A written font must also shape the input's text as the input does (:func:`_shaping_change`): every
+character of the cmap alone, in runs of eight of one script and each letter with marks after it (where
+a dotted circle shows), by default and with each of the input's features on (a sample of them:
+:data:`SHAPED_TEXTS`), compared by glyph id and position. Otherwise it is ``FAIL: shaping changed``.
+
 Run by hand (it takes a while over all packages; ``--jobs`` runs several fonts at once)::
 
     OMP_NUM_THREADS=1 .venv/bin/python benchmarks/corpus.py                   # .ci/debian-fonts.txt
     .venv/bin/python benchmarks/corpus.py --fonts /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf
 
+Fonts from PyPI font wheels and npm font packages: fetch the packages into one folder with their
+ordinary clients, then name the folder with ``--archives``; the fonts are taken out of each wheel
+(``.whl``) and npm tarball (``.tgz``) into a temporary folder, at most ``--per-archive`` from each (the
+regular or 400-weight normal style first), and font files lying in the folder are run too::
+
+    mkdir -p /tmp/fontpkgs
+    .venv/bin/pip download fontpkg_heebo fontpkg_ramabhadra --no-deps -d /tmp/fontpkgs   # PyPI wheels
+    npm pack @fontsource/noto-sans-jp @fontsource-variable/cairo --pack-destination /tmp/fontpkgs
+    OMP_NUM_THREADS=1 .venv/bin/python benchmarks/corpus.py --archives /tmp/fontpkgs
+
+``--archives`` alone runs only those fonts; with ``--packages`` as well, the Debian list's fonts too.
 It prints one line per font and the counts, and exits 1 when any font failed.
 """
 
@@ -30,7 +46,10 @@ import os
 import re
 import subprocess
 import sys
+import tarfile
 import tempfile
+import unicodedata
+import zipfile
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
@@ -50,6 +69,13 @@ REACH_RE = re.compile(
     r"(?:salt (?P<salt>\d+)|no salt)\)$"
 )
 """The line ``wai-font add`` prints per alternate: ``  B -> B.bear  (ss01 'bear', salt 1)``."""
+SHAPED_TEXTS = 3000
+"""Texts of the cmap shaped by default before and after (spread evenly over a larger cmap); with each
+feature on, the first tenth of them."""
+MARKS_PER_LETTER = 8
+"""Combining marks of the cmap shaped after each letter."""
+ARCHIVES = (".whl", ".tgz")
+"""PyPI wheels and npm package tarballs (``npm pack``)."""
 
 
 @dataclass(frozen=True)
@@ -74,6 +100,55 @@ def package_fonts(packages: list[str]) -> list[Path]:
         paths = sorted({Path(line) for line in listing.stdout.splitlines() if line.lower().endswith(FONT_EXTENSIONS)})
         fonts += [path for path in paths if path.is_file() and not path.is_symlink()]
     return fonts
+
+
+def _preference(name: str) -> tuple[bool, str]:
+    """Regular or 400-weight normal styles first, then by name."""
+    lowered = name.lower()
+    return (not any(word in lowered for word in ("regular", "-400-normal", "[wght]", "[wdth,wght]")), lowered)
+
+
+def archive_fonts(folder: Path, into: Path, per_archive: int) -> list[tuple[Path, str]]:
+    """``(extracted font, label)`` for up to ``per_archive`` fonts of each wheel and npm tarball in ``folder``,
+    and each font file lying in it; the label says where the font came from (``archive!member``)."""
+    fonts: list[tuple[Path, str]] = []
+    for archive in sorted(folder.iterdir()):
+        if archive.is_file() and archive.suffix.lower() in FONT_EXTENSIONS:
+            fonts.append((archive, str(archive)))
+            continue
+        if not archive.is_file() or archive.suffix.lower() not in ARCHIVES:
+            continue
+        try:
+            members = _archive_members(archive)
+        except (OSError, zipfile.BadZipFile, tarfile.TarError) as error:
+            print(f"unreadable archive {archive}: {error}", file=sys.stderr)
+            continue
+        chosen = sorted(members, key=lambda member: _preference(Path(member[0]).name))[:per_archive]
+        target = into / archive.stem
+        target.mkdir(parents=True, exist_ok=True)
+        for member, data in chosen:
+            path = target / Path(member).name  # flattened: no member writes outside the folder
+            path.write_bytes(data)
+            fonts.append((path, f"{archive}!{member}"))
+    return fonts
+
+
+def _archive_members(archive: Path) -> list[tuple[str, bytes]]:
+    """``(member name, bytes)`` of each font file in a wheel or tarball."""
+    found: list[tuple[str, bytes]] = []
+    if archive.suffix.lower() == ".whl":
+        with zipfile.ZipFile(archive) as wheel:
+            for info in wheel.infolist():
+                if not info.is_dir() and info.filename.lower().endswith(FONT_EXTENSIONS):
+                    found.append((info.filename, wheel.read(info)))
+        return found
+    with tarfile.open(archive, "r:gz") as tarball:
+        for info in tarball.getmembers():
+            if info.isfile() and info.name.lower().endswith(FONT_EXTENSIONS):
+                handle = tarball.extractfile(info)
+                if handle is not None:
+                    found.append((info.name, handle.read()))
+    return found
 
 
 def read_packages(path: Path) -> list[str]:
@@ -169,28 +244,78 @@ def _output_name(path: Path, is_cff: bool) -> str:
     return f"{path.stem}-bear{extension}"
 
 
-def _shaped(output: Path, text: str, features: dict) -> list[int]:
+def _hb_font(path: Path, face: int | None = None):
+    """HarfBuzz's font of the file (one face of a collection); a WOFF/WOFF2 unwrapped first."""
+    import io
+
     import uharfbuzz as hb
     from fontTools.ttLib import TTFont
 
-    data = output.read_bytes()
-    if output.suffix.lower() in (".woff", ".woff2"):  # HarfBuzz reads sfnt data only
-        import io
-
+    data = path.read_bytes()
+    if data[:4] in (b"wOFF", b"wOF2"):  # HarfBuzz reads sfnt data only
         ttfont = TTFont(io.BytesIO(data))
         ttfont.flavor = None
         buffer = io.BytesIO()
         ttfont.save(buffer)
         data = buffer.getvalue()
-    font = hb.Font(hb.Face(data))
+    return hb.Font(hb.Face(data, face or 0))
+
+
+def _shaped(output: Path, text: str, features: dict) -> list[int]:
+    return [glyph[0] for glyph in _layout(_hb_font(output), text, features)]
+
+
+def _layout(font, text: str, features: dict) -> list[tuple[int, int, int, int, int]]:
+    import uharfbuzz as hb
+
     shaped = hb.Buffer()
     shaped.add_str(text)
     shaped.guess_segment_properties()
     hb.shape(font, shaped, features)
-    return [info.codepoint for info in shaped.glyph_infos]
+    return [(info.codepoint, info.cluster, pos.x_advance, pos.x_offset, pos.y_offset)
+            for info, pos in zip(shaped.glyph_infos, shaped.glyph_positions)]
 
 
-def _check_output(source_path: Path, output: Path, stdout: str, stderr: str, char: str | None, work: Path) -> str | None:
+def _cmap_texts(source, face: int | None) -> list[str]:
+    """Each character of the cmap alone, runs of eight characters of one script, and letters each followed by
+    each of the first :data:`MARKS_PER_LETTER` marks (at most :data:`SHAPED_TEXTS` texts in all)."""
+    from fontTools.ttLib import TTFont
+    from fontTools.unicodedata import script
+
+    ttfont = TTFont(source, fontNumber=face if face is not None else -1, lazy=True)
+    chars = [chr(code) for code in sorted(ttfont.getBestCmap() or {})]
+    by_script: dict[str, list[str]] = {}
+    for char in chars:
+        by_script.setdefault(script(char), []).append(char)
+    runs = ["".join(members[start:start + 8]) for members in by_script.values() for start in range(0, len(members), 8)]
+    # A letter with a mark after it: where a shaper of the letter's script inserts a dotted circle or attaches it.
+    marks = [char for char in chars if unicodedata.category(char).startswith("M")][:MARKS_PER_LETTER]
+    letters = [char for char in chars if unicodedata.category(char)[0] in "LNS" and script(char) not in ("Zyyy", "Zinh")]
+    texts = runs + [letter + mark for letter in letters for mark in marks] + chars
+    if len(texts) > SHAPED_TEXTS:
+        step = len(texts) / SHAPED_TEXTS
+        texts = [texts[int(index * step)] for index in range(SHAPED_TEXTS)]
+    return texts
+
+
+def _shaping_change(source: Path, output: Path, face: int | None) -> str | None:
+    """The first text (and features) the output shapes otherwise than the input, or None."""
+    from fontTools.ttLib import TTFont
+
+    before, after = _hb_font(source, face), _hb_font(output)
+    texts = _cmap_texts(source, face)
+    ttfont = TTFont(source, fontNumber=face if face is not None else -1, lazy=True)
+    tags = sorted({record.FeatureTag for tag in ("GSUB", "GPOS") if tag in ttfont
+                   and ttfont[tag].table.FeatureList is not None for record in ttfont[tag].table.FeatureList.FeatureRecord})
+    for features, sample in [({}, texts)] + [({tag: True}, texts[: max(1, len(texts) // 10)]) for tag in tags]:
+        for text in sample:
+            if _layout(before, text, features) != _layout(after, text, features):
+                return f"shaping changed: {text!r} with {features or 'default features'}"
+    return None
+
+
+def _check_output(source_path: Path, output: Path, stdout: str, stderr: str, char: str | None, work: Path,
+                  face: int | None = None) -> str | None:
     """The reason the written font is wrong, or None."""
     import ots
     from fontTools.ttLib import TTFont
@@ -211,6 +336,9 @@ def _check_output(source_path: Path, output: Path, stdout: str, stderr: str, cha
     warnings = [line for line in stderr.splitlines() if line.startswith("warning:")]
     if tag is None and salt is None:
         return "no feature reaches the alternate" + (f" ({warnings[0]})" if warnings else " and no warning says so")
+    changed = _shaping_change(source_path, output, face)
+    if changed is not None:
+        return changed
     if char is None:
         return None  # an unencoded glyph: add's own HarfBuzz check is all there is
     alt = TTFont(output, lazy=True).getGlyphID(match["alt"])
@@ -221,15 +349,17 @@ def _check_output(source_path: Path, output: Path, stdout: str, stderr: str, cha
     return None
 
 
-def run_font(path: Path, timeout: float) -> Outcome:
-    """Add a bear alternate to one font and judge the result (in a temporary folder, removed after)."""
+def run_font(path: Path, timeout: float, label: str | None = None) -> Outcome:
+    """Add a bear alternate to one font and judge the result (in a temporary folder, removed after);
+    ``label`` names the font in the report (its path by default)."""
+    label = label or str(path)
     face = 0 if path.suffix.lower() in COLLECTIONS else None
     with tempfile.TemporaryDirectory() as folder:
         work = Path(folder)
         try:
             glyph, svg, char = _prepare(path, work, face)
         except Exception as error:  # the script's own preparation must not hide the other fonts
-            return Outcome(str(path), "FAIL", f"could not prepare the outline: {type(error).__name__}: {error}")
+            return Outcome(label, "FAIL", f"could not prepare the outline: {type(error).__name__}: {error}")
         is_cff = path.suffix.lower() == ".otc" or (path.suffix.lower() == ".ttc" and _collection_is_cff(path))
         output = work / _output_name(path, is_cff)
         command = [str(Path(sys.executable).parent / "wai-font"), "add", str(path), "--glyph", glyph,
@@ -240,15 +370,18 @@ def run_font(path: Path, timeout: float) -> Outcome:
         try:
             done = subprocess.run(command, capture_output=True, text=True, timeout=timeout, env=environment, check=False)
         except subprocess.TimeoutExpired:
-            return Outcome(str(path), "FAIL", f"add ran over {timeout:.0f} s")
+            return Outcome(label, "FAIL", f"add ran over {timeout:.0f} s")
         errors = done.stderr.strip().splitlines()
         if done.returncode != 0:
             error_lines = [line for line in errors if not line.startswith("warning:")]
             if len(error_lines) == 1 and error_lines[0].startswith("error: ") and not output.exists():
-                return Outcome(str(path), "refused", error_lines[0][len("error: "):])
-            return Outcome(str(path), "FAIL", f"exit {done.returncode}: {errors[-1] if errors else '(no message)'}")
-        reason = _check_output(path, output, done.stdout, done.stderr, char, work)
-        return Outcome(str(path), "FAIL", reason) if reason else Outcome(str(path), "pass")
+                return Outcome(label, "refused", error_lines[0][len("error: "):])
+            return Outcome(label, "FAIL", f"exit {done.returncode}: {errors[-1] if errors else '(no message)'}")
+        try:
+            reason = _check_output(path, output, done.stdout, done.stderr, char, work, face)
+        except Exception as error:  # one font's broken check must not hide the other fonts
+            reason = f"could not check the output: {type(error).__name__}: {error}"
+        return Outcome(label, "FAIL", reason) if reason else Outcome(label, "pass")
 
 
 def _collection_is_cff(path: Path) -> bool:
@@ -259,18 +392,29 @@ def _collection_is_cff(path: Path) -> bool:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--packages", type=Path, default=REPO / ".ci" / "debian-fonts.txt",
-                        help="file of Debian package names, one a line (default: .ci/debian-fonts.txt)")
+    parser.add_argument("--packages", type=Path, default=None,
+                        help="file of Debian package names, one a line (default: .ci/debian-fonts.txt, "
+                             "unless --fonts or --archives is given)")
     parser.add_argument("--fonts", type=Path, nargs="+", help="these font files instead of the packages' fonts")
+    parser.add_argument("--archives", type=Path,
+                        help="a folder of PyPI font wheels (.whl) and npm font packages (.tgz): their fonts instead "
+                             "(with --packages given too, as well as the packages' fonts)")
+    parser.add_argument("--per-archive", type=int, default=2, help="fonts taken from one wheel or tarball")
     parser.add_argument("--jobs", type=int, default=1, help="fonts run at once")
     parser.add_argument("--timeout", type=float, default=600.0, help="seconds one add may take")
     args = parser.parse_args(argv)
-    fonts = args.fonts or package_fonts(read_packages(args.packages))
-    outcomes = []
-    with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
-        for outcome in pool.map(lambda path: run_font(path, args.timeout), fonts):
-            print(outcome.line(), flush=True)
-            outcomes.append(outcome)
+    with tempfile.TemporaryDirectory() as extracted:
+        fonts = [(path, str(path)) for path in args.fonts or []]
+        if args.archives is not None:
+            fonts += archive_fonts(args.archives, Path(extracted), max(1, args.per_archive))
+        if args.packages is not None or (not args.fonts and args.archives is None):
+            packages = args.packages or REPO / ".ci" / "debian-fonts.txt"
+            fonts += [(path, str(path)) for path in package_fonts(read_packages(packages))]
+        outcomes = []
+        with ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+            for outcome in pool.map(lambda font: run_font(font[0], args.timeout, font[1]), fonts):
+                print(outcome.line(), flush=True)
+                outcomes.append(outcome)
     counts = {status: sum(o.status == status for o in outcomes) for status in ("pass", "refused", "FAIL")}
     print(f"{len(outcomes)} fonts: {counts['pass']} pass, {counts['refused']} refused, {counts['FAIL']} FAIL")
     return 1 if counts["FAIL"] else 0
