@@ -121,7 +121,8 @@ def test_variable_font_candidates_vary_along_the_axes(inter_vf, tiny_model_dir, 
         buffer = hb.Buffer()
         buffer.add_str("B")
         buffer.guess_segment_properties()
-        hb.shape(font, buffer, {"salt": 2})
+        # Inter's own salt leaves B alone, so B is salt 1 and the alternate and its candidate 2 and 3.
+        hb.shape(font, buffer, {"salt": 3})
         glyph = buffer.glyph_infos[0].codepoint
         assert font.glyph_to_string(glyph) == "uni0042.bear.2"  # Inter's name for B
         extents.append(font.get_glyph_extents(glyph).width)

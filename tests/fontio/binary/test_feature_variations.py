@@ -48,7 +48,9 @@ def test_the_set_reaches_the_alternate_where_the_font_swaps_the_base(swapping_fo
     assert ots_passes(out, tmp_path)[0]
     for wght in (100.0, 400.0, 900.0):
         assert shape_names(out, "BD", {tag: True}, variations={"wght": wght}) == [alternate, "uni0044"]
-        assert shape_names(out, "BD", {"salt": 1}, variations={"wght": wght})[0] == alternate
+        # Inter's own salt leaves B alone: salt 1 keeps it, ours is 2.
+        assert report.salt_index == {"uni0042": 2}
+        assert shape_names(out, "BD", {"salt": 2}, variations={"wght": wght})[0] == alternate
         assert shape_names(out, "BD", {}, variations={"wght": wght}) == shape_names(swapping_font, "BD", {},
                                                                                   variations={"wght": wght})
     assert shape_names(out, "B", {}, variations={"wght": 900.0}) == ["uni0042.heavy"]

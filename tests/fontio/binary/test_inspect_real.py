@@ -45,14 +45,17 @@ def test_sample_cantarell_lists_none(cantarell):
 def test_output_lists_only_our_alternate(tmp_path):
     report = _add(system_font(DEJAVU_SERIF), tmp_path / "DejaVuSerifBear.ttf")
     found = inspect_font(open_font(report.output)).alternates
-    assert [(a.base, a.name, a.concept, a.feature_tag, a.salt_index) for a in found] == [("B", "B.bear", "bear", "ss01", 1)]
+    # DejaVu Serif has a salt of its own that leaves B alone: B stays B at salt 1 (text with salt on is
+    # unchanged, issue 22), and ours is salt 2.
+    assert [(a.base, a.name, a.concept, a.feature_tag, a.salt_index) for a in found] == [("B", "B.bear", "bear", "ss01", 2)]
+    assert shape_names(report.output, "B", {"salt": 1}) == ["B"]
     assert read_markers(TTFont(report.output)) == [("bear", ("B.bear",))]
 
     # A second run on DejaVu's g, whose salt list already holds the designer's g.alt: ours is salt 2.
     second = _add(Path(report.output), tmp_path / "DejaVuSerifBearCat.ttf", "g", "cat")
     found = inspect_font(open_font(second.output)).alternates
     assert [(a.name, a.concept, a.feature_tag, a.salt_index) for a in found] == [
-        ("B.bear", "bear", "ss01", 1),
+        ("B.bear", "bear", "ss01", 2),
         ("g.cat", "cat", "ss02", 2),
     ]
     assert shape_names(second.output, "g", {"salt": 1}) == ["g.alt"]

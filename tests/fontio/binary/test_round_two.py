@@ -320,3 +320,16 @@ def test_graphite_only_font_opens_and_is_refused_for_its_reason(tmp_path):
     with pytest.raises(InputFontError, match=r"laid out by Graphite alone \(Silf, no GSUB\)") as refused:
         write_alternates(font, "bear", {base: contours}, tmp_path / "AwamiBear.ttf")
     assert "\n" not in str(refused.value) and not (tmp_path / "AwamiBear.ttf").exists()
+
+
+def test_text_with_the_fonts_own_salt_and_aalt_on_is_unchanged(tmp_path):
+    # DejaVu Serif's salt and aalt leave B alone: with either on, B must stay B (Baloo 2, IBM Plex Sans
+    # Arabic and Inconsolata gave the alternate at salt 1); ours is the second value.
+    path = system_font("/usr/share/fonts/truetype/dejavu/DejaVuSerif.ttf")
+    report = _add(path, tmp_path / "DejaVuSerifBear.ttf", "B")
+    assert report.salt_index == {"B": 2}
+    out = _hb_font(Path(report.output))
+    for feature in ("salt", "aalt"):
+        assert [g[0] for g in _shaped(out, "B", {feature: 1})] == ["B"]
+        assert [g[0] for g in _shaped(out, "B", {feature: 2})] == ["B.bear"]
+    assert shaping_changes(path, Path(report.output), texts=cmap_texts(path)[:800]) == []

@@ -50,6 +50,8 @@ def outputs(tmp_path_factory, quicksand, cantarell, inter_vf):
 
 FONTS = ["Quicksand-Regular.ttf", "Cantarell-Regular.otf", "InterSubset-Roman.var.ttf"]
 EXPECTED_TAG = {"Quicksand-Regular.ttf": "ss01", "Cantarell-Regular.otf": "ss02", "InterSubset-Roman.var.ttf": "ss05"}
+EXPECTED_SALT = {"Quicksand-Regular.ttf": 1, "Cantarell-Regular.otf": 2, "InterSubset-Roman.var.ttf": 2}
+"""Cantarell and Inter have a salt of their own that leaves B alone: B stays B at salt 1 (issue 22)."""
 
 
 @pytest.mark.parametrize("name", FONTS)
@@ -65,11 +67,15 @@ def test_alternate_reached_by_stylistic_set_and_salt(outputs, name):
     source, report = outputs[name]
     base, alt = next(iter(report.alternates.items()))
     assert report.feature_tag == EXPECTED_TAG[name]
-    assert report.salt_index == {base: 1}
+    salt = EXPECTED_SALT[name]
+    assert report.salt_index == {base: salt}
     for language in LANGUAGES:
         assert shape_names(report.output, "Bear", language=language)[0] == base
         assert shape_names(report.output, "Bear", {report.feature_tag: True}, language=language)[0] == alt
-        assert shape_names(report.output, "Bear", {"salt": 1}, language=language)[0] == alt
+        assert shape_names(report.output, "Bear", {"salt": salt}, language=language)[0] == alt
+        if salt == 2:  # the font's own salt shapes text as it did
+            assert shape_names(report.output, "Bear", {"salt": 1}, language=language) == shape_names(
+                source, "Bear", {"salt": 1}, language=language)
     # Only the base glyph changes.
     assert shape_names(report.output, "Bear", {report.feature_tag: True})[1:] == shape_names(source, "Bear")[1:]
 

@@ -13,7 +13,9 @@ stylistic set's name. Instead new lookups are appended with ``fontTools.otlLib``
   second unreachable, since the first already replaced the base. So a second run gives ``salt=2``.
   A designer's salt made of single substitutions (Roboto's ``g``) is turned into the same lookup as
   alternate substitutions, each list holding the designer's glyph first: ``salt=1`` still gives the
-  designer's glyph for every glyph it covers, and ours comes at index 2. ``aalt`` is extended the same
+  designer's glyph for every glyph it covers, and ours comes at index 2. A base the designer's salt
+  leaves alone gets the list ``[base, alternate]`` too (salt=2), so text with salt on is unchanged;
+  only in a font whose salt is none or wai-font's own is a new base's alternate salt=1. ``aalt`` is extended the same
   way, so glyph palettes show the alternate; a base the font's ``aalt`` does not cover gets the list
   ``[base, alternate]``, so text shaped with ``aalt`` on (value 1) is unchanged. Further candidates of a base (``--candidates``: ``B.bear.2``,
   ``B.bear.3``, best first) follow its alternate in the same lists, so they are the next salt values.
@@ -380,14 +382,34 @@ def _langsys_without(gsub: ot.GSUB, tag: str) -> list[ot.LangSys]:
     ]
 
 
-def _add_salt(gsub: ot.GSUB, alternates: Mapping[str, Sequence[str]]) -> None:
-    """Reach each base's ``alternates`` (the alternate, then its further candidates) through salt and aalt."""
+def _has_designer_salt(gsub: ot.GSUB, ours: set[str]) -> bool:
+    """Whether a ``salt`` lookup of the font puts a glyph no wai-font run added (not in ``ours``) in some place."""
+    for record in features_with_tag(gsub, "salt"):
+        for index in record.Feature.LookupListIndex:
+            for lookup_type, subtable in lookup_subtables(gsub.LookupList.Lookup[index]):
+                if lookup_type == _SINGLE_SUBST and any(glyph not in ours for glyph in subtable.mapping.values()):
+                    return True
+                if lookup_type == _ALTERNATE_SUBST and any(
+                        glyph not in ours and glyph != base
+                        for base, listed in subtable.alternates.items() for glyph in listed):
+                    return True
+    return False
+
+
+def _add_salt(gsub: ot.GSUB, alternates: Mapping[str, Sequence[str]], designer_salt: bool) -> None:
+    """Reach each base's ``alternates`` (the alternate, then its further candidates) through salt and aalt.
+
+    With ``designer_salt`` (the font's own salt, :func:`_has_designer_salt`), a base that salt leaves
+    alone is listed before its alternates, so text with salt on (value 1) is unchanged and ours is 2.
+    """
     lacking = _langsys_without(gsub, "salt")
     extended: set[int] = set()
     fresh_lookups: list[int] = []
     for base, alts in alternates.items():
         salt_lookup = len(gsub.LookupList.Lookup)
         position = _extend_alternates(gsub, "salt", base, alts, extended, salt_lookup)
+        if designer_salt:
+            position = max(position, 2)
         # When existing salt lists took the alternate everywhere, the fresh lookup would be dead weight.
         if lacking or any(salt_lookup in record.Feature.LookupListIndex for record in gsub.FeatureList.FeatureRecord):
             # Where the designer's list is absent, the base stands in for its entries, so one salt value
@@ -687,7 +709,9 @@ def add_alternate_features(ttfont: TTFont, alternates: Mapping[str, str], concep
     if tag is not None:
         _add_stylistic_set(ttfont, gsub, tag, reached, concept)
     base_of = {alt: base for base, alt in alternates.items()}
-    _add_salt(gsub, {glyph: [alt, *more.get(base_of[alt], ())] for glyph, alt in reached.items()})
+    ours = {name for _, names, _ in read_marker_records(ttfont) for name in names}
+    _add_salt(gsub, {glyph: [alt, *more.get(base_of[alt], ())] for glyph, alt in reached.items()},
+              _has_designer_salt(gsub, ours))
     sortFeatureList(gsub)
     written = [name for base, alt in alternates.items() for name in (alt, *more.get(base, ()))]
     ttfont["name"].addMultilingualName(
