@@ -14,11 +14,12 @@ stylistic set's name. Instead new lookups are appended with ``fontTools.otlLib``
   A designer's salt made of single substitutions (Roboto's ``g``) is turned into the same lookup as
   alternate substitutions, each list holding the designer's glyph first: ``salt=1`` still gives the
   designer's glyph for every glyph it covers, and ours comes at index 2. A base the designer's salt
-  leaves alone gets the list ``[base, alternate]`` too (salt=2), so text with salt on is unchanged;
-  only in a font whose salt is none or wai-font's own is a new base's alternate salt=1. ``aalt`` is extended the same
-  way, so glyph palettes show the alternate; a base the font's ``aalt`` does not cover gets the list
-  ``[base, alternate]``, so text shaped with ``aalt`` on (value 1) is unchanged. Further candidates of a base (``--candidates``: ``B.bear.2``,
-  ``B.bear.3``, best first) follow its alternate in the same lists, so they are the next salt values.
+  leaves alone gets the list ``[base, alternate]`` (salt=2), so text with salt on is unchanged; only
+  in a font whose salt is none or wai-font's own is a new base's alternate salt=1. ``aalt`` is
+  extended the same way, so glyph palettes show the alternate; a base the font's ``aalt`` does not
+  cover gets ``[base, alternate]``, so text with ``aalt`` on (value 1) is unchanged too. Further
+  candidates of a base (``--candidates``: ``B.bear.2``, ``B.bear.3``, best first) follow its alternate
+  in the same lists, so they are the next salt values.
 * **Feature variations.** Where a variable font's FeatureVariations swap a base for another form at
   some locations (:func:`variation_forms`), the set and salt map that form to the alternate too.
 * Every new feature is added to **every** LangSys of every script: a feature only under ``DFLT`` passes
@@ -34,8 +35,7 @@ stylistic set's name. Instead new lookups are appended with ``fontTools.otlLib``
 What the merge reports is what HarfBuzz does, not what the tables seem to say (:class:`GsubShaper`):
 the stylistic set and the salt index are those with which shaping the base's character without a
 language tag (as most text comes) gives the alternate; one reached only in some languages is named in
-a warning with them. The same shaping, with default
-features only, finds bases the font always replaces before any ssNN runs (an Arabic letter whose
+a warning with them. The same shaping, with default features only, finds bases the font always replaces before any ssNN runs (an Arabic letter whose
 ``init``/``medi``/``fina`` forms stand in for it in joined text, a glyph ``ccmp`` decomposes): their
 alternate is never shown, and a warning names the forms to give as glyphs instead. A font whose
 text is not laid out with GSUB gets a warning too: an AAT font (``morx``: CoreText and HarfBuzz apply
@@ -61,7 +61,7 @@ from fontTools.unicodedata import script as unicode_script
 from fontTools.varLib.featureVars import sortFeatureList
 
 from wai_font import __version__
-from wai_font.fontio.policy import STYLISTIC_SETS, first_free_set, free_sets  # noqa: F401  (re-exported)
+from wai_font.fontio.policy import STYLISTIC_SETS, first_free_set, free_sets
 
 _ALTERNATE_SUBST = 3
 _SINGLE_SUBST = 1
@@ -72,6 +72,8 @@ _PUA_B = 0x100000
 """Supplementary Private Use Area-B: where the shaping copy maps unencoded bases, to shape them alone."""
 _JOINING_SCRIPTS = frozenset({"Arab", "Syrc", "Mong", "Nkoo", "Phag", "Mand", "Mani", "Adlm", "Rohg", "Sogd", "Chrs", "Ougr"})
 """Scripts whose letters take positional forms when they join (HarfBuzz's script tags)."""
+MAX_SALT_TRIED = 8
+"""Values of ``salt`` tried when looking for the languages that alone reach an alternate."""
 MARKER_PREFIX = "wai-font alternates for "
 _MARKER_RE = re.compile(r'^wai-font alternates for ("(?:[^"\\]|\\.)*"): ([^\s;]+(?: [^\s;]+)*)(?:; made by wai-font (\S+))?$')
 """A marker; the version part is absent in fonts written before wai-font recorded it."""
@@ -256,9 +258,9 @@ def reach_base_scripts(ttfont: TTFont, gsub: ot.GSUB, bases: Sequence[str]) -> l
     its default shaper (Ramabhadra, which lists only ``telu``, would lose the dotted circle of a
     Devanagari mark). A base's own script is added, under the tag that keeps its shaper (``latn`` for
     a character of no script of its own, such as Font Awesome's private-use icons: alone, its text
-    selects ``DFLT``, ``dflt`` or ``latn``); where ``latn`` is new and would become every unlisted script's fallback, each
-    other script of the font's characters that the font does not list gets its own (empty) record too,
-    which keeps its shaper as it was. The new records hold no features of the font: only wai-font's
+    selects ``DFLT``, ``dflt`` or ``latn``). Where ``latn`` is new and would become every unlisted
+    script's fallback, each other script of the font's characters that the font does not list gets its
+    own (empty) record too, which keeps its shaper as it was. The new records hold no features of the font: only wai-font's
     own join them, so default shaping is the same.
     """
     records = gsub.ScriptList.ScriptRecord
@@ -273,7 +275,8 @@ def reach_base_scripts(ttfont: TTFont, gsub: ot.GSUB, bases: Sequence[str]) -> l
     if "latn" in added:
         added += [_script_tag(script) for script in _text_scripts(ttfont)
                   if script not in needed and not listed & set(ot_tags_from_script(script))]
-    added = list(dict.fromkeys(tag for tag in added if tag not in listed))
+    # A script OpenType has no tag of its own for is left to the fallback; DFLT and dflt are never added.
+    added = list(dict.fromkeys(tag for tag in added if tag not in listed and tag not in ("DFLT", "dflt")))
     records.extend(_script_record(tag) for tag in added)
     records.sort(key=lambda record: record.ScriptTag)
     return added
@@ -672,8 +675,9 @@ def _reach_warnings(
         if first and tag is not None and not shaper.reaches(base, alt, {tag: True}, every_language=False):
             missing.append(tag)
         for feature in missing:
-            value: int | bool = True if feature == tag else 1
-            languages = shaper.languages_reaching(base, alt, {feature: value})
+            values: list[int | bool] = [True] if feature == tag else list(range(1, MAX_SALT_TRIED + 1))
+            languages = list(dict.fromkeys(language for value in values
+                                           for language in shaper.languages_reaching(base, alt, {feature: value})))
             if languages:
                 warnings.append(
                     f"HarfBuzz reaches {alt} through {feature} in {_font_name(ttfont)} only in text tagged with "
