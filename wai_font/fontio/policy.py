@@ -10,7 +10,9 @@ writer (:mod:`wai_font.fontio.ufo.writer`) and, at compile time, the ufo2ft feat
 * **Salt indices.** Every base glyph has one alternate list, in the order wai-font added the
   alternates, so ``salt=1`` is the first run's, ``salt=2`` the second's (:func:`salt_lists`,
   :func:`salt_index`). One list per base matters: two lookups for one glyph would leave the second
-  unreachable, since the first already replaced the base.
+  unreachable, since the first already replaced the base. In a binary font whose own ``salt`` leaves
+  the base alone, the list starts with the base itself, so text with salt on shapes as it did and
+  the first alternate is ``salt=2`` (:mod:`wai_font.fontio.binary.features`).
 * **aalt.** When the font has an ``aalt`` feature, it gains the alternates too (glyph palettes show
   them); a font without one does not get one. In a binary font a base its ``aalt`` did not cover is
   listed before its alternates, so ``aalt`` on (value 1) leaves text as it was.
