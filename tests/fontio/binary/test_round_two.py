@@ -333,3 +333,29 @@ def test_text_with_the_fonts_own_salt_and_aalt_on_is_unchanged(tmp_path):
         assert [g[0] for g in _shaped(out, "B", {feature: 1})] == ["B"]
         assert [g[0] for g in _shaped(out, "B", {feature: 2})] == ["B.bear"]
     assert shaping_changes(path, Path(report.output), texts=cmap_texts(path)[:800]) == []
+
+
+def test_alternate_reached_only_in_some_languages_is_named_with_them(quicksand, tmp_path):
+    # Quicksand's outlines with a calt that, in the default language only, turns B into D before any
+    # stylistic set: without a language tag nothing reaches B.bear, with Turkish it is there.
+    from fontTools.feaLib.builder import addOpenTypeFeaturesFromString
+
+    source = TTFont(quicksand)
+    addOpenTypeFeaturesFromString(source, """
+languagesystem DFLT dflt;
+languagesystem latn dflt;
+languagesystem latn TRK;
+feature calt { script latn; language dflt; sub B by D; language TRK exclude_dflt; sub E by F; } calt;
+""")
+    source.save(tmp_path / "Languages-Regular.ttf")
+    report = _add(tmp_path / "Languages-Regular.ttf", tmp_path / "LanguagesBear.ttf", "B")
+    assert report.salt_index == {}
+    assert any("only in text tagged with the language 'TRK '" in warning and "ss01" in warning
+               for warning in report.warnings), report.warnings
+    buffer = hb.Buffer()
+    buffer.add_str("B")
+    buffer.guess_segment_properties()
+    buffer.language = "tr"
+    font = _hb_font(Path(report.output))
+    hb.shape(font, buffer, {"ss01": True})
+    assert [font.glyph_to_string(info.codepoint) for info in buffer.glyph_infos] == ["B.bear"]
