@@ -11,7 +11,7 @@ from click.testing import CliRunner
 from fontTools.ttLib import TTFont
 
 from wai_font.fontio import open_font, read_glyph
-from wai_font.fontio.svg import glyph_svg, read_glyph_svg
+from wai_font.fontio.svg import glyph_svg
 from wai_font.geometry import Outline, subdivide, target_point_count
 from wai_font_cli.main import cli
 

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import string
 
-import torch
 from torch import Tensor, nn
 
 LETTERS = string.ascii_uppercase + string.ascii_lowercase

@@ -50,6 +50,8 @@ def outputs(tmp_path_factory, quicksand, cantarell, inter_vf):
 
 FONTS = ["Quicksand-Regular.ttf", "Cantarell-Regular.otf", "InterSubset-Roman.var.ttf"]
 EXPECTED_TAG = {"Quicksand-Regular.ttf": "ss01", "Cantarell-Regular.otf": "ss02", "InterSubset-Roman.var.ttf": "ss05"}
+EXPECTED_SALT = {"Quicksand-Regular.ttf": 1, "Cantarell-Regular.otf": 2, "InterSubset-Roman.var.ttf": 2}
+"""Cantarell and Inter have a salt of their own that leaves B alone: B stays B at salt 1 (issue 22)."""
 
 
 @pytest.mark.parametrize("name", FONTS)
@@ -65,11 +67,15 @@ def test_alternate_reached_by_stylistic_set_and_salt(outputs, name):
     source, report = outputs[name]
     base, alt = next(iter(report.alternates.items()))
     assert report.feature_tag == EXPECTED_TAG[name]
-    assert report.salt_index == {base: 1}
+    salt = EXPECTED_SALT[name]
+    assert report.salt_index == {base: salt}
     for language in LANGUAGES:
         assert shape_names(report.output, "Bear", language=language)[0] == base
         assert shape_names(report.output, "Bear", {report.feature_tag: True}, language=language)[0] == alt
-        assert shape_names(report.output, "Bear", {"salt": 1}, language=language)[0] == alt
+        assert shape_names(report.output, "Bear", {"salt": salt}, language=language)[0] == alt
+        if salt == 2:  # the font's own salt shapes text as it did
+            assert shape_names(report.output, "Bear", {"salt": 1}, language=language) == shape_names(
+                source, "Bear", {"salt": 1}, language=language)
     # Only the base glyph changes.
     assert shape_names(report.output, "Bear", {report.feature_tag: True})[1:] == shape_names(source, "Bear")[1:]
 
@@ -202,7 +208,9 @@ def test_font_without_gsub(quicksand, tmp_path):
     report = _write(tmp_path / "NoSub-Regular.ttf", tmp_path)
     assert report.feature_tag == "ss01"
     gsub = TTFont(report.output)["GSUB"].table
-    assert [r.ScriptTag for r in gsub.ScriptList.ScriptRecord] == ["DFLT", "latn"]
+    # B's script, and Quicksand's Greek (mu) keeps a record of its own so that it does not fall back to the
+    # new latn; no DFLT, which would change how text of every other script shapes (issue 22).
+    assert [r.ScriptTag for r in gsub.ScriptList.ScriptRecord] == ["grek", "latn"]
     for language in LANGUAGES:
         assert shape_names(report.output, "B", {"ss01": True}, language=language) == ["B.bear"]
     assert ots_passes(report.output, tmp_path)[0]

@@ -31,8 +31,9 @@ side bearings, ``maxp`` point and contour maxima. Everything else of the font is
    ``FDSelect`` entry and that font dict's private dict, and a CID-keyed alternate takes the next free
    CID (its glyph name is ``cidNNNNN``: a CID font's charset holds numbers, not names).
 4. **Metrics.** hmtx gets the base's advance and the new ``xMin``. ``vmtx`` gets the base's advance
-   height and the top bearing that puts the alternate's top where the base's vertical origin is
-   (``VORG`` gets the base's origin). ``hdmx`` gets the alternate's linear device advance at each size
+   height and the top bearing that puts the alternate's vertical origin where the base's is: the base's
+   ``VORG`` entry, or without VORG the origin HarfBuzz gives the base (its top phantom point, which a
+   composite with USE_MY_METRICS takes from its component), so vertical text places both alike. ``hdmx`` gets the alternate's linear device advance at each size
    (it has no instructions, so rasterizers round its scaled advance), ``LTSH`` 1 (linear from the first
    pixel size), ``VDMX`` each size's extremes widened to the alternate's scaled extent. In a variable
    font every alternate takes the base's HVAR advance mapping, so its advance follows the base along
@@ -46,9 +47,10 @@ side bearings, ``maxp`` point and contour maxima. Everything else of the font is
    the family name (:mod:`wai_font.fontio.naming`); ``post`` format 3 becomes 2 so shapers see the
    glyph names; DSIG, invalid after any edit, is dropped.
 6. **Graphite** tables (``Silf``, ``Glat``, ``Gloc``, ``Feat``, ``Sill``; SIL's Scheherazade) are kept
-   byte for byte: Graphite renderers shape the existing text exactly as before, and a glyph past the
+   byte for byte, never parsed (Awami Nastaliq's compressed ``Glat``/``Silf`` are beyond fontTools): Graphite renderers shape the existing text exactly as before, and a glyph past the
    end of ``Gloc`` simply has no Graphite attributes. They never substitute the alternate, which only
-   the OpenType tables reach, and the report says so in a warning.
+   the OpenType tables reach, and the report says so in a warning. A font laid out by Graphite alone
+   (no GSUB: Awami Nastaliq) is refused, since no reader would see its alternates.
 
 Nothing is written until every check has passed and the whole font has compiled; the file then
 appears atomically (:mod:`wai_font.fontio.output`). ``dry_run=True`` runs all of it, the compile
@@ -69,12 +71,12 @@ from pathlib import Path
 import numpy as np
 import pathops
 import shapely
+import uharfbuzz as hb
 from fontTools.pens.boundsPen import BoundsPen
 from fontTools.pens.cu2quPen import Cu2QuPen
 from fontTools.pens.t2CharStringPen import T2CharStringPen
 from fontTools.pens.ttGlyphPen import TTGlyphPen
 from fontTools.ttLib import TTFont
-from fontTools.ttLib.tables.DefaultTable import DefaultTable
 from fontTools.ttLib.tables._g_l_y_f import Glyph
 from fontTools.ttLib.tables import otTables as ot
 from fontTools.ttLib.tables.TupleVariation import TupleVariation
@@ -84,7 +86,7 @@ from wai_font.fontio.binary.features import FeatureMerge, add_alternate_features
 from wai_font.fontio.binary.inspect import earlier_concepts, written_by_wai_font
 from wai_font.fontio.binary.kerning import inherit_positioning
 from wai_font.fontio.binary.morph import add_morph_axis
-from wai_font.fontio.binary.reader import decompile_tables
+from wai_font.fontio.binary.reader import GRAPHITE_TABLES, decompile_tables
 from wai_font.fontio.binary.variation import (
     WrittenMasters,
     check_varying_outline,
@@ -169,8 +171,6 @@ def _without_overlaps(path: pathops.Path, glyph_name: str, warnings: list[str]) 
 
 INT16_RANGE = (-32768, 32767)
 """Coordinates, bounding boxes and side bearings of a binary font are 16-bit signed font units."""
-GRAPHITE_TABLES = ("Silf", "Glat", "Gloc", "Feat", "Sill")
-"""SIL Graphite's tables: kept as stored (see the module docstring)."""
 MAX_CID = 65535
 """A CFF charset stores CIDs as 16-bit numbers."""
 
@@ -288,14 +288,36 @@ def _store_charstring(ttfont: TTFont, top, fd_index: int, name: str, char_string
     return box
 
 
-def _base_top(font: FontSource, base: str) -> float:
-    """The top of the base glyph as rasterizers take it: its stored glyf box, or its CFF curves' extent."""
-    ttfont = font.ttfont
-    if "glyf" in ttfont:
-        return float(getattr(ttfont["glyf"][base], "yMax", 0))
-    pen = BoundsPen(ttfont.getGlyphSet())
-    ttfont.getGlyphSet()[base].draw(pen)
-    return pen.bounds[3] if pen.bounds else 0.0
+def _sfnt_bytes(font: FontSource) -> bytes:
+    """The input face as sfnt bytes HarfBuzz reads: the file itself, or a WOFF/WOFF2 unwrapped."""
+    data = font.path.read_bytes()
+    if data[:4] not in (b"wOFF", b"wOF2"):
+        return data
+    unwrapped = TTFont(io.BytesIO(data), recalcBBoxes=False, recalcTimestamp=False)
+    unwrapped.flavor = None
+    buffer = io.BytesIO()
+    unwrapped.save(buffer)
+    return buffer.getvalue()
+
+
+def _vertical_origins(font: FontSource, bases: Sequence[str]) -> dict[str, float]:
+    """Each base's vertical origin (its y in font units) where the font has no VORG, as HarfBuzz places it.
+
+    Without VORG a shaper puts the origin at the top phantom point: the glyph's top plus its vmtx top
+    bearing, except that a composite whose component carries USE_MY_METRICS takes that component's
+    metrics (Droid Sans Fallback's 熊: 130, where its own box and bearing say 221). Asking HarfBuzz
+    covers every such rule.
+    """
+    face = hb.Face(_sfnt_bytes(font), font.face or 0)
+    shaper_font = hb.Font(face)
+    order = font.ttfont.getGlyphOrder()
+    ids = {name: index for index, name in enumerate(order)}
+    origins: dict[str, float] = {}
+    for base in bases:
+        origin = shaper_font.get_glyph_v_origin(ids[base])
+        if origin is not None:
+            origins[base] = float(origin[1])
+    return origins
 
 
 def _widen_aggregates(ttfont: TTFont, advance: int, box: tuple[int, int, int, int]) -> None:
@@ -316,9 +338,10 @@ def _device_advance(advance: int, ppem: int, units_per_em: int) -> int:
     return min(255, math.floor(advance * ppem / units_per_em + 0.5))
 
 
-def _fill_other_metrics(ttfont: TTFont, font: FontSource, base: str, name: str, box: tuple[int, int, int, int]) -> None:
+def _fill_other_metrics(ttfont: TTFont, base: str, name: str, box: tuple[int, int, int, int],
+                        origins: Mapping[str, float]) -> None:
     """vmtx, VORG, hdmx, LTSH and VDMX entries, which fontTools refuses to compile without (or which
-    would clip the alternate)."""
+    would clip the alternate); ``origins``: the bases' vertical origins where the font has no VORG."""
     units_per_em = ttfont["head"].unitsPerEm
     x_min, y_min, x_max, y_max = box
     if "vmtx" in ttfont:
@@ -327,7 +350,7 @@ def _fill_other_metrics(ttfont: TTFont, font: FontSource, base: str, name: str, 
             vorg = ttfont["VORG"]
             origin = vorg.VOriginRecords.get(base, vorg.defaultVertOriginY)
         else:
-            origin = top_bearing + _base_top(font, base)
+            origin = origins[base]
         new_bearing = int(round(origin - y_max))
         ttfont["vmtx"][name] = (height, new_bearing)
         if "vhea" in ttfont:
@@ -426,15 +449,10 @@ def _load_copy(font: FontSource) -> tuple[TTFont, dict[str, bytes]]:
         raise InputFontError(f"Cannot read {font.path} again: {error.strerror}; check that it still exists.") from error
     number = -1 if font.face is None else font.face
     ttfont = TTFont(io.BytesIO(data), fontNumber=number, recalcBBoxes=False)
-    for tag in GRAPHITE_TABLES:
-        if tag in ttfont:
-            # fontTools' Graphite compilers need an entry for every glyph; stored bytes need none.
-            raw = DefaultTable(tag)
-            raw.data = ttfont.reader[tag]
-            ttfont[tag] = raw
     glyf_bytes: dict[str, bytes] = {}
     if "glyf" in ttfont:
-        # Before any other table is read: gvar's decompiler expands every glyph it counts points of.
+        # Before any other table is read: gvar's decompiler expands every glyph it counts points of. The
+    # Graphite tables and DSIG stay stored bytes (decompile_tables).
         glyf_bytes = {name: glyph.data for name, glyph in ttfont["glyf"].glyphs.items() if hasattr(glyph, "data")}
     decompile_tables(ttfont)
     return ttfont, glyf_bytes
@@ -551,6 +569,7 @@ def write_binary_alternates(
     is written, and the file appears only once the whole font has compiled.
     """
     more = more or {}
+    _refuse_graphite_only(font)
     check_output_path(font.path, output, force)
     new_family = _new_family(font, concept, family_name, keep_family)
     ranks, varying, contours = _ranked_outlines(font, alternates, more, morph_axis)
@@ -581,6 +600,21 @@ def write_binary_alternates(
         warnings=tuple(warnings),
         candidates=dict(merge.candidate_salt_index),
     )
+
+
+def _refuse_graphite_only(font: FontSource) -> None:
+    """Step: refuse a font laid out by Graphite alone, where no reader would see an alternate.
+
+    Raises:
+        InputFontError: the font has Graphite tables and no GSUB (SIL's Awami Nastaliq).
+    """
+    ttfont = font.ttfont
+    if ttfont is not None and "Silf" in ttfont and "GSUB" not in ttfont:
+        raise InputFontError(
+            f"{font.path.name} is laid out by Graphite alone (Silf, no GSUB): Graphite renderers never apply the "
+            "ssNN or salt wai-font adds and OpenType shapers do not lay its text out as designed, so no reader "
+            "would see an alternate; use a build of the font with OpenType layout (GSUB)."
+        )
 
 
 def _new_family(font: FontSource, concept: str, family_name: str | None, keep_family: bool) -> str | None:
@@ -681,6 +715,8 @@ def _add_glyphs(
     its side bearing, and the aggregates and other metrics it widens. Returns the varying ones' masters."""
     outer_clockwise = "glyf" in ttfont
     written: dict[str, WrittenMasters] = {}
+    bases = list(dict.fromkeys(base for pairs in rank_names for base in pairs))
+    origins = _vertical_origins(font, bases) if "vmtx" in ttfont and "VORG" not in ttfont else {}
     for pairs, moving, fixed in zip(rank_names, varying, contours):
         for base, name in pairs.items():
             if base in moving:
@@ -690,7 +726,7 @@ def _add_glyphs(
             advance = ttfont["hmtx"][base][0]
             ttfont["hmtx"][name] = (advance, box[0])
             _widen_aggregates(ttfont, advance, box)
-            _fill_other_metrics(ttfont, font, base, name, box)
+            _fill_other_metrics(ttfont, base, name, box, origins)
             _check_metrics(ttfont, name, box, warnings)
     return written
 
