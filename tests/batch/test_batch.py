@@ -111,6 +111,8 @@ def test_a_diverging_entry_fails_alone(tiny_model_dir, tmp_path):
     ("[[fonts]]\npath = \"{q}\"\noutput = \"x.ttf\"\n[fonts.concepts]\nbear = \"B\"\n", ["fonts[1].output", "--out"]),
     ("[[fonts]]\npath = \"fonts/*-Bold*.ttf\"\n[fonts.concepts]\nbear = \"B\"\n", ["fonts[1].path", "matches no file"]),
     ("[[fonts]]\npath = \"missing.ttf\"\n[fonts.concepts]\nbear = \"B\"\n", ["fonts[1].path", "does not exist"]),
+    ("[[fonts]]\npath = \"" + "x" * 5000 + "\"\n[fonts.concepts]\nbear = \"B\"\n",  # found by fuzzing
+     ["fonts[1].path", "cannot be looked up (File name too long)"]),
     ("[[fonts]]\npath = \"{q}\"\n[fonts.concepts]\nbear = \"B,Ж\"\n", ["fonts[1]", "Ж"]),
     ("[[fonts]]\npath = \"{q}\"\n[fonts.concepts]\n\"teddy bear\" = \"B\"\nteddy-bear = \"e\"\n",
      ["fonts[1].concepts.teddy-bear", "same stylistic set"]),

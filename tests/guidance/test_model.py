@@ -187,6 +187,7 @@ def _edit_json(path: Path, **changes) -> None:
         ("scheduler/", lambda m: _edit_json(m / "scheduler/scheduler_config.json", beta_schedule="nonsense")),
         ("scheduler/", lambda m: _edit_json(m / "scheduler/scheduler_config.json", num_train_timesteps="x")),
         ("scheduler/", lambda m: (m / "scheduler/scheduler_config.json").write_text("[1, 2]")),
+        ("scheduler/", lambda m: _edit_json(m / "scheduler/scheduler_config.json", trained_betas=10**400)),  # fuzzing
         ("tokenizer/", lambda m: (m / "tokenizer/tokenizer.json").write_text("{nope")),
         # Valid JSON of the wrong shape: the Rust tokenizers library raises a bare Exception (found by the fuzzer).
         ("tokenizer/", lambda m: _edit_json(m / "tokenizer/tokenizer.json",
@@ -300,3 +301,20 @@ def test_a_model_path_too_long_for_the_file_system_is_one_line() -> None:
     with pytest.raises(ModelError, match=r"cannot be looked up \(File name too long\); pass --model DIR") as caught:
         check_model_source("x" * 5000)
     assert len(str(caught.value)) < 400
+
+
+def test_a_unet_config_that_loads_but_cannot_run_is_one_line_from_build(model_copy: Path, tmp_path: Path) -> None:
+    """Found by fuzzing: downsample_padding 10**15 loads, then the first convolution raises RuntimeError."""
+    from click.testing import CliRunner
+
+    from tests.conftest import SAMPLES
+    from wai_font_cli.main import cli
+
+    _edit_json(model_copy / "unet/config.json", downsample_padding=10**15)
+    result = CliRunner().invoke(cli, ["build", str(SAMPLES / "Quicksand-Regular.ttf"), "--concept", "bear",
+                                      "--glyphs", "B", "--steps", "1", "--model", str(model_copy), "--no-cache",
+                                      "-q", "-o", str(tmp_path / "out" / "Bear.ttf")])
+    assert result.exit_code == 7, result.output
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("error: The model's UNet fails on its first input"), lines
+    assert not (tmp_path / "out" / "Bear.ttf").exists()

@@ -191,7 +191,7 @@ def _options(table: Mapping[str, object], where: str, folder: Path,
     if "preview_dir" in checked:
         checked["preview_dir"] = folder / Path(str(checked["preview_dir"])).expanduser()
     model = checked.get("model")
-    if isinstance(model, str) and (model.startswith((".", "~")) or (folder / model).exists()):
+    if isinstance(model, str) and (model.startswith((".", "~")) or _exists(folder / model)):
         checked["model"] = str(folder / Path(model).expanduser())
     return checked
 
@@ -237,9 +237,21 @@ def _font_paths(value: object, where: str, folder: Path, fail: Callable[[str, st
         if not found:
             raise fail(f"{where}.path", f"{value!r} matches no file (looked in {pattern.parent})")
         return found
-    if not pattern.exists():
-        raise fail(f"{where}.path", f"{pattern} does not exist")
+    try:
+        pattern.stat()
+    except FileNotFoundError:
+        raise fail(f"{where}.path", f"{pattern} does not exist") from None
+    except OSError as error:  # a name longer than the file system allows, a path through a file
+        raise fail(f"{where}.path", f"{str(pattern)[:80]}... cannot be looked up ({error.strerror})") from None
     return [pattern]
+
+
+def _exists(path: Path) -> bool:
+    """Whether ``path`` exists; a path the file system cannot even look up does not."""
+    try:
+        return path.exists()
+    except OSError:
+        return False
 
 
 def _shown(value: object) -> str:

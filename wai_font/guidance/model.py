@@ -57,7 +57,7 @@ __all__ = ["DEFAULT_MODEL", "SUBFOLDERS", "SDComponents", "load_components"]
 _LIBRARIES = ("huggingface_hub", "diffusers", "transformers")
 """Libraries whose log lines (through handlers of their own) stay off the terminal while loading."""
 _LOAD_ERRORS = (OSError, ValueError, TypeError, KeyError, AttributeError, RuntimeError, NotImplementedError,
-                pickle.UnpicklingError, EOFError, RecursionError)
+                pickle.UnpicklingError, EOFError, RecursionError, OverflowError)
 """What diffusers and transformers raise for a missing file, a bad config value, a shape mismatch, weights
 of another network (``Cannot copy out of meta tensor``: NotImplementedError) or a pickle that is not one."""
 

@@ -49,7 +49,7 @@ from typing import TYPE_CHECKING, Literal
 
 import torch
 
-from wai_font.errors import ConfigError
+from wai_font.errors import ConfigError, ModelError
 from wai_font.guidance.model import SDComponents
 from wai_font.guidance.prompts import encode_prompts
 
@@ -259,12 +259,19 @@ class ScoreDistillation:
         """eps_hat = eps_u + s (eps_c - eps_u) from one UNet call on the 2B batch, combined in fp32."""
         batch = z_t.shape[0]
         context = torch.cat([self.uncond.expand(batch, -1, -1), self.cond.expand(batch, -1, -1)])
-        with self._autocast():
-            prediction = self.unet(
-                torch.cat([z_t, z_t]).to(self.unet_dtype),
-                torch.cat([timesteps, timesteps]),
-                encoder_hidden_states=context,
-            ).sample
+        try:
+            with self._autocast():
+                prediction = self.unet(
+                    torch.cat([z_t, z_t]).to(self.unet_dtype),
+                    torch.cat([timesteps, timesteps]),
+                    encoder_hidden_states=context,
+                ).sample
+        except torch.OutOfMemoryError:
+            raise
+        except RuntimeError as error:  # a unet/config.json that loads but cannot run (padding 10**15)
+            reason = (str(error).strip().splitlines() or [type(error).__name__])[0][:200]
+            raise ModelError(f"The model's UNet fails on its first input ({reason}); its unet/config.json does not "
+                             "fit a Stable Diffusion UNet: replace the model folder with a complete copy.") from None
         eps_uncond, eps_cond = prediction.float().chunk(2)
         return eps_uncond + self.config.guidance_scale * (eps_cond - eps_uncond)
 
