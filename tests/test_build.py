@@ -77,7 +77,11 @@ def test_three_step_build_writes_a_working_font(request, fixture, ext, tiny_mode
     names_on = shaped_names(binary, "Bear", {tag: True})
     names_off = shaped_names(binary, "Bear", {})
     assert names_on[1:] == names_off[1:] and names_on[0] != names_off[0]
-    assert shaped_names(binary, "Bear", {"salt": 1})[0] == names_on[0]
+    # salt 1 where the font has no salt of its own leaving B alone (Cantarell's does: ours is salt 2; issue 22).
+    salt = report["output"]["salt_index"]["B"] if "B" in report["output"]["salt_index"] else next(
+        iter(report["output"]["salt_index"].values()))
+    assert salt == (2 if fixture == "cantarell" else 1)
+    assert shaped_names(binary, "Bear", {"salt": salt})[0] == names_on[0]
     assert outline_of(binary, names_on[0]) != outline_of(binary, names_off[0])
 
     # The SVG is the written alternate, in the frame `wai-font add` reads back.

@@ -164,6 +164,8 @@ def test_web_font_outputs_load_sanitize_and_shape(request, tmp_path, fixture, ex
     sanitized = tmp_path / f"Bear{extension}.sanitized"
     alt = f"{base}.bear"
     assert shape_names(sanitized, "Bear", {report.feature_tag: True})[0] == alt
-    assert shape_names(sanitized, "Bear", {"salt": 1})[0] == alt
+    # Cantarell and Inter have a salt of their own that leaves B alone: ours comes after it (issue 22).
+    assert report.salt_index == {base: 2 if fixture in ("cantarell", "inter_vf") else 1}
+    assert shape_names(sanitized, "Bear", {"salt": report.salt_index[base]})[0] == alt
     assert shape_names(sanitized, "Bear")[0] == base
     assert kerning_mismatches(source, sanitized, "B", {report.feature_tag: True}) == []

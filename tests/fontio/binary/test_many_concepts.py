@@ -55,6 +55,8 @@ CASES = {
     "compiled-then-binary": ("sample_ufo", "bear.otf", "cat.otf", "Quicksand Sample Bear Cat", "ss02", "ss03",
                              "uni0042"),
 }
+FIRST_SALT = {"cantarell": 2}
+"""The bear's salt value: 1, or 2 where the font's own salt leaves B alone (Cantarell; issue 22, class 2)."""
 
 
 @pytest.fixture(scope="module", params=list(CASES))
@@ -79,8 +81,9 @@ def test_both_sets_named_and_reached_salt_one_and_two(two_concepts):
     for language in LANGUAGES:
         assert shape_names(output, "B", {bear_tag: True}, language=language) == [bear]
         assert shape_names(output, "B", {cat_tag: True}, language=language) == [cat]
-        assert shape_names(output, "B", {"salt": 1}, language=language) == [bear]
-        assert shape_names(output, "B", {"salt": 2}, language=language) == [cat]
+        first = FIRST_SALT.get(output.parent.name.rstrip("0123456789"), 1)
+        assert shape_names(output, "B", {"salt": first}, language=language) == [bear]
+        assert shape_names(output, "B", {"salt": first + 1}, language=language) == [cat]
     assert shape_names(output, "B") == [base]
     assert ots_passes(output, work)[0]
 
@@ -105,13 +108,14 @@ def test_inspect_json_lists_both_concepts(two_concepts):
         (c["concept"], c["feature_tag"], c["version"], [(a["base"], a["name"], a["salt_index"]) for a in c["alternates"]])
         for c in json.loads(result.stdout)["concepts"]
     ]
+    first = FIRST_SALT.get(output.parent.name.rstrip("0123456789"), 1)
     assert concepts == [
-        ("bear", bear_tag, __version__, [(base, f"{base}.bear", 1)]),
-        ("cat", cat_tag, __version__, [(base, f"{base}.cat", 2)]),
+        ("bear", bear_tag, __version__, [(base, f"{base}.bear", first)]),
+        ("cat", cat_tag, __version__, [(base, f"{base}.cat", first + 1)]),
     ]
     text = run("inspect", output).stdout.splitlines()
     assert "concepts:    2" in text
-    assert f"  'cat'  {cat_tag}  wai-font {__version__}  glyphs {base}.cat (salt 2)" in text
+    assert f"  'cat'  {cat_tag}  wai-font {__version__}  glyphs {base}.cat (salt {first + 1})" in text
 
 
 def test_default_output_name_family_and_postscript_name_say_both_concepts(tmp_path, quicksand):
