@@ -188,6 +188,8 @@ def _edit_json(path: Path, **changes) -> None:
         ("scheduler/", lambda m: _edit_json(m / "scheduler/scheduler_config.json", num_train_timesteps="x")),
         ("scheduler/", lambda m: (m / "scheduler/scheduler_config.json").write_text("[1, 2]")),
         ("scheduler/", lambda m: _edit_json(m / "scheduler/scheduler_config.json", trained_betas=10**400)),  # fuzzing
+        ("scheduler/", lambda m: _edit_json(m / "scheduler/scheduler_config.json", trained_betas=True)),
+        ("tokenizer/", lambda m: _edit_json(m / "tokenizer/tokenizer_config.json", model_max_length=["B", None])),
         ("tokenizer/", lambda m: (m / "tokenizer/tokenizer.json").write_text("{nope")),
         # Valid JSON of the wrong shape: the Rust tokenizers library raises a bare Exception (found by the fuzzer).
         ("tokenizer/", lambda m: _edit_json(m / "tokenizer/tokenizer.json",

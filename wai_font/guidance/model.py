@@ -56,6 +56,7 @@ __all__ = ["DEFAULT_MODEL", "SUBFOLDERS", "SDComponents", "load_components"]
 
 _LIBRARIES = ("huggingface_hub", "diffusers", "transformers")
 """Libraries whose log lines (through handlers of their own) stay off the terminal while loading."""
+_ABAR_SHAPE = "one value in (0, 1] per training step, as trained_betas or a beta schedule give"
 _LOAD_ERRORS = (OSError, ValueError, TypeError, KeyError, AttributeError, RuntimeError, NotImplementedError,
                 pickle.UnpicklingError, EOFError, RecursionError, OverflowError)
 """What diffusers and transformers raise for a missing file, a bad config value, a shape mismatch, weights
@@ -165,10 +166,17 @@ def _load(folder: Path, name: str, pickled: tuple[str, ...], *, device: torch.de
     positions = text_encoder.config.max_position_embeddings
     length = tokenizer.model_max_length  # without tokenizer_config.json it is 10**30
     if not (isinstance(length, int) and 1 <= length <= positions):
-        raise ModelError(f"{name} has an unreadable tokenizer/ (it pads prompts to {length:.3g} "
+        length = length if isinstance(length, (int, float)) else repr(length)[:20]
+        raise ModelError(f"{name} has an unreadable tokenizer/ (it pads prompts to {length} "
                          f"tokens, the text encoder reads at most {positions}: is tokenizer_config.json missing?); "
                          f"replace it with a complete copy, or pass --model DIR pointing at {FOLDER_HINT}, or a hub "
                          f"id such as {DEFAULT_MODEL}.")
+    abar = getattr(scheduler, "alphas_cumprod", None)
+    if not (isinstance(abar, torch.Tensor) and abar.dim() == 1 and abar.numel() >= 2 and bool(
+            torch.isfinite(abar).all()) and bool(((abar > 0) & (abar <= 1)).all())):
+        raise ModelError(f"{name} has an unreadable scheduler/ (its noise table is not {_ABAR_SHAPE}); replace it "
+                         f"with a complete copy, or pass --model DIR pointing at {FOLDER_HINT}, or a hub id such "
+                         f"as {DEFAULT_MODEL}.")
     for subfolder, network in (("unet", unet), ("vae", vae), ("text_encoder", text_encoder)):
         if any(parameter.is_meta for parameter in network.parameters()):  # weights that lack what the config needs
             raise ModelError(f"{name} has an unreadable {subfolder}/ (its weights lack parameters its config asks "
