@@ -247,7 +247,7 @@ def report_mutant(rng: random.Random, folder: Path, canary: Path, seed: Seeds) -
 
 def manifest_text(model: Path) -> str:
     return (f'[defaults]\nsteps = 1\nmodel = "{model}"\n\n[[fonts]]\npath = "{QUICKSAND}"\n[fonts.concepts]\n'
-            f'bear = "B,e"\n\n[[fonts]]\npath = "{SAMPLES}/Cantarell-*.otf"\ncandidates = 2\n[fonts.concepts]\n'
+            f'bear = "B,e"\n\n[[fonts]]\npath = "{SAMPLES}/Cantarell-*.otf"\nseed = 2\n[fonts.concepts]\n'
             'cat = ["c"]\n')
 
 
