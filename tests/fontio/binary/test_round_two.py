@@ -335,6 +335,19 @@ def test_text_with_the_fonts_own_salt_and_aalt_on_is_unchanged(tmp_path):
     assert shaping_changes(path, Path(report.output), texts=cmap_texts(path)[:800]) == []
 
 
+def test_a_designer_salt_of_ligatures_counts_as_the_fonts_own(tmp_path):
+    # Found by the Debian corpus: EB Garamond 12 Italic's salt is one ligature substitution that leaves A
+    # alone; A with salt on (and A + combining overline) gave A.bear until such a salt counted as the font's.
+    path = system_font("/usr/share/fonts/opentype/ebgaramond/EBGaramond12-Italic.otf")
+    report = _add(path, tmp_path / "EBGaramondBear.otf", "A")
+    assert report.salt_index == {"A": 2}
+    out = _hb_font(Path(report.output))
+    assert [g[0] for g in _shaped(out, "A\u0305", {"salt": 1})] == [g[0] for g in _shaped(_hb_font(path), "A\u0305",
+                                                                                            {"salt": 1})]
+    assert [g[0] for g in _shaped(out, "A", {"salt": 2})] == ["A.bear"]
+    assert shaping_changes(path, Path(report.output), texts=["A\u0305", "A\u0301B", "fi", "Th"]) == []
+
+
 def test_alternate_reached_only_in_some_languages_is_named_with_them(quicksand, tmp_path):
     # Quicksand's outlines with a calt that, in the default language only, turns B into D before any
     # stylistic set: without a language tag nothing reaches B.bear, with Turkish it is there.

@@ -386,10 +386,16 @@ def _langsys_without(gsub: ot.GSUB, tag: str) -> list[ot.LangSys]:
 
 
 def _has_designer_salt(gsub: ot.GSUB, ours: set[str]) -> bool:
-    """Whether a ``salt`` lookup of the font puts a glyph no wai-font run added (not in ``ours``) in some place."""
+    """Whether a ``salt`` lookup of the font puts a glyph no wai-font run added (not in ``ours``) in some place.
+
+    wai-font writes single and alternate substitutions only, so a salt of any other kind (EB Garamond's
+    is a ligature substitution) is the designer's.
+    """
     for record in features_with_tag(gsub, "salt"):
         for index in record.Feature.LookupListIndex:
             for lookup_type, subtable in lookup_subtables(gsub.LookupList.Lookup[index]):
+                if lookup_type not in (_SINGLE_SUBST, _ALTERNATE_SUBST):
+                    return True
                 if lookup_type == _SINGLE_SUBST and any(glyph not in ours for glyph in subtable.mapping.values()):
                     return True
                 if lookup_type == _ALTERNATE_SUBST and any(
