@@ -142,7 +142,7 @@ class OutputPaths:
 
 @dataclass(frozen=True)
 class BuildPlan:
-    """What :func:`check_build` found: the build can run, and will be able to write its outputs."""
+    """What :func:`~wai_font.pipeline.plan.plan_build` found: the build can run, and will be able to write its outputs."""
 
     font: FontSource
     names: tuple[str, ...]
