@@ -21,7 +21,7 @@ from pathlib import Path
 from ufo2ft.featureWriters import BaseFeatureWriter
 
 from wai_font.fontio.policy import ALTERNATE_GLYPH_LIB_KEY, STYLISTIC_SETS
-from wai_font.fontio.ufo.features import alternate_feature_blocks, feature_file_tags
+from wai_font.fontio.ufo.features import alternate_feature_blocks, designer_salt, feature_file_tags
 from wai_font.fontio.ufo.records import wai_records
 
 # The feature files this writer already added to: one compile's features are written once.
@@ -33,7 +33,7 @@ class AlternatesFeatureWriter(BaseFeatureWriter):
 
     tableTag = "GSUB"
     features = frozenset(["salt", "aalt", *STYLISTIC_SETS])
-    # Added after the designer's features whatever they define: their own salt stays, ours joins it.
+    # Added after the designer's features whatever they define: their own salt values stay, ours follow them.
     mode = "append"
     _SUPPORTED_MODES = frozenset(["append"])
 
@@ -56,7 +56,8 @@ class AlternatesFeatureWriter(BaseFeatureWriter):
                    for r in records if r["base"] in glyphs]
         if not records:
             return False
-        blocks = alternate_feature_blocks(records, feature_file_tags(self.context.feaFile), path.name)
+        blocks = alternate_feature_blocks(records, feature_file_tags(self.context.feaFile), path.name,
+                                          designer_salt(self.context.feaFile))
         self._insert(feaFile=self.context.feaFile, features=blocks)
         _WRITTEN.add(self.context.feaFile)
         return True

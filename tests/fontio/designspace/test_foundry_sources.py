@@ -208,9 +208,11 @@ def test_per_master_features_compile_with_fontmake_with_the_alternate_at_every_m
     font = _fontmake(output, repository / "vf")
     for weight in (200, 400, 900):
         assert _extents(font, "B", {"ss08": True}, weight)[0] == "B.bear"
-        assert _extents(font, "B", {"salt": 1}, weight)[0] == "B.bear"
-        # The designer's own features as before: zero, and the mark attachment of every master.
-        for text, features in (("0", {"zero": True}), ("A\u0301", {})):
+        # The project's own salt (zero -> zero.0) keeps salt=1, where B stays B; ours is salt=2.
+        assert _extents(font, "B", {"salt": 2}, weight)[0] == "B.bear"
+        assert _extents(font, "B", {"salt": 1}, weight)[0] == "B"
+        # The designer's own features as before: zero, salt, and the mark attachment of every master.
+        for text, features in (("0", {"zero": True}), ("0", {"salt": True}), ("A\u0301", {})):
             assert _extents(font, text, features, weight) == _extents(original, text, features, weight)
     # The sparse Regular master compiled on its own features, without a GSUB, as in the input.
     assert "org.waifont.alternates" not in ufoLib2.Font.open(repository / "build" / "SCPBear-Upright.ufo").lib

@@ -11,6 +11,15 @@ are what the feature file would say::
     feature salt { sub B from [B.bear B.cat]; } salt;      # one block: one alternate list per base
     feature aalt { feature salt; } aalt;                    # only when the designer has an aalt
 
+**The designer's own salt stays as it was** (:func:`designer_salt`), as in a binary font
+(:mod:`wai_font.fontio.binary.features`). The designer's lookups come first, so where the designer's
+salt gives B two alternates, ``salt=1`` and ``2`` still give them, and our list is padded with B itself
+(``sub B from [B B B.bear];``): ``salt=3`` gives the bear, since the designer's lookup leaves B alone at
+a value it has no alternate for. Where the designer's salt leaves B alone, the list is ``[B B.bear]``,
+so text with salt on shapes as before and the bear is ``salt=2``. A designer's single substitution of B
+in salt replaces it at every value: no salt value reaches ours then (the stylistic set still does), and
+the write says so.
+
 A record's ``forms`` (forms a designspace rule swaps in for the base at some locations, as Roboto Flex's
 ``dollar.rvrn`` at heavy weights: the rule runs before any stylistic set) are mapped to the alternate
 too, in the set and in salt, so the alternate is reached wherever the rule applies.
@@ -23,6 +32,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Collection, Mapping, Sequence
+from dataclasses import dataclass, field
 
 from fontTools.feaLib import ast
 
@@ -64,13 +74,93 @@ class _SetName(ast.FeatureNameStatement):
         return f"name {fea_string(self.string)};"
 
 
+@dataclass(frozen=True)
+class DesignerSalt:
+    """What the designer's own ``salt`` does to the glyphs it covers: what our salt values depend on."""
+
+    present: bool = False
+    """Whether the feature file has a salt feature at all (of any rule kind, in any language)."""
+    values: Mapping[str, int] = field(default_factory=dict)
+    """Glyph -> how many salt values the designer's plain alternate substitutions give it."""
+    fixed: frozenset[str] = frozenset()
+    """Glyphs a designer's plain single substitution in salt replaces at every value."""
+
+
+def designer_salt(feature_file: ast.FeatureFile) -> DesignerSalt:
+    """The designer's salt in a parsed feature file (includes followed), with the lookups it references.
+
+    Only substitutions without context decide a glyph's values: a contextual or ligature rule replaces a
+    base in some text only, and counts just for ``present``.
+    """
+    lookups = {s.name: s for s in _walk(feature_file.statements) if isinstance(s, ast.LookupBlock)}
+    salts = [s for s in feature_file.statements if isinstance(s, ast.FeatureBlock) and s.name == "salt"]
+    values: dict[str, int] = {}
+    fixed: set[str] = set()
+    seen: set[str] = set()
+    pending = [statement for block in salts for statement in block.statements]
+    while pending:
+        statement = pending.pop()
+        if isinstance(statement, ast.LookupReferenceStatement) and statement.lookup.name not in seen:
+            seen.add(statement.lookup.name)
+            pending += lookups.get(statement.lookup.name, statement.lookup).statements
+        elif isinstance(statement, ast.Block):
+            pending += statement.statements
+        elif isinstance(statement, ast.AlternateSubstStatement) and not (statement.prefix or statement.suffix):
+            count = len(statement.replacement.glyphSet())
+            for glyph in _glyphs(statement.glyph):
+                values[glyph] = max(values.get(glyph, 0), count)
+        elif (isinstance(statement, ast.SingleSubstStatement)
+              and not (statement.prefix or statement.suffix or statement.forceChain)):
+            for glyphs in statement.glyphs:
+                fixed.update(_glyphs(glyphs))
+    return DesignerSalt(present=bool(salts), values=values, fixed=frozenset(fixed))
+
+
+def salt_values(records: Sequence[Mapping[str, str]], designer: DesignerSalt) -> dict[str, int | None]:
+    """Alternate name -> the value of ``salt`` that shapes its base to it (None: none does).
+
+    Shape:
+        the records' alternates in salt order per base, after the designer's values for that base.
+    """
+    values: dict[str, int | None] = {}
+    for base, names in salt_lists(records).items():
+        offset = _salt_offset(base, designer)
+        for position, name in enumerate(names, start=1):
+            values[name] = None if base in designer.fixed else offset + position
+    return values
+
+
+def _salt_offset(glyph: str, designer: DesignerSalt) -> int:
+    """How many salt values come before ours for ``glyph``: the designer's, or 1 (the glyph itself) where
+    the designer's salt leaves it alone, so text with salt on shapes as before."""
+    return designer.values.get(glyph) or (1 if designer.present else 0)
+
+
+def _glyphs(expression: object) -> tuple[str, ...]:
+    """The glyph names of a feaLib glyph expression (a name, a class, a class name)."""
+    glyph_set = getattr(expression, "glyphSet", None)
+    return tuple(glyph_set()) if glyph_set else ()
+
+
+def _walk(statements: Sequence[ast.Statement]) -> list[ast.Statement]:
+    """Every statement, those inside blocks too."""
+    found: list[ast.Statement] = []
+    pending = list(statements)
+    while pending:
+        statement = pending.pop()
+        found.append(statement)
+        if isinstance(statement, ast.Block):
+            pending += statement.statements
+    return found
+
+
 def record_tags(records: Sequence[Mapping[str, str]]) -> set[str]:
     """The stylistic sets the records use (an empty ``feature``: reached by salt only)."""
     return {record["feature"] for record in records if record["feature"]}
 
 
 def alternate_feature_blocks(records: Sequence[Mapping[str, str]], existing: Collection[str],
-                             source: str) -> list[ast.FeatureBlock]:
+                             source: str, designer: DesignerSalt = DesignerSalt()) -> list[ast.FeatureBlock]:
     """The ssNN, salt and (where the font has one) aalt blocks for ``records``, as feaLib statements.
 
     Args:
@@ -78,6 +168,7 @@ def alternate_feature_blocks(records: Sequence[Mapping[str, str]], existing: Col
             only those whose glyphs the font being compiled has.
         existing: the feature tags the designer's feature file defines.
         source: names the UFO in an error.
+        designer: the designer's own salt (:func:`designer_salt`); our lists come after its values.
 
     Raises:
         InputFontError: a record's stylistic set is also one the designer's features define (added to
@@ -114,9 +205,11 @@ def alternate_feature_blocks(records: Sequence[Mapping[str, str]], existing: Col
         for record in records:
             for form in _forms(record, records):
                 lists.setdefault(form, []).append(record["name"])
-        salt.statements += [ast.AlternateSubstStatement([], ast.GlyphName(base), [], ast.GlyphClass(list(alts)))
-                            for base, alts in lists.items()]
-        blocks.append(salt)
+        salt.statements += [
+            ast.AlternateSubstStatement([], ast.GlyphName(base), [], ast.GlyphClass([base] * _salt_offset(base, designer) + alts))
+            for base, alts in lists.items() if base not in designer.fixed]
+        if salt.statements:
+            blocks.append(salt)
         if aalt_takes_alternates(existing):
             aalt = ast.FeatureBlock("aalt")
             aalt.statements.append(ast.FeatureReferenceStatement("salt"))

@@ -5,7 +5,7 @@ A UFO's features are those its features.fea defines (includes inlined,
 ``salt`` once it has alternates, ``kern`` when it has kerning and ``mark`` when its anchors pair up
 (``top`` and ``_top``), which ufo2ft's writers turn into features. The alternates are the record's
 (:func:`wai_font.fontio.ufo.records.wai_records`) whose glyphs the UFO still has, with the salt index
-the record's order gives them (:func:`wai_font.fontio.policy.salt_index`).
+the record's order gives them after the designer's own salt values (:func:`wai_font.fontio.ufo.features.salt_values`).
 """
 
 from __future__ import annotations
@@ -15,9 +15,9 @@ from pathlib import Path
 import ufoLib2
 
 from wai_font.fontio.inspect import group_concepts
-from wai_font.fontio.policy import free_sets, salt_index
+from wai_font.fontio.policy import free_sets
 from wai_font.fontio.types import FontInfo, FontSource, WaiAlternate
-from wai_font.fontio.ufo.features import feature_file_tags, record_tags
+from wai_font.fontio.ufo.features import designer_salt, feature_file_tags, record_tags, salt_values
 from wai_font.fontio.ufo.includes import read_features
 from wai_font.fontio.ufo.records import wai_records
 
@@ -31,13 +31,14 @@ def inspect_ufo(font: FontSource) -> FontInfo:
         tags.add("kern")
     if _has_mark_anchors(ufo):
         tags.add("mark")
+    values = salt_values(records, designer_salt(features.tree))
     found = tuple(
         WaiAlternate(
             base=r["base"],
             name=r["name"],
             concept=r["concept"],
             feature_tag=r["feature"] or None,
-            salt_index=salt_index(records, r["base"], r["name"]),
+            salt_index=values[r["name"]],
             version=r.get("version"),
         )
         for r in records

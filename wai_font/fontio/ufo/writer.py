@@ -65,15 +65,18 @@ from wai_font.fontio.naming import (
     rename_name_records,
 )
 from wai_font.fontio.output import atomic_write_bytes, atomic_write_dir, check_output_kind, check_output_path
-from wai_font.fontio.policy import FEATURE_WRITERS_KEY, declared_feature_writers, first_free_set, salt_index
+from wai_font.fontio.policy import FEATURE_WRITERS_KEY, declared_feature_writers, first_free_set
 from wai_font.fontio.segments import is_line, orient_contours, storable
 from wai_font.fontio.types import FontSource, OutputKind, WriteReport
 from wai_font.fontio.ufo.compile import compile_ufo
 from wai_font.fontio.ufo.features import (
+    DesignerSalt,
     alternate_feature_blocks,
+    designer_salt,
     feature_file_tags,
     record_tags,
     renamed_variations_prefix,
+    salt_values,
 )
 from wai_font.fontio.ufo.includes import (
     UfoFeatures,
@@ -215,14 +218,19 @@ def ufo_with_alternates(
     elif move_includes is not None:
         ufo.features.text = relocate_includes(features, move_includes.base, move_includes.folder, move_includes.copies,
                                               rewrite)
-    _check_generated_features(records, features, ufo.keys(), path)
+    designer = designer_salt(features.tree)
+    _check_generated_features(records, features, designer, ufo.keys(), path)
     if new_family is not None:
         _rename_family(ufo.info, font.family, new_family)
+    values = salt_values(records, designer)
+    warnings += [f"The designer's salt of {path.name} replaces {base} at every value, so no salt value gives "
+                 f"{name}; {('it is reached by ' + tag) if tag else 'nothing reaches it'}."
+                 for base, name in names.items() if values[name] is None]
     report = WriteReport(
         output=str(output),
         feature_tag=tag,
         alternates=dict(names),
-        salt_index={base: salt_index(records, base, name) for base, name in names.items()},
+        salt_index={base: values[name] for base, name in names.items() if values[name] is not None},
         warnings=tuple(warnings),
     )
     return ufo, report
@@ -270,10 +278,10 @@ def save_ufo(ufo: ufoLib2.Font, output: Path) -> None:
     atomic_write_dir(output, save)
 
 
-def _check_generated_features(records: Sequence[Mapping[str, str]], features: UfoFeatures, glyph_names: Iterable[str],
-                              path: Path) -> None:
+def _check_generated_features(records: Sequence[Mapping[str, str]], features: UfoFeatures, designer: DesignerSalt,
+                              glyph_names: Iterable[str], path: Path) -> None:
     """The features the writer will add parse after the designer's: the source's did, so a failure is wai-font's."""
-    blocks = alternate_feature_blocks(records, feature_file_tags(features.tree), path.name)
+    blocks = alternate_feature_blocks(records, feature_file_tags(features.tree), path.name, designer)
     text = features.inlined + "\n" + "\n".join(block.asFea() for block in blocks)
     try:
         Parser(io.StringIO(text), glyphNames=list(glyph_names), followIncludes=False).parse()
