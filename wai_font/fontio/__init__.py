@@ -9,19 +9,21 @@ renamed (:func:`write_alternates`; ``--morph-axis`` fonts checked by :func:`chec
 masters made by :func:`with_morph`); and describe a font, including alternates earlier runs added
 (:func:`inspect_font`). The output's extension says what is written (:func:`check_output_kind`): a
 binary font keeps its outlines (.ttf or .otf, or .woff/.woff2 of it); a UFO gives a .ufo or a .ttf/.otf
-compiled from it; a designspace gives a .designspace with its master UFOs.
+compiled from it; a designspace gives a .designspace with its master UFOs; a Glyphs source (.glyphs, Glyphs 2
+or 3, or .glyphspackage) gives a Glyphs source of the same form.
 
 The package is a core that knows no format, and one subpackage per format: :mod:`.binary`,
-:mod:`.ufo`, :mod:`.designspace`. Each registers a :class:`~wai_font.fontio.registry.FormatHandler`
+:mod:`.ufo`, :mod:`.designspace`, :mod:`.glyphsapp`. Each registers a :class:`~wai_font.fontio.registry.FormatHandler`
 when imported, which importing this package does; the functions here ask the registry which format's
 code to run. Core modules never import a format; a format imports the core and the formats below it
-(designspace -> ufo -> binary).
+(glyphsapp -> designspace -> ufo -> binary).
 """
 
 # Importing a format registers it; in this order, which is the order messages list their extensions.
 from wai_font.fontio import binary  # noqa: F401
 from wai_font.fontio import ufo  # noqa: F401
 from wai_font.fontio import designspace  # noqa: F401
+from wai_font.fontio import glyphsapp  # noqa: F401
 from wai_font.fontio.glyphs import read_glyph, read_glyph_masters, resolve_glyph
 from wai_font.fontio.inspect import inspect_font
 from wai_font.fontio.location import normalize_location, parse_location

@@ -186,12 +186,13 @@ def default_output_path(font: FontSource, concept: str, family_name: str | None 
 
     ``QuicksandBear-Regular.ttf`` for a static font; variable fonts follow the Google Fonts
     convention ``InterBear[wght].ttf``, so tools that read the style from the file name see a VF; a
-    designspace gives ``InterBear.designspace`` (its UFOs are named after it).
+    designspace gives ``InterBear.designspace`` (its UFOs are named after it), a Glyphs source
+    ``InterBear.glyphs`` (or ``.glyphspackage``).
     """
     family = family_name or family_with_concept(font.family, concept)
     stem = postscript_family(family, font.family)
-    if font.format == "designspace":
-        return font.path.with_name(f"{stem}.designspace")
+    if font.format in ("designspace", "glyphs", "glyphspackage"):
+        return font.path.with_name(f"{stem}{font.path.suffix}")
     extension = {"ttf": ".ttf", "otf": ".otf", "ufo": ".ufo"}[font.format]
     if font.is_variable and font.ttfont is not None and "fvar" in font.ttfont:
         axes = ",".join(axis.axisTag for axis in font.ttfont["fvar"].axes)

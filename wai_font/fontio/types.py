@@ -30,12 +30,14 @@ if TYPE_CHECKING:
     import ufoLib2
     from fontTools.ttLib import TTFont
 
-FontFormat = Literal["ttf", "otf", "ufo", "designspace"]
+FontFormat = Literal["ttf", "otf", "ufo", "designspace", "glyphs", "glyphspackage"]
 """``ttf``: glyf outlines; ``otf``: CFF or CFF2 outlines; ``ufo``: a UFO source directory; ``designspace``: a
-``.designspace`` document with its UFO masters."""
+``.designspace`` document with its UFO masters; ``glyphs``: a ``.glyphs`` file (Glyphs 2 or 3 format);
+``glyphspackage``: a Glyphs 3 ``.glyphspackage`` folder."""
 
-OutputKind = Literal["ttf", "otf", "ufo", "woff", "woff2", "designspace"]
-"""What a writer produces: a binary font, a UFO directory, a WOFF/WOFF2 web font, or a designspace with its UFOs."""
+OutputKind = Literal["ttf", "otf", "ufo", "woff", "woff2", "designspace", "glyphs", "glyphspackage"]
+"""What a writer produces: a binary font, a UFO directory, a WOFF/WOFF2 web font, a designspace with its UFOs, or a
+Glyphs source of the input's form."""
 
 Axis = tuple[str, float, float, float]
 """An axis as ``(tag, minimum, default, maximum)`` in user coordinates."""

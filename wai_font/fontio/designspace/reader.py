@@ -72,7 +72,7 @@ def read_document(path: Path) -> DesignSpaceDocument:
         reader_log.setLevel(level)
 
 
-def _location(document: DesignSpaceDocument, source) -> AxisLocation:
+def source_location(document: DesignSpaceDocument, source) -> AxisLocation:
     """A source's normalised location as gvar and CFF2 regions store it (F2Dot14), zeros left out."""
     tags = {axis.name: axis.tag for axis in document.axes}
     normalised = document.normalizeLocation(source.getFullDesignLocation(document))
@@ -80,13 +80,13 @@ def _location(document: DesignSpaceDocument, source) -> AxisLocation:
     return tuple(sorted((tag, value) for tag, value in values if value != 0.0))
 
 
-def _user_location(document: DesignSpaceDocument, source) -> tuple[tuple[str, float], ...]:
+def source_user_location(document: DesignSpaceDocument, source) -> tuple[tuple[str, float], ...]:
     """A source's user location, every axis by tag in document order (the axes' ``map`` undone)."""
     user = document.map_backward(source.getFullDesignLocation(document))
     return tuple((axis.tag, float(user[axis.name])) for axis in document.axes)
 
 
-def _avar_maps(document: DesignSpaceDocument) -> dict[str, dict[float, float]]:
+def avar_maps(document: DesignSpaceDocument) -> dict[str, dict[float, float]]:
     """Each mapped axis's ``map`` as normalised user -> normalised design coordinates, as varLib writes avar."""
     maps = {}
     for axis in document.axes:
@@ -136,7 +136,7 @@ def open_designspace(path: Path, include_root: Path | None = None) -> FontSource
         designspace=DesignspaceMasters(
             tuple(masters),
             tuple((axis.tag, float(axis.minimum), float(axis.default), float(axis.maximum)) for axis in document.axes),
-            _avar_maps(document),
+            avar_maps(document),
         ),
     )
 
@@ -334,8 +334,8 @@ def _opened_masters(path: Path, document: DesignSpaceDocument, default: SourceDe
                 f"{path}: source {label!r} names the layer {source.layerName!r}, which {shown} does not have; "
                 "fix the layer name."
             )
-        masters.append(DesignspaceMaster(label, _location(document, source), font, source.layerName,
-                                         _user_location(document, source)))
+        masters.append(DesignspaceMaster(label, source_location(document, source), font, source.layerName,
+                                         source_user_location(document, source)))
     return masters
 
 
