@@ -97,7 +97,7 @@ AlternateOutline = Sequence[np.ndarray] | VaryingOutline
 def refuse_output(font: FontSource, output: Path, extensions: str) -> str | None:
     """The sentence for any other output: a Glyphs source is written as one of its own form."""
     return (f"Output {output}: a Glyphs source is written as a new Glyphs source of the same form; name the output "
-            f"{extensions} (fontmake -g builds the fonts from it).")
+            f"{Path(font.path).suffix.lower()} (fontmake -g builds the fonts from it).")
 
 
 @dataclass(frozen=True)
@@ -136,10 +136,10 @@ def _serialized(value: object, version: int) -> str:
 
     stream = io.StringIO()
     writer = Writer(stream, format_version=version)
-    if isinstance(value, (str, int, float)):
-        writer.writeValue(value)
-    else:
+    if isinstance(value, dict) or hasattr(value, "_serialize_to_plist"):
         writer.writeDict(value)
+    else:
+        writer.writeValue(value)
     # glyphsLib writes an empty background for a layer made in code; Glyphs writes none.
     return stream.getvalue().replace("background = {\n};\n", "")
 
@@ -427,33 +427,67 @@ def _record_edits(path: Path, root: Node, version: int,
     return [(user_data.end - 1, user_data.end - 1, _entry(RECORD_KEY, value, version))]
 
 
+FAMILY_PARAMETERS = frozenset({
+    "familyName", "familyNames", "preferredFamilyName", "preferredFamilyNames", "styleMapFamilyName",
+    "styleMapFamilyNames", "compatibleFullName", "compatibleFullNames", "variableFontFamilyName",
+    "Variable Font Family Name", "Variable Font Familyname",
+})
+"""Custom parameters and properties (Glyphs 2 and 3 names) whose values are family names."""
+POSTSCRIPT_PARAMETERS = frozenset({
+    "postscriptFontName", "postscriptFullName", "postscriptFullNames", "variableFileName", "fileName",
+    "Variable Font File Name", "variationsPostScriptNamePrefix",
+})
+"""Custom parameters and properties whose values start with the PostScript family (file names, PostScript names)."""
+
+
 def _family_edits(root: Node, version: int, old_family: str, new_family: str) -> list[tuple[int, int, str]]:
-    """The family renamed: ``familyName`` itself, and in the instances', the font's ``properties`` and custom
-    parameters every string holding the family (``Familjen Grotesk``) or its PostScript form (``FamiljenGrotesk``)."""
+    """The family renamed: ``familyName`` itself, and in the font's and the instances' custom parameters and
+    properties, a family name (:data:`FAMILY_PARAMETERS`: ``Sudo UI`` -> ``Sudo UI Bear``, as each language's
+    family gains the concept in a binary font) or the PostScript family in a file or PostScript name
+    (:data:`POSTSCRIPT_PARAMETERS`: ``SudoVariable`` -> ``SudoBearVariable``); any other parameter (a
+    file path, a glyph list) stays as it is."""
     old_ps = postscript_part(old_family).replace("-", "")
     new_ps = postscript_family(new_family, old_family)
+    gained = new_family[len(old_family):] if old_family and new_family.startswith(old_family) else None
     edits = []
     family = root.get("familyName")
     if family is not None and family.kind == "string":
         edits.append((family.start, family.end, _serialized(new_family, version)))
 
-    def visit(node: Node) -> None:
-        if node.kind == "string":
-            value = node.value
-            renamed = value.replace(old_family, new_family) if old_family and old_family in value else value
-            if renamed == value and old_ps and old_ps in value:
-                renamed = value.replace(old_ps, new_ps)
-            if renamed != value:
-                edits.append((node.start, node.end, _serialized(renamed, version)))
-        for _, member, _ in node.entries:
-            visit(member)
-        for member in node.items:
-            visit(member)
+    def renamed(value: str, postscript: bool) -> str:
+        if postscript:
+            return value.replace(old_ps, new_ps, 1) if old_ps and value.startswith(old_ps) else value
+        if old_family and value.startswith(old_family):
+            return value + gained if gained is not None else new_family + value[len(old_family):]
+        return value
 
-    for key in ("instances", "properties", "customParameters"):
-        node = root.get(key)
-        if node is not None:
-            visit(node)
+    def rename(node: Node, postscript: bool) -> None:
+        if node.kind == "string":
+            value = renamed(node.value, postscript)
+            if value != node.value:
+                edits.append((node.start, node.end, _serialized(value, version)))
+        for key, member, _ in node.entries:
+            if member.kind != "string" or key == "value":
+                rename(member, postscript)
+        for member in node.items:
+            rename(member, postscript)
+
+    def parameters(node: Node | None) -> None:
+        for item in node.items if node is not None and node.kind == "list" else []:
+            label = item.get("name") or item.get("key")
+            if label is None or label.value not in FAMILY_PARAMETERS | POSTSCRIPT_PARAMETERS:
+                continue
+            for key in ("value", "values"):
+                if item.get(key) is not None:
+                    rename(item.get(key), label.value in POSTSCRIPT_PARAMETERS)
+
+    for key in ("customParameters", "properties"):
+        parameters(root.get(key))
+    instances = root.get("instances")
+    for instance in instances.items if instances is not None and instances.kind == "list" else []:
+        if instance.kind == "dict":
+            for key in ("customParameters", "properties"):
+                parameters(instance.get(key))
     return edits
 
 
