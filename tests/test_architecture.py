@@ -32,7 +32,7 @@ LAYERS = (
 )
 """Top to bottom: a module imports from its own layer or the layers below it, never from one above."""
 
-FORMATS = ("wai_font.fontio.binary", "wai_font.fontio.ufo", "wai_font.fontio.designspace")
+FORMATS = ("wai_font.fontio.binary", "wai_font.fontio.ufo", "wai_font.fontio.designspace", "wai_font.fontio.glyphsapp")
 """fontio's formats, bottom to top: a format may use the core and the formats before it."""
 
 COMPILE_HALF = ("wai_font_cli.add", "wai_font_cli.inspect", "wai_font.ufo2ft", "wai_font.fontforge_plugin",

@@ -153,7 +153,7 @@ def cut_package(git_dir: Path, spec: dict, folder: Path) -> None:
                               f"{spec['file']}/glyphs/"], check=True, capture_output=True, text=True).stdout.split()
     for path in listing:
         text = _git(git_dir, spec["commit"], path)
-        name = re.search(r"^glyphname = (.+);$", text, flags=re.M).group(1).strip('"')
+        name = re.search(r"^glyphname = (.+);$", text, flags=re.MULTILINE).group(1).strip('"')
         if name in keep:
             (package / "glyphs" / Path(path).name).write_text(text, encoding="utf-8")
 

@@ -134,7 +134,7 @@ def _fontmake(source: Path, folder: Path, output: str = "variable") -> Path:
     done = subprocess.run([sys.executable, "-m", "fontmake", "-g", str(source), "-o", output, "--output-dir", str(out)],
                           capture_output=True, text=True, check=False, cwd=folder)
     assert done.returncode == 0, done.stderr[-2000:]
-    return sorted(out.glob("*.ttf"), key=lambda p: ("Italic" in p.name, p.name))[0]
+    return min(out.glob("*.ttf"), key=lambda p: ("Italic" in p.name, p.name))
 
 
 def test_fontmake_reaches_both_concepts_at_every_master_and_keeps_kerning(familjen_written: Path) -> None:
