@@ -166,7 +166,8 @@ def write_concepts(source: FontSource, writes: Sequence[ConceptWrite], output: P
     with tempfile.TemporaryDirectory(prefix="wai-font-concepts.") as scratch:
         for number, write in enumerate(writes):
             last = number == len(writes) - 1
-            suffix = {"ufo": ".ufo", "ttf": ".ttf", "otf": ".otf", "designspace": ".designspace"}[source.format]
+            suffix = ({"ufo": ".ufo", "ttf": ".ttf", "otf": ".otf", "designspace": ".designspace"}.get(source.format)
+                      or Path(source.path).suffix.lower())  # a Glyphs source: .glyphs or .glyphspackage
             target = output if last else Path(scratch) / f"concept{number}{suffix}"
             config = write.config
             reports.append(write_alternates(source, config.concept, write.outlines, target,

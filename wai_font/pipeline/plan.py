@@ -46,7 +46,7 @@ def plan_build(config: BuildConfig) -> BuildPlan:
     location, masters = (), None
     if config.morph_axis:
         check_morphable(font)
-    if config.candidates > 1 and font.format in ("ufo", "designspace"):
+    if config.candidates > 1 and font.format in ("ufo", "designspace", "glyphs", "glyphspackage"):
         raise ConfigError(f"{{field:candidates}} {config.candidates}: further candidates are written into binary fonts "
                           f"only, and {font.path.name} is a {font.format} source; build from a .ttf/.otf or leave it out",
                           path=font.path, option="candidates")

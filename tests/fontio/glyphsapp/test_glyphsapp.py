@@ -228,3 +228,13 @@ def test_other_output_forms_are_refused(tmp_path: Path) -> None:
     svg = write_outline_svg(FAMILJEN, "B", tmp_path / "B.svg")
     result = run("add", FAMILJEN, "--glyph", "B", "--concept", "bear", "--outline", svg, "-o", tmp_path / "x.ufo")
     assert result.exit_code != 0 and "name the output .glyphs" in result.output
+
+
+def test_build_with_the_tiny_model_writes_a_glyphs_source_and_its_proof(tiny_model_dir: Path, tmp_path: Path) -> None:
+    out = tmp_path / "FamiljenGroteskBear.glyphs"
+    result = run("build", FAMILJEN, "--concept", "bear", "--glyphs", "B", "--steps", "1", "--model", tiny_model_dir,
+                 "-o", out, "--quiet")
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "FamiljenGroteskBear.proof.png").is_file()
+    info = inspect_font(open_font(out))
+    assert [(a.name, a.feature_tag, a.salt_index) for a in info.alternates] == [("B.bear", "ss01", 1)]
