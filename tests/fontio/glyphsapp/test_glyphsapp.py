@@ -238,3 +238,25 @@ def test_build_with_the_tiny_model_writes_a_glyphs_source_and_its_proof(tiny_mod
     assert (tmp_path / "FamiljenGroteskBear.proof.png").is_file()
     info = inspect_font(open_font(out))
     assert [(a.name, a.feature_tag, a.salt_index) for a in info.alternates] == [("B.bear", "ss01", 1)]
+
+
+def test_glyph_level_kerning_pairs_of_the_base_are_copied_for_the_alternate(tmp_path: Path) -> None:
+    # Sudo's Regular Italic master kerns A and V glyph to glyph (V's own group kerning aside).
+    result = _add(SUDO, tmp_path / "SudoBear.glyphspackage", "V", "bear", svg_folder=tmp_path)
+    assert result.exit_code == 0, result.output
+    before = glyphsLib.GSFont(str(SUDO)).kerning
+    after = glyphsLib.GSFont(str(tmp_path / "SudoBear.glyphspackage")).kerning
+    for master, pairs in before.items():
+        if "V" in pairs:
+            assert dict(after[master]["V.bear"]) == dict(pairs["V"])
+        for left, rights in pairs.items():
+            if "V" in rights:
+                assert after[master][left]["V.bear"] == rights["V"]
+    italic = after["BA106321-29DE-4FD0-898D-B7B08A4D4215"]
+    assert italic["V.bear"]["A"] == -32 and italic["A"]["V.bear"] == -32
+
+
+def test_a_base_with_bracket_layers_warns_that_the_alternate_is_not_reached_there(tmp_path: Path) -> None:
+    result = _add(FAMILJEN, tmp_path / "Dollar.glyphs", "dollar", "bear", svg_folder=tmp_path)
+    assert result.exit_code == 0, result.output
+    assert "bracket layers" in result.output

@@ -61,18 +61,37 @@ def _unquote(token: str) -> str:
     return _ESCAPE.sub(lambda match: _NAMED.get(match.group(1), match.group(1)), token[1:-1])
 
 
-def parse(text: str) -> Node:
+def parse(text: str, skip: frozenset[str] = frozenset()) -> Node:
     """The root value of ``text`` with every span.
+
+    ``skip``: dict keys whose values are only measured, not read (a glyph's ``layers``, the bulk of a
+    file, when only glyph names and spans are needed): their node has its kind and span, no members.
 
     Raises:
         PlistSyntaxError: an unbalanced bracket, a missing ``=``, text after the root, an unterminated string.
     """
+    if _TOKEN.sub("", text):
+        raise PlistSyntaxError("an unterminated string or stray character")
     tokens = [(match.group(), match.start()) for match in _TOKEN.finditer(text)
               if not match.group().isspace() and not match.group().startswith(("/*", "//"))]
-    covered = sum(len(match.group()) for match in _TOKEN.finditer(text))
-    if covered != len(text):
-        raise PlistSyntaxError("an unterminated string or stray character")
     position = 0
+
+    def skipped() -> Node:
+        nonlocal position
+        token, start = tokens[position]
+        if token not in "{(":
+            return value()
+        depth = 0
+        for index in range(position, len(tokens)):
+            mark = tokens[index][0]
+            if mark in ("{", "("):
+                depth += 1
+            elif mark in ("}", ")"):
+                depth -= 1
+                if depth == 0:
+                    position = index + 1
+                    return Node("dict" if token == "{" else "list", start, tokens[index][1] + 1)
+        raise fail("a bracket that is never closed")
 
     def fail(what: str) -> PlistSyntaxError:
         where = tokens[position][1] if position < len(tokens) else len(text)
@@ -95,8 +114,9 @@ def parse(text: str) -> Node:
                 if position >= len(tokens) or tokens[position][0] != "=":
                     raise fail("a key without '='")
                 position += 1
-                member = value()
-                node.entries.append((_unquote(key_token), member, key_start))
+                key = _unquote(key_token)
+                member = skipped() if key in skip and position < len(tokens) else value()
+                node.entries.append((key, member, key_start))
                 if position < len(tokens) and tokens[position][0] == ";":
                     position += 1
                 elif position < len(tokens) and tokens[position][0] != "}":

@@ -49,7 +49,7 @@ from wai_font.fontio.designspace.reader import (
     glyph_masters_having,
 )
 from wai_font.fontio.designspace.writer import compatible_points
-from wai_font.fontio.glyphsapp.plist import Node, PlistSyntaxError, parse
+from wai_font.fontio.glyphsapp.plist import Node, PlistSyntaxError, parse, quoted
 from wai_font.fontio.glyphsapp.reader import (
     PACKAGE_SUFFIX,
     GlyphsMasters,
@@ -122,7 +122,7 @@ def _read_texts(path: Path) -> _Texts:
 
 def _parsed(path: Path, text: str, what: str) -> Node:
     try:
-        root = parse(text)
+        root = parse(text, frozenset({"layers"}))  # glyph drawings: only their spans are needed
     except PlistSyntaxError as error:
         raise InputFontError(f"{path}: {what} is no property list wai-font can edit ({error}); save it again in Glyphs.") from error
     if root.kind != "dict":
@@ -262,6 +262,10 @@ def _glyph_text(font: FontSource, masters: GlyphsMasters, base: str, name: str, 
     gsfont = masters.source
     base_glyph = gsfont.glyphs[base]
     points = _outlines_at(font, masters, base, value, warnings)
+    if any(layer._is_bracket_layer() for layer in base_glyph.layers):
+        warnings.append(f"{base!r} in {Path(font.path).name} has bracket layers, which fontmake turns into another "
+                        f"glyph where they apply (a feature variation before any stylistic set), so {name!r} is not "
+                        "reached there; draw the alternate for those locations in Glyphs, or choose another glyph.")
     glyph = GSGlyph(name)
     for attribute in ("leftKerningGroup", "rightKerningGroup", "widthMetricsKey", "category", "subCategory"):
         if getattr(base_glyph, attribute, None):
@@ -350,11 +354,38 @@ def _edited_main(path: Path, text: str, masters: GlyphsMasters, gsfont, glyph_te
             if item is None:
                 raise InputFontError(f"{path}: the glyph {base!r} glyphsLib reads is not in the file's text; save it again in Glyphs.")
             edits.append((item.end, item.end, ",\n" + glyph_texts[base]))
+    edits += _kerning_edits(text, root, names)
     edits += _feature_edits(path, root, gsfont, version, tag, concept, names, records)
     edits += _record_edits(path, root, version, records)
     if new_family is not None:
         edits += _family_edits(root, version, old_family, new_family)
     return _apply(text, edits)
+
+
+def _entry_end(text: str, value: Node) -> int:
+    """Where the dict entry holding ``value`` ends: after its ``;`` and the line break Glyphs puts there."""
+    end = text.index(";", value.end) + 1
+    return end + 1 if text[end:end + 1] == "\n" else end
+
+
+def _kerning_edits(text: str, root: Node, names: Mapping[str, str]) -> list[tuple[int, int, str]]:
+    """Every glyph-level kerning pair naming a base, per master, copied for its alternate (the pair's own text),
+    as the UFO writer duplicates them: group kerning reaches the alternate through its kerning groups."""
+    edits = []
+    for key in ("kerning", "kerningLTR"):
+        kerning = root.get(key)
+        for _, per_master, _ in kerning.entries if kerning is not None and kerning.kind == "dict" else []:
+            if per_master.kind != "dict":
+                continue
+            for left, rights, _ in per_master.entries:
+                if left in names:
+                    where = _entry_end(text, rights)
+                    edits.append((where, where, f"{quoted(names[left])} = {text[rights.start:rights.end]};\n"))
+                for right, value, _ in rights.entries if rights.kind == "dict" else []:
+                    if right in names:
+                        where = _entry_end(text, value)
+                        edits.append((where, where, f"{quoted(names[right])} = {text[value.start:value.end]};\n"))
+    return edits
 
 
 def _apply(text: str, edits: Sequence[tuple[int, int, str]]) -> str:
@@ -365,7 +396,7 @@ def _apply(text: str, edits: Sequence[tuple[int, int, str]]) -> str:
     return result
 
 
-def _insertion_point(root: Node, key: str, text: str) -> int:
+def _insertion_point(root: Node, key: str) -> int:
     """Where a new top-level entry ``key`` goes: before the first entry whose key sorts after it (Glyphs'
     order), else before the closing brace."""
     for name, _, start in root.entries:
@@ -402,7 +433,8 @@ def _feature_edits(path: Path, root: Node, gsfont, version: int, tag: str | None
         return edits
     if features is None:
         entry = "features = (\n" + ",\n".join(new) + "\n);\n"
-        return edits + [(_insertion_point(root, "features", entry), _insertion_point(root, "features", entry), entry)]
+        where = _insertion_point(root, "features")
+        return edits + [(where, where, entry)]
     if features.kind != "list":
         raise InputFontError(f"{path}: its features are not a list; save it again in Glyphs.")
     if features.items:
@@ -417,7 +449,7 @@ def _record_edits(path: Path, root: Node, version: int,
     user_data = root.get("userData")
     if user_data is None:
         entry = "userData = {\n" + _entry(RECORD_KEY, value, version) + "};\n"
-        where = _insertion_point(root, "userData", entry)
+        where = _insertion_point(root, "userData")
         return [(where, where, entry)]
     if user_data.kind != "dict":
         raise InputFontError(f"{path}: its userData is not a dictionary; save it again in Glyphs.")
