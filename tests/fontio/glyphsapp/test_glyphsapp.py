@@ -260,3 +260,12 @@ def test_a_base_with_bracket_layers_warns_that_the_alternate_is_not_reached_ther
     result = _add(FAMILJEN, tmp_path / "Dollar.glyphs", "dollar", "bear", svg_folder=tmp_path)
     assert result.exit_code == 0, result.output
     assert "bracket layers" in result.output
+
+
+def test_without_an_output_the_source_goes_beside_the_input_named_after_the_new_family(tmp_path: Path) -> None:
+    shutil.copy(OSAGE, tmp_path / OSAGE.name)
+    svg = write_outline_svg(OSAGE, "u104B0", tmp_path / "a.svg")
+    result = run("add", tmp_path / OSAGE.name, "--glyph", "u104B0", "--concept", "bear", "--outline", svg)
+    assert result.exit_code == 0, result.output
+    assert (tmp_path / "NotoSansOsageBear.glyphs").is_file()
+    assert (tmp_path / OSAGE.name).read_bytes() == OSAGE.read_bytes()
