@@ -269,3 +269,13 @@ def test_without_an_output_the_source_goes_beside_the_input_named_after_the_new_
     assert result.exit_code == 0, result.output
     assert (tmp_path / "NotoSansOsageBear.glyphs").is_file()
     assert (tmp_path / OSAGE.name).read_bytes() == OSAGE.read_bytes()
+
+
+def test_a_damaged_record_is_one_line_naming_the_key(tmp_path: Path) -> None:
+    path = tmp_path / "Damaged.glyphs"
+    text = OSAGE.read_text()
+    path.write_text(text.replace("versionMajor = ", 'userData = {\n"org.waifont.alternates" = "oops";\n};\nversionMajor = ', 1))
+    result = run("inspect", path)
+    assert result.exit_code == InputFontError.exit_code, result.output
+    lines = [line for line in result.output.splitlines() if line]
+    assert len(lines) == 1 and "org.waifont.alternates" in lines[0] and "damaged" in lines[0], result.output

@@ -9,10 +9,11 @@ source still has, with the salt index the record's order gives them.
 from __future__ import annotations
 
 from wai_font.fontio.glyphsapp.reader import glyphs_masters
-from wai_font.fontio.glyphsapp.records import glyphs_records, record_tags
+from wai_font.fontio.glyphsapp.records import glyphs_records
 from wai_font.fontio.inspect import group_concepts
 from wai_font.fontio.policy import free_sets, salt_index
 from wai_font.fontio.types import FontInfo, FontSource, WaiAlternate
+from wai_font.fontio.ufo.features import record_tags
 
 
 def inspect_glyphs(font: FontSource) -> FontInfo:

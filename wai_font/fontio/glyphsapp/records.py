@@ -10,13 +10,13 @@ own ``salt`` and ``aalt`` entries carry :data:`WAI_NOTE` in their notes so a lat
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from wai_font.errors import InputFontError
 from wai_font.fontio.glyphsapp.reader import glyphs_masters
 from wai_font.fontio.policy import ALTERNATES_LIB_KEY
 from wai_font.fontio.types import FontSource
+from wai_font.fontio.ufo.records import record_problem
 
 RECORD_KEY = ALTERNATES_LIB_KEY
 """``userData`` key of the record: a list of ``{"base", "name", "concept", "feature", "version"}`` dicts."""
@@ -34,11 +34,7 @@ def glyphs_records(font: FontSource) -> list[dict[str, str]]:
     user_data = glyphs_masters(font).source.userData
     records = user_data.get(RECORD_KEY) if user_data is not None else None
     records = [] if records is None else records
-    problem = None if isinstance(records, (list, tuple)) else f"is a {type(records).__name__}, not a list"
-    for index, record in enumerate(records if problem is None else []):
-        if not isinstance(record, Mapping) or not all(isinstance(record.get(key), str) for key in _KEYS):
-            problem = f"entry {index} is not a dict of the strings {', '.join(_KEYS)}"
-            break
+    problem = record_problem(records)
     if problem is not None:
         raise InputFontError(
             f"{Path(font.path).name}: the wai-font record {RECORD_KEY!r} in its userData is damaged ({problem}); "
@@ -46,7 +42,3 @@ def glyphs_records(font: FontSource) -> list[dict[str, str]]:
         )
     return [{key: str(record[key]) for key in (*_KEYS, "version") if record.get(key) is not None} for record in records]
 
-
-def record_tags(records: Sequence[Mapping[str, str]]) -> set[str]:
-    """The stylistic sets the records use (an empty ``feature``: reached by salt only)."""
-    return {record["feature"] for record in records if record["feature"]}

@@ -59,7 +59,6 @@ from wai_font.fontio.glyphsapp.records import (
     RECORD_KEY,
     WAI_NOTE,
     glyphs_records,
-    record_tags,
 )
 from wai_font.fontio.naming import (
     alternate_glyph_name,
@@ -82,6 +81,7 @@ from wai_font.fontio.policy import (
     salt_lists,
 )
 from wai_font.fontio.types import FontSource, OutputKind, VaryingOutline, WriteReport
+from wai_font.fontio.ufo.features import record_tags
 
 OUTPUT_KINDS: dict[str, dict[str, OutputKind]] = {
     "glyphs": {".glyphs": "glyphs"},

@@ -25,6 +25,17 @@ LIB_KEY = ALTERNATES_LIB_KEY
 _LIB_RECORD_KEYS = ("base", "name", "concept", "feature")
 
 
+def record_problem(records: object) -> str | None:
+    """Why ``records`` is no wai-font record (a list of dicts of the four strings), or None; the Glyphs
+    format keeps the same record in its ``userData`` and checks it here too."""
+    if not isinstance(records, (list, tuple)):
+        return f"is a {type(records).__name__}, not a list"
+    for index, record in enumerate(records):
+        if not isinstance(record, Mapping) or not all(isinstance(record.get(key), str) for key in _LIB_RECORD_KEYS):
+            return f"entry {index} is not a dict of the strings {', '.join(_LIB_RECORD_KEYS)}"
+    return None
+
+
 def wai_records(ufo: ufoLib2.Font, path: Path) -> list[dict[str, str]]:
     """The ``org.waifont.alternates`` records of a UFO, checked: a list of dicts of four strings (and a version).
 
@@ -32,11 +43,7 @@ def wai_records(ufo: ufoLib2.Font, path: Path) -> list[dict[str, str]]:
         InputFontError: the record is not such a list (edited by hand, or written by something else).
     """
     records = ufo.lib.get(LIB_KEY, [])
-    problem = None if isinstance(records, list) else f"is a {type(records).__name__}, not a list"
-    for index, record in enumerate(records if problem is None else []):
-        if not isinstance(record, Mapping) or not all(isinstance(record.get(key), str) for key in _LIB_RECORD_KEYS):
-            problem = f"entry {index} is not a dict of the strings {', '.join(_LIB_RECORD_KEYS)}"
-            break
+    problem = record_problem(records)
     if problem is not None:
         raise InputFontError(
             f"{path.name}/lib.plist: the wai-font record {LIB_KEY!r} is damaged ({problem}); "
