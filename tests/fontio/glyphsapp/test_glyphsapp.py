@@ -103,6 +103,7 @@ def test_written_source_opens_in_glyphslib_unchanged_but_for_the_additions(famil
     assert (bear.leftKerningGroup, bear.rightKerningGroup) == (after.glyphs["B"].leftKerningGroup,
                                                               after.glyphs["B"].rightKerningGroup)
     assert [layer.width for layer in bear.layers] == [layer.width for layer in after.glyphs["B"].layers][:2]
+    assert bear.widthMetricsKey == "=B" and bear.leftMetricsKey is None
     ss01 = next(feature for feature in after.features if feature.name == "ss01")
     assert ss01.labels == [{"language": "dflt", "value": "bear"}]
     assert after.familyName == "Familjen Grotesk Bear"
@@ -184,12 +185,18 @@ def test_package_keeps_every_glyph_file_and_its_brace_layers_compile(tmp_path: P
         assert shape_names(built, "QB", **where) == ["Q", "B"]
 
 
-def test_converted_source_round_trips(tmp_path: Path) -> None:
-    result = _add(SCP, tmp_path / "SCPBear.glyphs", "B", "bear", "--keep-family", svg_folder=tmp_path)
+def test_converted_source_round_trips_and_a_glyph_its_sparse_master_lacks_varies_through_the_others(
+        tmp_path: Path) -> None:
+    # Source Code Pro's intermediate master (wght 368) has no R: glyphsLib's Glyphs 2 file gives R no layer there.
+    result = _add(SCP, tmp_path / "SCPBear.glyphs", "R", "bear", "--keep-family", svg_folder=tmp_path)
     assert result.exit_code == 0, result.output
     assert _only_insertions(SCP.read_text(), (tmp_path / "SCPBear.glyphs").read_text()) == []
-    root = parse((tmp_path / "SCPBear.glyphs").read_text())
-    assert [g.get("glyphname").value for g in root.get("glyphs").items].count("B.bear") == 1
+    written = glyphsLib.GSFont(str(tmp_path / "SCPBear.glyphs"))
+    assert [layer.name for layer in written.glyphs["R.bear"].layers] == [layer.name for layer in written.glyphs["R"].layers]
+    built = _fontmake(tmp_path / "SCPBear.glyphs", tmp_path)
+    for weight in (200.0, 368.0, 900.0):
+        assert shape_names(built, "RB", {"ss01": True}, variations={"wght": weight}) == ["R.bear", "B"]
+        assert shape_names(built, "RB", variations={"wght": weight}) == ["R", "B"]
 
 
 def _truncated(folder: Path) -> Path:

@@ -6,9 +6,11 @@ holding, per base glyph:
 * a glyph ``B.bear`` with a layer per master and a brace (intermediate) layer wherever the base has one,
   each drawn from the alternate's outline at that master (compatibly across them:
   :func:`~wai_font.fontio.designspace.writer.compatible_points`, so fontmake's interpolation sees
-  matching masters), with the base layer's width and anchors; the base's kerning groups, width metrics
-  key, category, subcategory and production name (``uni0042.bear``); placed right after the base in the
-  glyph order;
+  matching masters), with the base layer's width and anchors; the base's kerning groups (and a copy of
+  every glyph-level kerning pair naming the base), category, subcategory and production name
+  (``uni0042.bear``); the width metrics key the base's (``=B`` where the base has none, so the width
+  follows the base's in Glyphs); placed right after the base in the glyph order; a base with bracket
+  layers gets a warning (fontmake swaps another glyph in there, before any stylistic set);
 * the stylistic set as a feature of its own (``sub B by B.bear;``) named after the concept the way the
   format names sets (Glyphs 3: the feature's ``labels``; Glyphs 2: ``Name: bear`` in its notes, which
   glyphsLib turns into ``featureNames``), after the font's own features;
@@ -267,9 +269,12 @@ def _glyph_text(font: FontSource, masters: GlyphsMasters, base: str, name: str, 
                         f"glyph where they apply (a feature variation before any stylistic set), so {name!r} is not "
                         "reached there; draw the alternate for those locations in Glyphs, or choose another glyph.")
     glyph = GSGlyph(name)
-    for attribute in ("leftKerningGroup", "rightKerningGroup", "widthMetricsKey", "category", "subCategory"):
+    for attribute in ("leftKerningGroup", "rightKerningGroup", "category", "subCategory"):
         if getattr(base_glyph, attribute, None):
             setattr(glyph, attribute, getattr(base_glyph, attribute))
+    # The width follows the base's in Glyphs too (its own key, or the base itself); the side bearings are the
+    # drawing's, so the base's left and right keys are not copied (Glyphs would move the drawing to them).
+    glyph.widthMetricsKey = base_glyph.widthMetricsKey or f"={base}"
     if getattr(base_glyph, "production", None):
         glyph.production = f"{base_glyph.production}.{suffix}"
     places = {}
