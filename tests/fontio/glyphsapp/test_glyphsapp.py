@@ -26,7 +26,6 @@ from tests.cli.test_add import digest, run
 from tests.fontio.helpers import ots_passes, shape, shape_names
 from wai_font.errors import GlyphError, InputFontError
 from wai_font.fontio import inspect_font, open_font, read_glyph_masters
-from wai_font.fontio.glyphsapp.plist import parse
 
 DATA = Path(__file__).parents[2] / "data"
 FAMILJEN = DATA / "familjen-grotesk" / "FamiljenGrotesk.glyphs"
