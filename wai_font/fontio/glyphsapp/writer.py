@@ -113,11 +113,12 @@ class _Texts:
 
 def _read_texts(path: Path) -> _Texts:
     try:
+        # Bytes decoded, not read as text: a line break stays what it is (CRLF too).
         if path.suffix.lower() == PACKAGE_SUFFIX:
             order = path / "order.plist"
-            return _Texts((path / "fontinfo.plist").read_text(encoding="utf-8"),
-                          order.read_text(encoding="utf-8") if order.is_file() else None)
-        return _Texts(path.read_text(encoding="utf-8"), None)
+            return _Texts((path / "fontinfo.plist").read_bytes().decode("utf-8"),
+                          order.read_bytes().decode("utf-8") if order.is_file() else None)
+        return _Texts(path.read_bytes().decode("utf-8"), None)
     except (OSError, UnicodeDecodeError) as error:
         raise InputFontError(f"{path} cannot be read again ({error_reason(error)}); check the file.") from error
 
@@ -535,9 +536,11 @@ def _edited_order(path: Path, text: str | None, names: Mapping[str, str]) -> str
     root = parse_order(path, text)
     edits = []
     for base, name in names.items():
-        item = next((node for node in root.items if node.value == base), None)
-        where = item.end if item is not None else (root.items[-1].end if root.items else root.start + 1)
-        edits.append((where, where, ",\n" + _serialized(name, 3)))
+        item = next((node for node in root.items if node.value == base), root.items[-1] if root.items else None)
+        if item is None:
+            edits.append((root.start + 1, root.start + 1, "\n" + _serialized(name, 3)))
+        else:
+            edits.append((item.end, item.end, ",\n" + _serialized(name, 3)))
     return _apply(text, edits)
 
 
@@ -573,12 +576,12 @@ def _write_package(path: Path, out: Path, main: str, order: str | None, glyph_te
     def write(target: Path) -> None:
         try:
             shutil.copytree(path, target, symlinks=False)
-            (target / "fontinfo.plist").write_text(main, encoding="utf-8")
+            (target / "fontinfo.plist").write_bytes(main.encode("utf-8"))
             if order is not None:
-                (target / "order.plist").write_text(order, encoding="utf-8")
+                (target / "order.plist").write_bytes(order.encode("utf-8"))
             (target / "glyphs").mkdir(exist_ok=True)
             for base, file_name in files.items():
-                (target / "glyphs" / file_name).write_text(glyph_texts[base] + "\n", encoding="utf-8")
+                (target / "glyphs" / file_name).write_bytes((glyph_texts[base] + "\n").encode("utf-8"))
         except OSError as error:
             raise OutputError(f"Cannot write {out}: {error.strerror}; nothing was written.") from error
         _check_opens(out, None, target, names)
