@@ -8,11 +8,16 @@ source still has, with the salt index the record's order gives them.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from wai_font.fontio.glyphsapp.reader import glyphs_masters
 from wai_font.fontio.glyphsapp.records import glyphs_records
 from wai_font.fontio.inspect import group_concepts
 from wai_font.fontio.policy import free_sets, salt_index
 from wai_font.fontio.types import FontInfo, FontSource, WaiAlternate
+
+if TYPE_CHECKING:
+    from glyphsLib.classes import GSFont
 from wai_font.fontio.ufo.features import record_tags
 
 
@@ -40,6 +45,6 @@ def inspect_glyphs(font: FontSource) -> FontInfo:
     )
 
 
-def _has_mark_anchors(gsfont) -> bool:
+def _has_mark_anchors(gsfont: GSFont) -> bool:
     anchors = {anchor.name for glyph in gsfont.glyphs for layer in glyph.layers for anchor in layer.anchors}
     return any(name.startswith("_") and name[1:] in anchors for name in anchors)

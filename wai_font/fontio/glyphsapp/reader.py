@@ -22,6 +22,7 @@ import math
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from wai_font.errors import InputFontError
 from wai_font.fontio.designspace.masters import (
@@ -38,6 +39,11 @@ from wai_font.fontio.designspace.reader import (
 from wai_font.fontio.opening import UNITS_PER_EM_RANGE
 from wai_font.fontio.types import Axis, FontMetrics, FontSource, VaryingOutline
 from wai_font.fontio.ufo.includes import project_root
+
+if TYPE_CHECKING:
+    from fontTools.designspaceLib import DesignSpaceDocument
+    from glyphsLib.classes import GSFont
+    from ufoLib2 import Font
 
 PACKAGE_SUFFIX = ".glyphspackage"
 """A Glyphs 3 package: a folder of ``fontinfo.plist``, ``order.plist`` and one ``glyphs/*.glyph`` per glyph."""
@@ -57,7 +63,7 @@ class GlyphsPlace:
 class GlyphsMasters(DesignspaceMasters):
     """A Glyphs source's masters as a designspace has them, plus the parsed source and each master's place."""
 
-    source: object = None
+    source: GSFont | None = None
     """The ``glyphsLib.GSFont`` parsed from the file (read only; the writer works on the text)."""
     places: tuple[GlyphsPlace, ...] = ()
     """Per entry of ``masters``, in the same order: the Glyphs master or brace layer it is."""
@@ -77,7 +83,7 @@ def glyphs_masters(font: FontSource) -> GlyphsMasters:
     return masters
 
 
-def _quiet(names: tuple[str, ...]):
+def _quiet(names: tuple[str, ...]) -> tuple[list[logging.Logger], list[int]]:
     """glyphsLib and ufo2ft log a line per kerning class or parameter they skip; the user gets our sentences."""
     loggers = [logging.getLogger(name) for name in names]
     levels = [logger.level for logger in loggers]
@@ -86,12 +92,12 @@ def _quiet(names: tuple[str, ...]):
     return loggers, levels
 
 
-def _restore(loggers, levels) -> None:
+def _restore(loggers: list[logging.Logger], levels: list[int]) -> None:
     for logger, level in zip(loggers, levels):
         logger.setLevel(level)
 
 
-def parse_glyphs(path: Path):
+def parse_glyphs(path: Path) -> GSFont:
     """The ``GSFont`` glyphsLib parses from ``path``.
 
     Raises:
@@ -120,7 +126,7 @@ def parse_glyphs(path: Path):
     return font
 
 
-def _convert(path: Path, font):
+def _convert(path: Path, font: GSFont) -> DesignSpaceDocument:
     """The designspace fontmake would build from ``font`` (UFO masters in memory).
 
     Raises:
@@ -140,7 +146,7 @@ def _convert(path: Path, font):
         _restore(*quiet)
 
 
-def _metrics(path: Path, ufo) -> FontMetrics:
+def _metrics(path: Path, ufo: Font) -> FontMetrics:
     """The default master's vertical metrics, checked as a UFO's are."""
     info = ufo.info
     low, high = UNITS_PER_EM_RANGE
@@ -160,7 +166,7 @@ def _metrics(path: Path, ufo) -> FontMetrics:
                        win_descent=round(descent))
 
 
-def _places(path: Path, font, document) -> list[GlyphsPlace]:
+def _places(path: Path, font: GSFont, document: DesignSpaceDocument) -> list[GlyphsPlace]:
     """Each designspace source's place in the Glyphs source: glyphsLib writes the masters in order, each
     followed by the brace layers it associates, at their design coordinates."""
     masters = iter(font.masters)

@@ -40,6 +40,7 @@ import uuid
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -84,6 +85,9 @@ from wai_font.fontio.policy import (
 )
 from wai_font.fontio.types import FontSource, OutputKind, VaryingOutline, WriteReport
 from wai_font.fontio.ufo.features import record_tags
+
+if TYPE_CHECKING:
+    from glyphsLib.classes import GSFeature, GSFont
 
 OUTPUT_KINDS: dict[str, dict[str, OutputKind]] = {
     "glyphs": {".glyphs": "glyphs"},
@@ -222,11 +226,11 @@ def write_glyphs_alternates(
     return report
 
 
-def _is_ours(feature) -> bool:
+def _is_ours(feature: GSFeature) -> bool:
     return str(getattr(feature, "notes", "") or "").startswith(WAI_NOTE)
 
 
-def _outlines_at(font: FontSource, masters: GlyphsMasters, base: str, value: AlternateOutline,
+def _outlines_at(font: FontSource, masters: GlyphsMasters, base: str, name: str, value: AlternateOutline,
                  warnings: list[str]) -> dict[int, list[list[tuple[int, int, str | None]]]]:
     """Index in ``masters.masters`` -> the alternate's UFO points there, for every master drawing the base."""
     designspace_glyph_masters(font, base)
@@ -249,7 +253,7 @@ def _outlines_at(font: FontSource, masters: GlyphsMasters, base: str, value: Alt
         if [len(c) // 3 for c in contours] != reference:
             raise GlyphError(f"The alternate for {base!r} is not point-compatible across the masters of "
                              f"{Path(font.path).name} (master {master.name!r} differs); nothing was written.")
-    points = compatible_points(drawn, alternate_glyph_name(base, "x"))
+    points = compatible_points(drawn, name)
     if not any(points[0]):
         raise GlyphError(f"The alternate for {base!r} has no contours; give it an outline.")
     index = {id(master): position for position, master in enumerate(masters.masters)}
@@ -264,7 +268,7 @@ def _glyph_text(font: FontSource, masters: GlyphsMasters, base: str, name: str, 
 
     gsfont = masters.source
     base_glyph = gsfont.glyphs[base]
-    points = _outlines_at(font, masters, base, value, warnings)
+    points = _outlines_at(font, masters, base, name, value, warnings)
     if any(layer._is_bracket_layer() for layer in base_glyph.layers):
         warnings.append(f"{base!r} in {Path(font.path).name} has bracket layers, which fontmake turns into another "
                         f"glyph where they apply (a feature variation before any stylistic set), so {name!r} is not "
@@ -312,7 +316,7 @@ def _glyph_text(font: FontSource, masters: GlyphsMasters, base: str, name: str, 
     return _serialized(glyph, masters.format_version).rstrip("\n")
 
 
-def _feature_texts(gsfont, version: int, tag: str | None, concept: str, names: Mapping[str, str],
+def _feature_texts(gsfont: GSFont, version: int, tag: str | None, concept: str, names: Mapping[str, str],
                    records: Sequence[Mapping[str, str]]) -> tuple[str | None, str, str | None]:
     """The new stylistic set's entry, wai-font's salt entry and (where needed) its aalt entry."""
     from glyphsLib.classes import GSFeature
@@ -339,7 +343,7 @@ def _feature_texts(gsfont, version: int, tag: str | None, concept: str, names: M
     return stylistic, _serialized(salt, version), aalt
 
 
-def _edited_main(path: Path, text: str, masters: GlyphsMasters, gsfont, glyph_texts: Mapping[str, str],
+def _edited_main(path: Path, text: str, masters: GlyphsMasters, gsfont: GSFont, glyph_texts: Mapping[str, str],
                  names: Mapping[str, str], tag: str | None, concept: str, records: Sequence[Mapping[str, str]],
                  old_family: str, new_family: str | None) -> str:
     """The main file's text with the glyphs (a ``.glyphs`` file), features, record and family spliced in."""
@@ -411,7 +415,7 @@ def _insertion_point(root: Node, key: str) -> int:
     return root.end - 1
 
 
-def _feature_edits(path: Path, root: Node, gsfont, version: int, tag: str | None, concept: str,
+def _feature_edits(path: Path, root: Node, gsfont: GSFont, version: int, tag: str | None, concept: str,
                    names: Mapping[str, str], records: Sequence[Mapping[str, str]]) -> list[tuple[int, int, str]]:
     stylistic, salt, aalt = _feature_texts(gsfont, version, tag, concept, names, records)
     features = root.get("features")
