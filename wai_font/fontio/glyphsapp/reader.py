@@ -137,7 +137,9 @@ def _convert(path: Path, font: GSFont) -> DesignSpaceDocument:
 
     quiet = _quiet(("glyphsLib", "ufo2ft", "fontTools"))
     try:
-        return glyphsLib.to_designspace(font, ufo_module=ufoLib2, minimal=True)
+        # Anchors are not read from the converted masters (the writer takes them from the source itself), and
+        # propagating them into composites is two thirds of glyphsLib's conversion time.
+        return glyphsLib.to_designspace(font, ufo_module=ufoLib2, minimal=True, propagate_anchors=False)
     except Exception as error:  # glyphsLib's builder raises many kinds for a source it cannot place
         raise InputFontError(
             f"{path} does not convert as fontmake converts it (glyphsLib: {error_reason(error)}); fix the source in Glyphs."
@@ -198,7 +200,9 @@ def open_glyphs(path: Path, include_root: Path | None = None) -> FontSource:
 
     path = Path(path)
     font = parse_glyphs(path)
-    document = _convert(path, font)
+    # glyphsLib's conversion edits the font it converts (its preflight transformations); the writer and
+    # inspect read the source as the file has it, so the conversion gets a second parse (cheaper than a copy).
+    document = _convert(path, parse_glyphs(path))
     places = _places(path, font, document)
     default = document.findDefault()
     if default is None or default.layerName is not None:
