@@ -64,7 +64,8 @@ class GlyphsMasters(DesignspaceMasters):
     """A Glyphs source's masters as a designspace has them, plus the parsed source and each master's place."""
 
     source: GSFont | None = None
-    """The ``glyphsLib.GSFont`` parsed from the file (read only; the writer works on the text)."""
+    """The ``glyphsLib.GSFont`` parsed from the file, as glyphsLib's conversion left it (``*origin`` anchors
+    applied, bracket layers aligned: the geometry fontmake exports); read only, the writer edits the text."""
     places: tuple[GlyphsPlace, ...] = ()
     """Per entry of ``masters``, in the same order: the Glyphs master or brace layer it is."""
     format_version: int = 3
@@ -200,9 +201,10 @@ def open_glyphs(path: Path, include_root: Path | None = None) -> FontSource:
 
     path = Path(path)
     font = parse_glyphs(path)
-    # glyphsLib's conversion edits the font it converts (its preflight transformations); the writer and
-    # inspect read the source as the file has it, so the conversion gets a second parse (cheaper than a copy).
-    document = _convert(path, parse_glyphs(path))
+    # glyphsLib's conversion edits the font it converts (its preflight: "*origin" anchors applied, bracket
+    # layers aligned). That is the geometry the masters are read in, so the writer takes the base's anchors
+    # from this font too; its text, which the writer edits, is read again from the file.
+    document = _convert(path, font)
     places = _places(path, font, document)
     default = document.findDefault()
     if default is None or default.layerName is not None:
