@@ -1,9 +1,9 @@
 """The format registry: which code opens, reads, describes and writes each kind of font.
 
 fontio's core knows no font format. Each format is a subpackage (:mod:`wai_font.fontio.binary`,
-:mod:`wai_font.fontio.ufo`, :mod:`wai_font.fontio.designspace`) that describes itself as one
+:mod:`wai_font.fontio.ufo`, :mod:`wai_font.fontio.designspace`, :mod:`wai_font.fontio.glyphsapp`) that describes itself as one
 :class:`FormatHandler` and hands it to :func:`register_format` when it is imported, the way ufo2ft
-finds its filters and feature writers by kind; importing :mod:`wai_font.fontio` imports the three, so
+finds its filters and feature writers by kind; importing :mod:`wai_font.fontio` imports them all, so
 the registry is complete whenever any part of fontio is in use. The public calls then ask the registry
 instead of testing formats themselves:
 
@@ -41,7 +41,7 @@ class FormatHandler:
     """
 
     name: str
-    """What the format is called in messages and listings (``binary``, ``ufo``, ``designspace``)."""
+    """What the format is called in messages and listings (``binary``, ``ufo``, ``designspace``, ``glyphs``)."""
     formats: tuple[str, ...]
     """The :attr:`FontSource.format <wai_font.fontio.types.FontSource.format>` values its fonts have
     (``("ttf", "otf")`` for binary fonts)."""

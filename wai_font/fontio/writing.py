@@ -11,7 +11,9 @@ hands the request to the writer the font's format registered
 * a TTF or OTF input (also one face of a collection, or a WOFF/WOFF2) gives a binary font with the same
   outline format, as ``.ttf``/``.otf`` or as ``.woff``/``.woff2`` (:mod:`wai_font.fontio.binary.writer`);
 * a UFO gives a ``.ufo``, or a ``.ttf``/``.otf`` compiled from it (:mod:`wai_font.fontio.ufo.writer`);
-* a designspace gives a new ``.designspace`` beside its master UFOs (:mod:`wai_font.fontio.designspace.writer`).
+* a designspace gives a new ``.designspace`` beside its master UFOs (:mod:`wai_font.fontio.designspace.writer`);
+* a Glyphs source gives a Glyphs source of the same form, the additions spliced into its text
+  (:mod:`wai_font.fontio.glyphsapp.writer`).
 
 Every writer renames the family once (:func:`wai_font.fontio.naming.output_family`), follows the
 OpenType policy of :mod:`wai_font.fontio.policy`, never touches its input, and writes its output
