@@ -1,13 +1,14 @@
 """Opening a font: one entry point for every format, and the refusals the formats share.
 
 :func:`open_font` loads a TTF (glyf), OTF (CFF or CFF2), variable TTF, WOFF/WOFF2, a face of a
-``.ttc``/``.otc`` collection, a UFO, a ``.designspace`` or a Glyphs source (``.glyphs``, ``.glyphspackage``),
-and checks it up front, so that a truncated or foreign file fails here with one clear sentence rather
-than deep inside a later stage. Which reader
-does the work follows from the extension (:func:`wai_font.fontio.registry.format_for_path`); each
-format's reader (:mod:`wai_font.fontio.binary.reader`, :mod:`wai_font.fontio.ufo.reader`,
-:mod:`wai_font.fontio.designspace.reader`, :mod:`wai_font.fontio.glyphsapp.reader`) refuses what it cannot use with :func:`not_a_font` or a
-sentence of its own, and checks the metrics every later stage divides by (:data:`UNITS_PER_EM_RANGE`).
+``.ttc``/``.otc`` collection, a UFO, a ``.designspace`` or a Glyphs source (``.glyphs``,
+``.glyphspackage``), and checks it up front, so that a truncated or foreign file fails here with one
+clear sentence rather than deep inside a later stage. Which reader does the work follows from the
+extension (:func:`wai_font.fontio.registry.format_for_path`); each format's reader
+(:mod:`wai_font.fontio.binary.reader`, :mod:`wai_font.fontio.ufo.reader`,
+:mod:`wai_font.fontio.designspace.reader`, :mod:`wai_font.fontio.glyphsapp.reader`) refuses what it
+cannot use with :func:`not_a_font` or a sentence of its own, and checks the metrics every later stage
+divides by (:data:`UNITS_PER_EM_RANGE`).
 """
 
 from __future__ import annotations
