@@ -2,8 +2,8 @@
 
 fontio's core knows no font format. Each format is a subpackage (:mod:`wai_font.fontio.binary`,
 :mod:`wai_font.fontio.ufo`, :mod:`wai_font.fontio.designspace`, :mod:`wai_font.fontio.glyphsapp`) that
-describes itself as one :class:`FormatHandler` and hands it to :func:`register_format` when it is imported, the way ufo2ft
-finds its filters and feature writers by kind; importing :mod:`wai_font.fontio` imports them all, so
+describes itself as one :class:`FormatHandler` and hands it to :func:`register_format` when it is
+imported, the way ufo2ft finds its filters and feature writers by kind; importing :mod:`wai_font.fontio` imports them all, so
 the registry is complete whenever any part of fontio is in use. The public calls then ask the registry
 instead of testing formats themselves:
 
