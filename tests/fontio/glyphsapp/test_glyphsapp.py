@@ -285,3 +285,23 @@ def test_a_damaged_record_is_one_line_naming_the_key(tmp_path: Path) -> None:
     assert result.exit_code == InputFontError.exit_code, result.output
     lines = [line for line in result.output.splitlines() if line]
     assert len(lines) == 1 and "org.waifont.alternates" in lines[0] and "damaged" in lines[0], result.output
+
+
+@pytest.mark.parametrize("code, values, said", [
+    ("sub u104B0 from [u104B1 u104B2];", [["u104B1"], ["u104B2"], ["u104B0.bear"]], "salt 3"),
+    ("sub u104B3 from [u104B4];", [["u104B0"], ["u104B0.bear"], ["u104B0"]], "salt 2"),
+], ids=["covers-the-base", "covers-another-glyph"])
+def test_the_fonts_own_salt_keeps_its_values_and_ours_follows_them(code: str, values, said: str, tmp_path: Path) -> None:
+    from glyphsLib.classes import GSFeature
+
+    source = glyphsLib.GSFont(str(OSAGE))
+    source.features.append(GSFeature("salt", code + "\n"))
+    own = tmp_path / "Own.glyphs"
+    source.save(str(own))
+    result = _add(own, tmp_path / "Bear.glyphs", "u104B0", "bear", svg_folder=tmp_path)
+    assert result.exit_code == 0, result.output
+    assert f"(ss01 'bear', {said})" in result.output
+    built = _fontmake(tmp_path / "Bear.glyphs", tmp_path, "ttf")
+    assert [shape_names(built, "\U000104b0", {"salt": value}) for value in (1, 2, 3)] == values
+    info = inspect_font(open_font(tmp_path / "Bear.glyphs"))
+    assert [a.salt_index for a in info.alternates] == [int(said.split()[1])]

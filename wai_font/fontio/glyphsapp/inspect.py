@@ -3,7 +3,7 @@
 The features are the file's own feature entries (wai-font's set and ``salt`` are real entries there),
 ``kern`` when it has kerning and ``mark`` when its anchors pair up, which glyphsLib and ufo2ft turn into
 features; the alternates are the record's (:mod:`wai_font.fontio.glyphsapp.records`) whose glyphs the
-source still has, with the salt index the record's order gives them.
+source still has, with the salt value HarfBuzz gives them: the record's order after the font's own salt values.
 """
 
 from __future__ import annotations
@@ -11,14 +11,14 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 from wai_font.fontio.glyphsapp.reader import glyphs_masters
-from wai_font.fontio.glyphsapp.records import glyphs_records
+from wai_font.fontio.glyphsapp.records import glyphs_designer_salt, glyphs_records
 from wai_font.fontio.inspect import group_concepts
-from wai_font.fontio.policy import free_sets, salt_index
+from wai_font.fontio.policy import free_sets
 from wai_font.fontio.types import FontInfo, FontSource, WaiAlternate
 
 if TYPE_CHECKING:
     from glyphsLib.classes import GSFont
-from wai_font.fontio.ufo.features import record_tags
+from wai_font.fontio.ufo.features import record_tags, salt_values
 
 
 def inspect_glyphs(font: FontSource) -> FontInfo:
@@ -32,9 +32,10 @@ def inspect_glyphs(font: FontSource) -> FontInfo:
         tags.add("kern")
     if _has_mark_anchors(gsfont):
         tags.add("mark")
+    values = salt_values(records, glyphs_designer_salt(gsfont))
     found = tuple(
         WaiAlternate(base=r["base"], name=r["name"], concept=r["concept"], feature_tag=r["feature"] or None,
-                     salt_index=salt_index(records, r["base"], r["name"]), version=r.get("version"))
+                     salt_index=values[r["name"]], version=r.get("version"))
         for r in records
     )
     return FontInfo(

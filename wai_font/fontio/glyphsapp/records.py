@@ -10,12 +10,18 @@ own ``salt`` and ``aalt`` entries carry :data:`WAI_NOTE` in their notes so a lat
 
 from __future__ import annotations
 
+import io
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from wai_font.errors import InputFontError
 from wai_font.fontio.glyphsapp.reader import glyphs_masters
 from wai_font.fontio.policy import ALTERNATES_LIB_KEY
 from wai_font.fontio.types import FontSource
+
+if TYPE_CHECKING:
+    from glyphsLib.classes import GSFeature, GSFont
+from wai_font.fontio.ufo.features import DesignerSalt, designer_salt
 from wai_font.fontio.ufo.records import record_problem
 
 RECORD_KEY = ALTERNATES_LIB_KEY
@@ -42,3 +48,33 @@ def glyphs_records(font: FontSource) -> list[dict[str, str]]:
         )
     return [{key: str(record[key]) for key in (*_KEYS, "version") if record.get(key) is not None} for record in records]
 
+
+
+def is_wai_feature(feature: GSFeature) -> bool:
+    """Whether a feature entry is one wai-font wrote (its notes begin with :data:`WAI_NOTE`)."""
+    return str(getattr(feature, "notes", "") or "").startswith(WAI_NOTE)
+
+
+def glyphs_designer_salt(gsfont: GSFont) -> DesignerSalt:
+    """The font's own salt (its enabled entries that are not wai-font's), read as the UFO path reads one.
+
+    The entries' code is parsed with the font's classes and prefixes; code feaLib cannot read on its
+    own (Glyphs tokens, a class Glyphs fills in) counts as a salt that leaves every glyph alone, so ours
+    come after its first value: text with salt on still shapes as it did.
+    """
+    from fontTools.feaLib.error import FeatureLibError
+    from fontTools.feaLib.parser import Parser
+
+    own = [f for f in gsfont.features if f.name == "salt" and not is_wai_feature(f) and not getattr(f, "disabled", False)]
+    if not own:
+        return DesignerSalt()
+    text = "\n".join([
+        *(f"@{c.name} = [{c.code}];" for c in gsfont.classes if not getattr(c, "disabled", False)),
+        *(p.code or "" for p in gsfont.featurePrefixes if not getattr(p, "disabled", False)),
+        *(f"feature salt {{\n{f.code or ''}\n}} salt;" for f in own),
+    ])
+    try:
+        tree = Parser(io.StringIO(text), glyphNames=[g.name for g in gsfont.glyphs], followIncludes=False).parse()
+    except (FeatureLibError, ValueError):
+        return DesignerSalt(present=True)
+    return designer_salt(tree)

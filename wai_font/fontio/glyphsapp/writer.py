@@ -14,7 +14,7 @@ holding, per base glyph:
 * the stylistic set as a feature of its own (``sub B by B.bear;``) named after the concept the way the
   format names sets (Glyphs 3: the feature's ``labels``; Glyphs 2: ``Name: bear`` in its notes, which
   glyphsLib turns into ``featureNames``), after the font's own features;
-* ``salt`` as a feature entry of wai-font's (its notes say so) after the font's own ``salt``: one
+* ``salt`` as a feature entry of wai-font's (its notes say so) after the font's own ``salt``, whose values stay (each list starts with the base once per value the font's own salt gives it, :func:`wai_font.fontio.ufo.features.padded_salt_list`): one
   alternate list per base for every concept wai-font added (``sub B from [B.bear B.cat];``), replaced on
   the next run, so ``salt=2`` reaches the second concept (:func:`wai_font.fontio.policy.salt_lists`); an
   ``aalt`` entry (``feature salt;``) only where the font has an ``aalt`` that does not take ``salt`` yet;
@@ -61,7 +61,9 @@ from wai_font.fontio.glyphsapp.reader import (
 from wai_font.fontio.glyphsapp.records import (
     RECORD_KEY,
     WAI_NOTE,
+    glyphs_designer_salt,
     glyphs_records,
+    is_wai_feature,
 )
 from wai_font.fontio.naming import (
     alternate_glyph_name,
@@ -80,14 +82,13 @@ from wai_font.fontio.output import (
 from wai_font.fontio.policy import (
     aalt_takes_alternates,
     first_free_set,
-    salt_index,
     salt_lists,
 )
 from wai_font.fontio.types import FontSource, OutputKind, VaryingOutline, WriteReport
-from wai_font.fontio.ufo.features import record_tags
+from wai_font.fontio.ufo.features import padded_salt_list, record_tags, salt_values
 
 if TYPE_CHECKING:
-    from glyphsLib.classes import GSFeature, GSFont
+    from glyphsLib.classes import GSFont
 
 OUTPUT_KINDS: dict[str, dict[str, OutputKind]] = {
     "glyphs": {".glyphs": "glyphs"},
@@ -202,7 +203,7 @@ def write_glyphs_alternates(
             raise GlyphError(f"{path.name} already has a glyph {name!r}; use another concept or start from the original source.")
         names[base] = name
     warnings: list[str] = []
-    font_tags = {feature.name for feature in gsfont.features if not _is_ours(feature)}
+    font_tags = {feature.name for feature in gsfont.features if not is_wai_feature(feature)}
     tag = first_free_set(font_tags | record_tags(previous))
     if tag is None:
         warnings.append(f"All twenty stylistic sets of {path.name} are taken; {concept!r} is reachable through salt only.")
@@ -213,8 +214,12 @@ def write_glyphs_alternates(
     texts = _read_texts(path)
     main = _edited_main(path, texts.main, masters, gsfont, glyph_texts, names, tag, concept, records, font.family,
                         new_family)
+    values = salt_values(records, glyphs_designer_salt(gsfont))
+    warnings += [f"The font's own salt in {path.name} replaces {base} at every value, so no salt value gives "
+                 f"{name}; {('it is reached by ' + tag) if tag else 'nothing reaches it'}."
+                 for base, name in names.items() if values[name] is None]
     report = WriteReport(output=str(out), feature_tag=tag, alternates=dict(names),
-                         salt_index={base: salt_index(records, base, name) for base, name in names.items()},
+                         salt_index={base: values[name] for base, name in names.items() if values[name] is not None},
                          warnings=tuple(warnings))
     if path.suffix.lower() == PACKAGE_SUFFIX:
         order = _edited_order(path, texts.order, names)
@@ -224,10 +229,6 @@ def write_glyphs_alternates(
         if not dry_run:
             atomic_write_bytes(out, main.encode("utf-8"))
     return report
-
-
-def _is_ours(feature: GSFeature) -> bool:
-    return str(getattr(feature, "notes", "") or "").startswith(WAI_NOTE)
 
 
 def _outlines_at(font: FontSource, masters: GlyphsMasters, base: str, name: str, value: AlternateOutline,
@@ -329,11 +330,13 @@ def _feature_texts(gsfont: GSFont, version: int, tag: str | None, concept: str, 
         else:
             feature.notes = f"Name: {concept}"
         stylistic = _serialized(feature, version)
-    lists = salt_lists(records)
-    salt = GSFeature("salt", "".join(f"sub {base} from [{' '.join(alts)}];\n" for base, alts in lists.items()))
+    designer = glyphs_designer_salt(gsfont)
+    padded = {base: padded_salt_list(base, alts, designer) for base, alts in salt_lists(records).items()}
+    salt = GSFeature("salt", "".join(f"sub {base} from [{' '.join(alts)}];\n" for base, alts in padded.items()
+                                     if alts is not None))
     salt.notes = WAI_NOTE
     aalt = None
-    own = [feature for feature in gsfont.features if not _is_ours(feature)]
+    own = [feature for feature in gsfont.features if not is_wai_feature(feature)]
     if aalt_takes_alternates({feature.name for feature in own}):
         takes_salt = any(feature.name == "aalt" and "feature salt" in (feature.code or "") for feature in own)
         if not takes_salt:

@@ -130,6 +130,15 @@ def salt_values(records: Sequence[Mapping[str, str]], designer: DesignerSalt) ->
     return values
 
 
+def padded_salt_list(glyph: str, alternates: Sequence[str], designer: DesignerSalt) -> list[str] | None:
+    """The alternate list our salt rule gives ``glyph``: the glyph itself once per salt value that comes before
+    ours (so those values still reach what they did), then ``alternates``; None where the designer's salt
+    replaces the glyph at every value (no rule of ours could be reached)."""
+    if glyph in designer.fixed:
+        return None
+    return [glyph] * _salt_offset(glyph, designer) + list(alternates)
+
+
 def _salt_offset(glyph: str, designer: DesignerSalt) -> int:
     """How many salt values come before ours for ``glyph``: the designer's, or 1 (the glyph itself) where
     the designer's salt leaves it alone, so text with salt on shapes as before."""
@@ -205,9 +214,9 @@ def alternate_feature_blocks(records: Sequence[Mapping[str, str]], existing: Col
         for record in records:
             for form in _forms(record, records):
                 lists.setdefault(form, []).append(record["name"])
-        salt.statements += [
-            ast.AlternateSubstStatement([], ast.GlyphName(base), [], ast.GlyphClass([base] * _salt_offset(base, designer) + alts))
-            for base, alts in lists.items() if base not in designer.fixed]
+        padded = {base: padded_salt_list(base, alts, designer) for base, alts in lists.items()}
+        salt.statements += [ast.AlternateSubstStatement([], ast.GlyphName(base), [], ast.GlyphClass(alts))
+                            for base, alts in padded.items() if alts is not None]
         if salt.statements:
             blocks.append(salt)
         if aalt_takes_alternates(existing):
