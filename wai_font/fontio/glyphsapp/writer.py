@@ -14,10 +14,12 @@ holding, per base glyph:
 * the stylistic set as a feature of its own (``sub B by B.bear;``) named after the concept the way the
   format names sets (Glyphs 3: the feature's ``labels``; Glyphs 2: ``Name: bear`` in its notes, which
   glyphsLib turns into ``featureNames``), after the font's own features;
-* ``salt`` as a feature entry of wai-font's (its notes say so) after the font's own ``salt``, whose values stay (each list starts with the base once per value the font's own salt gives it, :func:`wai_font.fontio.ufo.features.padded_salt_list`): one
-  alternate list per base for every concept wai-font added (``sub B from [B.bear B.cat];``), replaced on
-  the next run, so ``salt=2`` reaches the second concept (:func:`wai_font.fontio.policy.salt_lists`); an
-  ``aalt`` entry (``feature salt;``) only where the font has an ``aalt`` that does not take ``salt`` yet;
+* ``salt`` as a feature entry of wai-font's (its notes say so) after the font's own ``salt``, whose
+  values stay (each list starts with the base once per value the font's own salt gives it:
+  :func:`wai_font.fontio.ufo.features.padded_salt_list`): one alternate list per base for every concept
+  wai-font added (``sub B from [B.bear B.cat];``), replaced on the next run, so ``salt=2`` reaches the
+  second concept (:func:`wai_font.fontio.policy.salt_lists`); an ``aalt`` entry (``feature salt;``)
+  only where the font has an ``aalt`` that does not take ``salt`` yet;
 * the record of what was added in the font's ``userData`` under ``org.waifont.alternates``
   (:mod:`wai_font.fontio.glyphsapp.records`), which :mod:`~wai_font.fontio.glyphsapp.inspect` and the
   next run read;
