@@ -15,10 +15,14 @@ In a variable font (or designspace) the alternate varies like its base when the 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
 from wai_font.errors import ConfigError, OutlineFileError
+
+if TYPE_CHECKING:
+    from wai_font.fontio.types import FontSource, WriteReport
 
 
 @click.command()
@@ -58,10 +62,9 @@ def add(
     include_root: Path | None,
 ) -> None:
     """Add the outline(s) to FONT as alternates reached by a new ssNN and salt."""
-    from wai_font.fontio import (check_output_path, default_output_path, inspect_font, open_font, read_glyph,
-                                 resolve_glyph, write_alternates)
-    from wai_font.fontio.naming import check_family_options
+    from wai_font.fontio import check_output_path, default_output_path, open_font, read_glyph, resolve_glyph, write_alternates
     from wai_font.fontio.binary.sanitize import check_input_with_ots
+    from wai_font.fontio.naming import check_family_options
     from wai_font.fontio.svg import read_glyph_svg, read_svg_record
     from wai_font.fontio.varying import from_master_drawings, from_svg_record
     from wai_font.geometry import clean_outline, simplify_outline
@@ -112,6 +115,28 @@ def add(
     for message in report.warnings:
         click.echo(f"warning: {message}", err=True)
     click.echo(f"wrote {report.output}")
+    if Path(report.output).suffix.lower() in SOURCE_OUTPUTS:
+        # A source's inspection reads back the record the writer just wrote (no shaper runs on a source), so
+        # the report says it without reading every master again.
+        for base, name in report.alternates.items():
+            reach = f"{report.feature_tag} {concept!r}" if report.feature_tag else "salt only"
+            click.echo(f"  {base} -> {name}  ({reach}, salt {report.salt_index[base]})")
+    else:
+        _echo_reached(source, report, concept)
+    if specimen:
+        from wai_font.proof import write_specimen
+
+        click.echo(f"wrote {write_specimen(Path(report.output), specimen_path, concept)}")
+
+
+SOURCE_OUTPUTS = (".ufo", ".designspace")
+"""Outputs that are sources: what inspecting them reads is the writer's own record."""
+
+
+def _echo_reached(source: FontSource, report: WriteReport, concept: str) -> None:
+    """How each alternate of a written binary font is reached, as inspecting the written file finds it."""
+    from wai_font.fontio import inspect_font, open_font
+
     # What HarfBuzz does with the written file, not what the writer meant: a shaper may never reach it.
     written = open_font(report.output)
     reached = inspect_font(written).alternates
@@ -131,10 +156,6 @@ def add(
         else:
             reach = "salt only" if found and found.salt_index else "not reached by any feature"
         click.echo(f"  {base} -> {name}  ({reach}, {salt})")
-    if specimen:
-        from wai_font.proof import write_specimen
-
-        click.echo(f"wrote {write_specimen(Path(report.output), specimen_path, concept)}")
 
 
 def _master_location(source, where: str):

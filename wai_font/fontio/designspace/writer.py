@@ -40,7 +40,6 @@ import numpy as np
 import ufoLib2
 from fontTools.designspaceLib import DesignSpaceDocument
 from fontTools.feaLib.lexer import Lexer
-from fontTools.ufoLib.errors import UFOLibError
 
 from wai_font.errors import GlyphError, OutputError
 from wai_font.fontio.designspace.masters import (
@@ -68,6 +67,9 @@ from wai_font.fontio.ufo.writer import (
     IncludeMove,
     feature_copies_folder,
     fill_alternate,
+    own_glyph,
+    save_changes,
+    shared_copy,
     ufo_with_alternates,
 )
 
@@ -412,7 +414,7 @@ def _master_ufos(
         key = os.path.realpath(master.font.path)
         if key not in built:
             # A UFO only layer sources use: its default layer is no master and gets no alternate.
-            built[key] = copy.deepcopy(master.font.ufo)
+            built[key] = shared_copy(master.font.ufo)
             features = read_features(master.font.ufo.features.text or "", master.font.ufo.keys(),
                                      Path(master.font.path), master.font.include_root)
             built[key].features.text = relocate_includes(features, move.base, move.folder, move.copies)
@@ -435,7 +437,7 @@ def _draw_compatibly(
                 continue  # a sparse master without the base: varLib interpolates the alternate there too
             if name not in layer:
                 fill_alternate(layer.newGlyph(name), layer[base], [])
-            _draw_points(layer[name], points[base][index])
+            _draw_points(own_glyph(layer, master.glyphs(), name), points[base][index])
 
 
 def _own_features(masters: DesignspaceMasters) -> set[str]:
@@ -548,11 +550,9 @@ def _write_family(path: Path, masters: DesignspaceMasters, files: Mapping[str, P
     except OSError as error:
         raise OutputError(f"Cannot write in {out.parent}: {error.strerror}; choose another output folder.") from error
     try:
+        originals = {os.path.realpath(m.font.path): m.font for m in masters.masters}
         for key, ufo in built.items():
-            try:
-                ufo.save(scratch / files[key].name, overwrite=True)
-            except (UFOLibError, OSError) as error:
-                raise OutputError(f"ufoLib could not save {files[key]}: {error_reason(error)}; nothing was written.") from error
+            save_changes(ufo, originals[key], scratch / files[key].name, files[key])
         copied = []
         if move.copies:
             real = Path(os.path.realpath(move.folder))

@@ -26,10 +26,13 @@ source's project root) is copied once into ``<output stem>-features/`` beside th
 (:func:`wai_font.fontio.ufo.includes.relocate_includes`). Compiled, the UFO gets the inlined text
 (:mod:`wai_font.fontio.ufo.includes`), so ufo2ft never opens an include itself.
 
-The input UFO is never touched: :func:`ufo_with_alternates` makes the new ``ufoLib2.Font`` from a deep
-copy, in memory; :func:`write_ufo_alternates` then saves it as a UFO directory or, for a ``.ttf`` /
-``.otf`` output, compiles it as fontmake does (:func:`wai_font.fontio.ufo.compile.compile_ufo`) and writes
-the binary. Either way the output appears atomically, and no temporary font file is ever written.
+The input UFO is never touched: :func:`ufo_with_alternates` makes the new ``ufoLib2.Font`` in memory from
+a :func:`shared_copy` (its own layers, info, groups, kerning and lib; the input's glyph objects shared, as
+nothing here changes a glyph it did not make); :func:`write_ufo_alternates` then saves it as a UFO
+directory (the input's folder copied and only what changed written over it, :func:`save_changes`, so
+every other file stays the designer's byte for byte) or, for a ``.ttf`` / ``.otf`` output, compiles it as
+fontmake does (:func:`wai_font.fontio.ufo.compile.compile_ufo`) and writes the binary. Either way the
+output appears atomically, and no temporary font file is ever written.
 """
 
 from __future__ import annotations
@@ -144,7 +147,7 @@ def write_ufo_alternates(
         if copies:
             check_output_path(Path(font.path), feature_copies_folder(out), force)
         if not dry_run:
-            save_ufo(ufo, out)
+            save_ufo(ufo, out, font)
             if copies:
                 save_feature_copies(feature_copies_folder(out), copies)
     else:
@@ -186,7 +189,7 @@ def ufo_with_alternates(
     new_family = output_family(font.family, concept, family_name=family_name, keep_family=keep_family,
                                written_by_wai_font=bool(previous),
                                earlier_concepts=tuple(dict.fromkeys(r["concept"] for r in previous)))
-    ufo = copy.deepcopy(font.ufo)
+    ufo = shared_copy(font.ufo)
     tag = first_free_set(feature_file_tags(features.tree) | record_tags(previous))
     warnings: list[str] = []
     if tag is None:
@@ -258,16 +261,105 @@ def save_feature_copies(folder: Path, copies: dict[Path, str]) -> None:
     atomic_write_dir(folder, save)
 
 
-def save_ufo(ufo: ufoLib2.Font, output: Path) -> None:
-    """Save ``ufo`` as the directory ``output``, atomically (an existing one is replaced only on success)."""
+def save_ufo(ufo: ufoLib2.Font, output: Path, original: FontSource | None = None) -> None:
+    """Save ``ufo`` as the directory ``output``, atomically (an existing one is replaced only on success).
+
+    ``original``: the opened UFO ``ufo`` is a :func:`shared_copy` of; its folder is copied and only what
+    differs is written over the copy (:func:`save_changes`), so the input's other files stay byte for byte.
+    """
 
     def save(path: Path) -> None:
-        try:
-            ufo.save(path, overwrite=True)
-        except UFOLibError as error:
-            raise OutputError(f"ufoLib could not save {output}: {one_line(error)}; nothing was written.") from error
+        save_changes(ufo, original, path, output)
 
     atomic_write_dir(output, save)
+
+
+def shared_copy(ufo: ufoLib2.Font) -> ufoLib2.Font:
+    """A new font to add alternates to: its own layers, info, features, groups, kerning and lib, ``ufo``'s
+    glyph objects shared, not copied.
+
+    Nothing wai-font writes changes a glyph it did not make (a glyph it draws over is copied first,
+    :func:`own_glyph`), so the input stays as it was opened; copying every glyph of a 1,000-glyph master
+    cost more than reading it.
+    """
+    from ufoLib2.objects import Features, Layer, LayerSet
+
+    default = ufo.layers.defaultLayer
+    layers = [Layer(name=layer.name, glyphs={glyph.name: glyph for glyph in layer}, color=layer.color,
+                    lib=copy.deepcopy(layer.lib), default=layer is default)
+              for layer in ufo.layers]
+    return ufoLib2.Font(layers=LayerSet.from_iterable(layers), info=copy.deepcopy(ufo.info),
+                        features=Features(ufo.features.text), groups=copy.deepcopy(ufo.groups),
+                        kerning=copy.deepcopy(ufo.kerning), lib=copy.deepcopy(ufo.lib), data=copy.deepcopy(ufo.data),
+                        images=copy.deepcopy(ufo.images))
+
+
+def own_glyph(layer: ufoLib2.objects.Layer, original: ufoLib2.objects.Layer | None, name: str):
+    """Glyph ``name`` of ``layer`` (of a :func:`shared_copy`), copied first when it is still ``original``'s object."""
+    if original is not None and name in original and layer[name] is original[name]:
+        layer.insertGlyph(layer[name], overwrite=True)
+    return layer[name]
+
+
+def _format_version(path: Path) -> int | None:
+    """The UFO's ``metainfo.plist`` formatVersion, None when it cannot be read."""
+    import plistlib
+
+    try:
+        with open(path / "metainfo.plist", "rb") as file:
+            version = plistlib.load(file).get("formatVersion")
+    except (OSError, ValueError, AttributeError):
+        return None
+    return version if isinstance(version, int) else None
+
+
+def save_changes(ufo: ufoLib2.Font, original: FontSource | None, path: Path, shown: Path) -> None:
+    """Create the UFO folder ``path`` holding ``ufo``.
+
+    With ``original`` (a UFO 3 folder ``ufo`` is a :func:`shared_copy` of): its folder copied, then the
+    glyphs that are not ``original``'s objects, the layers, font info, features, groups, kerning and lib
+    written over the copy in place (ufoLib2 saves only what it loaded). Else ``ufo`` saved whole.
+
+    Raises:
+        OutputError: ufoLib or the file system failed; ``shown`` names the output.
+    """
+    import shutil
+
+    try:
+        if original is None or _format_version(Path(original.path)) != 3:
+            ufo.save(path, overwrite=True)
+            return
+        shutil.copytree(original.path, path)
+        written = ufoLib2.Font.open(path, lazy=True)
+        _copy_changes(ufo, original.ufo, written)
+        written.save()
+    except (UFOLibError, OSError) as error:
+        raise OutputError(f"ufoLib could not save {shown}: {one_line(error)}; nothing was written.") from error
+
+
+def _copy_changes(ufo: ufoLib2.Font, original: ufoLib2.Font, written: ufoLib2.Font) -> None:
+    """Step of :func:`save_changes`: what ``ufo`` has that ``original`` (opened from the same folder as ``written``) has not."""
+    for layer in ufo.layers:
+        before = original.layers[layer.name] if layer.name in original.layers else None
+        target = written.layers[layer.name] if layer.name in written.layers else written.newLayer(layer.name)
+        for name in layer.keys():
+            if before is None or name not in before or before[name] is not layer[name]:
+                target.insertGlyph(layer[name], overwrite=True)
+        for name in set(target.keys()).difference(layer.keys()):
+            del target[name]
+        target.color = layer.color
+        target.lib.clear()
+        target.lib.update(copy.deepcopy(layer.lib))
+    for name in set(written.layers.layerOrder).difference(ufo.layers.layerOrder):
+        del written.layers[name]
+    written.info = copy.deepcopy(ufo.info)
+    written.features.text = ufo.features.text
+    written.groups.clear()
+    written.groups.update(copy.deepcopy(ufo.groups))
+    written.kerning.clear()
+    written.kerning.update(ufo.kerning)
+    written.lib.clear()
+    written.lib.update(copy.deepcopy(ufo.lib))
 
 
 def _check_generated_features(records: Sequence[Mapping[str, str]], features: UfoFeatures, glyph_names: Iterable[str],
