@@ -65,7 +65,7 @@ def add(
     from wai_font.fontio import check_output_path, default_output_path, open_font, read_glyph, resolve_glyph, write_alternates
     from wai_font.fontio.binary.sanitize import check_input_with_ots
     from wai_font.fontio.naming import check_family_options
-    from wai_font.fontio.svg import read_glyph_svg, read_svg_record
+    from wai_font.fontio.svg import read_glyph_svg, read_svg_record, svg_ascender
     from wai_font.fontio.varying import from_master_drawings, from_svg_record
     from wai_font.geometry import clean_outline, simplify_outline
 
@@ -85,7 +85,8 @@ def add(
         if base in alternates:
             raise ConfigError(f"Glyph {base!r} is given twice; pass each --glyph once.")
         read_glyph(source, base)  # refuses a base with no outline (space) before anything is written
-        drawn = read_glyph_svg(outline, source.metrics.ascender)
+        record = read_svg_record(outline)
+        drawn = read_glyph_svg(outline, svg_ascender(record, source.metrics.ascender))
         if source.is_variable:
             from wai_font.fontio import read_glyph_masters
 
@@ -93,7 +94,8 @@ def add(
             drawings = [(_master_location(source, where), read_glyph_svg(Path(path), source.metrics.ascender), path)
                         for where, path in (_master_option(text) for text in outline_masters)]
             varying = (from_master_drawings(base_masters, drawn, drawings, base) if drawings else
-                       from_svg_record(base_masters, drawn, read_svg_record(outline), base))
+                       from_svg_record(base_masters, drawn, record, base,
+                                       source.metrics.units_per_em))
             if varying is not None:  # compatible across masters as drawn: no clean-up, which is per drawing
                 alternates[base] = varying
                 continue

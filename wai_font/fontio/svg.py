@@ -319,6 +319,13 @@ def read_svg_record(path: Path) -> dict | None:
     return record if isinstance(record, dict) else None
 
 
+def svg_ascender(record: dict | None, ascender: float) -> float:
+    """The ascender a build's SVG frame was drawn from (its record keeps a source's: a font compiled from
+    that source may have another hhea ascender), else ``ascender``, the font's."""
+    value = (record or {}).get("ascender")
+    return float(value) if isinstance(value, (int, float)) and math.isfinite(value) and abs(value) < 32768 else ascender
+
+
 def _number(value: float) -> str:
     text = f"{value:.2f}".rstrip("0").rstrip(".")
     return "0" if text == "-0" else text

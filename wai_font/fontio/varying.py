@@ -160,12 +160,16 @@ def interpolate_masters(varying: VaryingOutline, location: AxisLocation) -> Mast
 
 
 def from_svg_record(base: VaryingOutline, contours: Sequence[np.ndarray], record: dict | None,
-                    glyph: str) -> VaryingOutline | None:
+                    glyph: str, units_per_em: int = 1000) -> VaryingOutline | None:
     """The SVG's outline at every master, when its record relates it to ``base``; else None (it stays static).
 
     The record (:func:`wai_font.fontio.svg.read_svg_record`) holds the split plan and the normalised
-    location the build optimised at; it applies when the plan fits the base and the SVG still has the
-    plan's points, i.e. the drawing was not re-drawn with other points since.
+    location the build optimised at; it applies when the SVG still has the plan's points (the drawing was
+    not re-drawn with other points since) and the plan fits the base. A source's build also records the
+    base's masters as it read them (:func:`base_masters_record`): where ``base`` is another drawing of
+    those masters (a variable TTF compiled from the source, its quadratics cut elsewhere), the plan and
+    the displacement are carried over those, which :func:`same_masters` checks, each master keeping
+    ``base``'s advance there.
     """
     if len(base.masters) < 2 or not record:
         return None
@@ -174,9 +178,100 @@ def from_svg_record(base: VaryingOutline, contours: Sequence[np.ndarray], record
         location = tuple(sorted((str(tag), float(value)) for tag, value in record.get("location", [])))
     except (KeyError, TypeError, ValueError):
         return None
-    if not plan_fits(base.default.contours, plan) or [len(c) // 3 for c in contours] != planned_structure(plan):
+    if [len(c) // 3 for c in contours] != planned_structure(plan):
         return None
-    return carry_displacement(base, interpolate_masters(base, location).contours, contours, plan, glyph)
+    recorded = recorded_base(record)
+    # Another drawing of the masters the build read (the variable TTF fontmake compiled from the source:
+    # quadratics, reversed, cut elsewhere, which a plan may still "fit" by its segment counts): the build's
+    # own masters carry the plan, where they trace the same curves.
+    other_drawing = recorded is not None and not _same_points(base, recorded) and same_masters(base, recorded,
+                                                                                               units_per_em)
+    if not other_drawing:
+        if not plan_fits(base.default.contours, plan):
+            return None
+        return carry_displacement(base, interpolate_masters(base, location).contours, contours, plan, glyph)
+    carried = carry_displacement(recorded, interpolate_masters(recorded, location).contours, contours, plan, glyph)
+    advances = {_place(m.location): m.advance for m in base.masters}
+    return VaryingOutline(masters=tuple(replace(m, advance=advances[_place(m.location)]) for m in carried.masters))
+
+
+BASE_MASTERS_KEY = "base_masters"
+"""The record's key for the base glyph at every master as the build read it (a source's masters)."""
+
+
+def base_masters_record(base: VaryingOutline) -> list[dict]:
+    """The base glyph's masters as a record keeps them (JSON): each master's location, advance and contours,
+    to two decimals, so an SVG of a source's build varies in a font compiled from that source too."""
+    return [{"location": [[tag, value] for tag, value in master.location], "advance": round(master.advance, 2),
+             "contours": [[round(float(v), 2) for v in np.asarray(c, dtype=np.float64).reshape(-1)]
+                          for c in master.contours]}
+            for master in base.masters]
+
+
+def recorded_base(record: dict) -> VaryingOutline | None:
+    """The base's masters a record keeps (:func:`base_masters_record`), the default first; None without them."""
+    try:
+        masters = tuple(
+            MasterOutline(location=tuple(sorted((str(tag), float(value)) for tag, value in entry["location"])),
+                          advance=float(entry["advance"]),
+                          contours=tuple(np.asarray(c, dtype=np.float64).reshape(-1, 2) for c in entry["contours"]))
+            for entry in record[BASE_MASTERS_KEY])
+    except (KeyError, TypeError, ValueError):
+        return None
+    if len(masters) < 2 or masters[0].location or any(len(c) % 3 or not len(c) for m in masters for c in m.contours):
+        return None
+    return VaryingOutline(masters=masters)
+
+
+def _same_points(font: VaryingOutline, recorded: VaryingOutline) -> bool:
+    """Whether ``font``'s masters are ``recorded``'s point for point (the record keeps two decimals)."""
+    if len(font.masters) != len(recorded.masters):
+        return False
+    for mine, theirs in zip(font.masters, recorded.masters):
+        if _place(mine.location) != _place(theirs.location) or len(mine.contours) != len(theirs.contours):
+            return False
+        if any(np.shape(a) != np.shape(b) or not np.allclose(a, b, atol=0.01) for a, b in zip(mine.contours, theirs.contours)):
+            return False
+    return True
+
+
+def _place(location: AxisLocation) -> tuple[tuple[str, int], ...]:
+    """A normalised location as F2Dot14 steps (zeros left out): two locations a font cannot tell apart are equal."""
+    return tuple(sorted((tag, round(value * 16384)) for tag, value in location if round(value * 16384)))
+
+
+def same_masters(font: VaryingOutline, recorded: VaryingOutline, units_per_em: int) -> bool:
+    """Whether ``font``'s masters are ``recorded``'s: at the same locations, each tracing the same curves within
+    what a compiler's quadratic conversion and rounding move them (:func:`outlines_coincide`)."""
+    mine = {_place(m.location): m for m in font.masters}
+    theirs = {_place(m.location): m for m in recorded.masters}
+    if mine.keys() != theirs.keys():
+        return False
+    tolerance = 1.0 + 0.002 * units_per_em  # ufo2ft converts to quadratics within 0.001 em, then rounds
+    return all(outlines_coincide(mine[place].contours, theirs[place].contours, tolerance) for place in mine)
+
+
+def outlines_coincide(first: Sequence[np.ndarray], second: Sequence[np.ndarray], tolerance: float) -> bool:
+    """Whether two drawings trace the same curves, however their segments are cut or directed: as many
+    contours, and every point of each within ``tolerance`` font units of the other's outline."""
+    if len(first) != len(second):
+        return False
+    polygons = [[flatten_contour(np.asarray(c, dtype=np.float64), 24) for c in drawing] for drawing in (first, second)]
+    return (_farthest(polygons[0], polygons[1]) <= tolerance and _farthest(polygons[1], polygons[0]) <= tolerance)
+
+
+def _farthest(points: Sequence[np.ndarray], polygons: Sequence[np.ndarray]) -> float:
+    """The largest distance from a point of ``points`` to the nearest edge of ``polygons`` (closed)."""
+    starts = np.concatenate(polygons)
+    edges = np.concatenate([np.roll(p, -1, axis=0) - p for p in polygons])
+    lengths = np.maximum((edges**2).sum(axis=1), 1e-12)
+    worst = 0.0
+    for chunk in np.array_split(np.concatenate(points), max(1, len(starts) * sum(map(len, points)) // 2_000_000)):
+        offsets = chunk[:, None, :] - starts[None, :, :]
+        t = np.clip((offsets * edges[None]).sum(axis=2) / lengths[None], 0.0, 1.0)
+        nearest = np.sqrt(((offsets - t[..., None] * edges[None]) ** 2).sum(axis=2)).min(axis=1)
+        worst = max(worst, float(nearest.max()))
+    return worst
 
 
 def from_master_drawings(base: VaryingOutline, default: Sequence[np.ndarray],

@@ -31,15 +31,28 @@ import numpy as np
 
 from wai_font import __version__
 from wai_font.errors import WaiFontError
-from wai_font.fontio import CubicGlyph, FontSource, WriteReport, atomic_write_bytes, open_font, write_alternates
+from wai_font.fontio import (
+    CubicGlyph,
+    FontSource,
+    WriteReport,
+    atomic_write_bytes,
+    open_font,
+    write_alternates,
+)
 from wai_font.fontio.morph import with_morph
-from wai_font.proof import proof_image, save_png, word_proof_image, write_specimen
 from wai_font.fontio.svg import glyph_svg
 from wai_font.fontio.types import VaryingOutline
-from wai_font.fontio.varying import SplitPlan, apply_split_plan, carry_displacement
+from wai_font.fontio.varying import (
+    BASE_MASTERS_KEY,
+    SplitPlan,
+    apply_split_plan,
+    base_masters_record,
+    carry_displacement,
+)
 from wai_font.pipeline.canvas import glyph_frame, glyph_split_plan
 from wai_font.pipeline.job import BuildConfig, BuildPlan
 from wai_font.pipeline.staging import Staging
+from wai_font.proof import proof_image, save_png, word_proof_image, write_specimen
 from wai_font.store.cache import GlyphEntry
 from wai_font.store.canonical import path_digest
 
@@ -245,8 +258,16 @@ def outlines_to_write(config: BuildConfig, plan: BuildPlan, loop: OptimizeConfig
 
         varying = varying_alternates(plan, (loop or OptimizeConfig()).canvas_size, contours, config.morph_axis)
         record = {"location": [list(axis) for axis in plan.location]}
-        return ({name: outline for name, (outline, _) in varying.items()},
-                {name: {"split_plan": split, **record} for name, (_, split) in varying.items()})
+        # A source's masters (UFO, designspace) go into the record too: the font fontmake compiles from
+        # them draws the base with other points, and the SVG varies there through these (from_svg_record).
+        bases = dict(zip(plan.names, plan.masters))
+        records: dict[str, dict | None] = {}
+        for name, (_, split) in varying.items():
+            records[name] = {"split_plan": split, **record}
+            if plan.font.ttfont is None and len(bases[name].masters) > 1:
+                records[name][BASE_MASTERS_KEY] = base_masters_record(bases[name])
+                records[name]["ascender"] = plan.font.metrics.ascender  # the SVG's frame, whichever master reads it
+        return {name: outline for name, (outline, _) in varying.items()}, records
     tolerance = config.simplify_em * plan.font.metrics.units_per_em
     return ({name: simplify_outline(outline, tolerance) for name, outline in contours.items()},
             dict.fromkeys(contours))

@@ -169,7 +169,8 @@ def compatible_points(masters: Sequence[Sequence[np.ndarray]], name: str) -> lis
     return result
 
 
-def _draw_points(glyph, contours: Sequence[Sequence[tuple[int, int, str | None]]]) -> None:
+def draw_points(glyph, contours: Sequence[Sequence[tuple[int, int, str | None]]]) -> None:
+    """Replace a UFO glyph's contours (ufoLib2 or defcon) with one master's :func:`compatible_points`."""
     glyph.clearContours()
     pen = glyph.getPointPen()
     for contour in contours:
@@ -437,7 +438,7 @@ def _draw_compatibly(
                 continue  # a sparse master without the base: varLib interpolates the alternate there too
             if name not in layer:
                 fill_alternate(layer.newGlyph(name), layer[base], [])
-            _draw_points(own_glyph(layer, master.glyphs(), name), points[base][index])
+            draw_points(own_glyph(layer, master.glyphs(), name), points[base][index])
 
 
 def _own_features(masters: DesignspaceMasters) -> set[str]:
