@@ -45,6 +45,10 @@ if TYPE_CHECKING:
                    "the source holding .git, else the source's folder].")
 @click.option("--strict", is_flag=True, help="Refuse an input font that OTS (the sanitizer browsers run) rejects, instead of warning.")
 @click.option("--specimen", is_flag=True, help="Also write OUTPUT_STEM.specimen.html beside the output: the alternates in a browser page.")
+@click.option("--features-file", is_flag=True,
+              help="UFO/designspace: also write the alternates' ssNN and salt as OUTPUT_STEM.alternates.fea to include, "
+                   "for builds that run no feature writers (fontmake --feature-writer None) [written anyway when the "
+                   "project's build script says so].")
 def add(
     font: Path,
     glyphs: tuple[str, ...],
@@ -60,9 +64,17 @@ def add(
     strict: bool,
     specimen: bool,
     include_root: Path | None,
+    features_file: bool,
 ) -> None:
     """Add the outline(s) to FONT as alternates reached by a new ssNN and salt."""
-    from wai_font.fontio import check_output_path, default_output_path, open_font, read_glyph, resolve_glyph, write_alternates
+    from wai_font.fontio import (
+        check_output_path,
+        default_output_path,
+        open_font,
+        read_glyph,
+        resolve_glyph,
+        write_alternates,
+    )
     from wai_font.fontio.binary.sanitize import check_input_with_ots
     from wai_font.fontio.naming import check_family_options
     from wai_font.fontio.svg import read_glyph_svg, read_svg_record, svg_ascender
@@ -70,6 +82,9 @@ def add(
     from wai_font.geometry import clean_outline, simplify_outline
 
     check_family_options(family_name, keep_family)
+    if features_file and Path(output or "").suffix.lower() not in ("", *SOURCE_OUTPUTS):
+        raise ConfigError(f"--features-file writes a feature file beside a .ufo or .designspace output; {output} is a "
+                          "compiled font, whose features are in it already.")
     if len(glyphs) != len(outlines):
         raise ConfigError(
             f"Got {len(glyphs)} --glyph and {len(outlines)} --outline options; give one --outline per --glyph, in order."
@@ -123,6 +138,7 @@ def add(
         for base, name in report.alternates.items():
             reach = f"{report.feature_tag} {concept!r}" if report.feature_tag else "salt only"
             click.echo(f"  {base} -> {name}  ({reach}, salt {report.salt_index[base]})")
+        _echo_features_file(source, Path(report.output), features_file)
     else:
         _echo_reached(source, report, concept)
     if specimen:
@@ -133,6 +149,31 @@ def add(
 
 SOURCE_OUTPUTS = (".ufo", ".designspace")
 """Outputs that are sources: what inspecting them reads is the writer's own record."""
+
+
+def _echo_features_file(source: FontSource, output: Path, asked: bool) -> None:
+    """For a project whose build runs no feature writers (or ``--features-file``): write the alternates'
+    features as a file to include, and say where the ``include`` goes."""
+    from wai_font.fontio.ufo.builds import (
+        without_writers_note,
+        write_alternates_features,
+    )
+
+    note = without_writers_note(source.path, source.include_root) if source.include_root is not None else None
+    if note is None and not asked:
+        return
+    if note is not None:
+        click.echo(f"note: {note}", err=True)
+    if output.suffix.lower() == ".designspace":
+        from wai_font.fontio.designspace.reader import document_master_paths
+
+        default, masters = document_master_paths(output)
+    else:
+        default, masters = output, (output,)
+    written = write_alternates_features(output, default, masters)
+    click.echo(f"wrote {written.path}")
+    click.echo(f"  for builds without feature writers, add `{written.include}` to the features.fea of "
+               f"{', '.join(written.masters)}")
 
 
 def _echo_reached(source: FontSource, report: WriteReport, concept: str) -> None:

@@ -25,7 +25,13 @@ def inspect(font: Path, as_json: bool, face: int | None, include_root: Path | No
     """Show FONT's format, family, glyph count, features, free stylistic sets and wai-font alternates."""
     from wai_font.fontio import inspect_font, open_font
 
-    info = inspect_font(open_font(font, face, include_root))
+    opened = open_font(font, face, include_root)
+    info = inspect_font(opened)
+    if opened.ufo is not None and opened.include_root is not None:
+        from wai_font.fontio.ufo.builds import without_writers_note
+
+        if (note := without_writers_note(opened.path, opened.include_root)) is not None:
+            click.echo(f"note: {note}", err=True)
     if as_json:
         click.echo(json.dumps(dataclasses.asdict(info), indent=2))
         return

@@ -35,7 +35,7 @@ SOURCE_CODE_PRO = {
     "folder": "source-code-pro",
     "keep": [".notdef", "space", "A", "B", "H", "O", "R", "a", "e", "zero", "zero.0", "acutecmb", "acutecmb.cap",
              "Aacute", "aacute"],
-    "paths": ["LICENSE.md", "featuresVF.fea", "familyTables.fea", "familynameIDs.fea", "familynameIDsVF.fea",
+    "paths": ["LICENSE.md", "buildVFs.py", "featuresVF.fea", "familyTables.fea", "familynameIDs.fea", "familynameIDsVF.fea",
               "familyOS2.fea", "familyWidthsAdjust.fea", "Upright/familyGSUB.fea", "Upright/familyUnicodeRange.fea",
               "Upright/SourceCodeVF-Upright.designspace", "Upright/Poles/STAT.fea", "Upright/Poles/nameIDs.fea",
               "Upright/Poles/familyVersion.fea", "Upright/Poles/pole_0/SourceCode-ExtraLight.ufo",

@@ -5,6 +5,10 @@ Which alternates: those the UFO lib records (``org.waifont.alternates``) and tho
 in its glyph lib), the lib's first; an alternate or base the compiled glyph set lacks (a skipped
 export glyph) is left out. For a designspace (``fontmake -m``) the default source's record counts.
 
+Where the features already substitute every recorded alternate in its set and in salt (the designer
+included the ``.alternates.fea`` that ``wai-font add`` writes for builds with no feature writers,
+:mod:`wai_font.fontio.ufo.builds`), the writer adds nothing.
+
 The writer runs once per compile even when it is declared twice: in the UFO lib and again on the
 command line (``fontmake --feature-writer wai_font.ufo2ft.features::AlternatesFeatureWriter
 --feature-writer ...``, where ``...`` brings in the lib's list). Naming it on the command line is what
@@ -21,7 +25,11 @@ from pathlib import Path
 from ufo2ft.featureWriters import BaseFeatureWriter
 
 from wai_font.fontio.policy import ALTERNATE_GLYPH_LIB_KEY, STYLISTIC_SETS
-from wai_font.fontio.ufo.features import alternate_feature_blocks, feature_file_tags
+from wai_font.fontio.ufo.features import (
+    alternate_feature_blocks,
+    feature_file_tags,
+    reached_by_features,
+)
 from wai_font.fontio.ufo.records import wai_records
 
 # The feature files this writer already added to: one compile's features are written once.
@@ -54,8 +62,8 @@ class AlternatesFeatureWriter(BaseFeatureWriter):
                                 "feature": carried["feature"]})
         records = [dict(r, forms=" ".join(f for f in r.get("forms", "").split() if f in glyphs))
                    for r in records if r["base"] in glyphs]
-        if not records:
-            return False
+        if not records or reached_by_features(self.context.feaFile, records):
+            return False  # nothing to reach, or the designer included wai-font's feature file already
         blocks = alternate_feature_blocks(records, feature_file_tags(self.context.feaFile), path.name)
         self._insert(feaFile=self.context.feaFile, features=blocks)
         _WRITTEN.add(self.context.feaFile)

@@ -18,6 +18,7 @@ import pytest
 import ufo2ft
 import ufoLib2
 import uharfbuzz as hb
+from fontTools.ttLib import TTFont
 
 from tests.cli import write_outline_svg
 from tests.cli.test_add import digest, run
@@ -214,6 +215,36 @@ def test_per_master_features_compile_with_fontmake_with_the_alternate_at_every_m
             assert _extents(font, text, features, weight) == _extents(original, text, features, weight)
     # The sparse Regular master compiled on its own features, without a GSUB, as in the input.
     assert "org.waifont.alternates" not in ufoLib2.Font.open(repository / "build" / "SCPBear-Upright.ufo").lib
+
+
+def test_a_build_without_feature_writers_reaches_the_alternate_through_the_feature_file_add_writes(
+        repository: Path) -> None:
+    # buildVFs.py, as published: fontmake -m ... --feature-writer None, which overrides the writer the lib declares.
+    result = run("inspect", repository / DOCUMENT)
+    assert result.exit_code == 0 and "buildVFs.py compiles SourceCodeVF-Upright.designspace with no feature writers" in result.stderr
+    output = repository / "build" / "SCPBear.designspace"
+    result = _add_varying(repository, "B", output)
+    assert result.exit_code == 0, result.output
+    assert "buildVFs.py compiles" in result.stderr
+    # The include goes where the GSUB features are: not into the sparse master, which compiles none.
+    line = "add `include(SCPBear.alternates.fea);` to the features.fea of SCPBear-ExtraLight.ufo, SCPBear-Black.ufo"
+    assert line in result.stdout and (repository / "build" / "SCPBear.alternates.fea").is_file()
+    for master in ("SCPBear-ExtraLight.ufo", "SCPBear-Black.ufo"):  # what the designer does
+        features = repository / "build" / master / "features.fea"
+        features.write_text(features.read_text() + "\ninclude(SCPBear.alternates.fea);\n")
+    built = repository / "SCPBear-Upright.ttf"
+    command = [sys.executable, "-m", "fontmake", "-m", str(output), "-o", "variable", "--production-names",
+               "--output-path", str(built), "--feature-writer", "None", "--no-check-compatibility"]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=300, check=False)
+    assert done.returncode == 0, done.stderr[-2000:]
+    # With the writers on as well (the lib declares wai-font's), it finds the included lookups and adds none.
+    with_writers = _fontmake(output, repository / "vf")
+    for font in (built, with_writers):
+        for weight in (200, 400, 900):
+            assert _extents(font, "B", {"ss08": True}, weight)[0] == "B.bear"
+            assert _extents(font, "B", {"salt": 1}, weight)[0] == "B.bear"
+            assert _extents(font, "B", {}, weight)[0] == "B"
+    assert len([f for f in TTFont(with_writers)["GSUB"].table.FeatureList.FeatureRecord if f.FeatureTag == "ss08"]) == 1
 
 
 def test_build_checks_the_written_family_compiles_before_writing(repository: Path, monkeypatch) -> None:

@@ -411,6 +411,20 @@ def designspace_glyph_masters(font: FontSource, name: str) -> VaryingOutline:
     return VaryingOutline(tuple(outlines))
 
 
+def document_master_paths(path: Path) -> tuple[Path, tuple[Path, ...]]:
+    """A written designspace's default master UFO and every master UFO (layer sources' UFOs once), by path.
+
+    Raises:
+        InputFontError: the document does not parse or has no default source.
+    """
+    document = read_document(path)
+    default = document.findDefault()
+    if default is None or not default.path:
+        raise InputFontError(f"{path} has no source at the default location; add a master there.")
+    paths = tuple(dict.fromkeys(Path(source.path) for source in document.sources if source.path and source.layerName is None))
+    return Path(default.path), paths
+
+
 def open_designspace_source(path: Path, face: int | None, include_root: Path | None = None) -> FontSource:
     """The designspace at ``path`` (:func:`open_designspace`); a designspace is no collection, so ``face`` must be None.
 

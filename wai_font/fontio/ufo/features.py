@@ -165,6 +165,37 @@ def _forms(record: Mapping[str, str], records: Sequence[Mapping[str, str]]) -> l
     return [form for form in record.get("forms", "").split() if form not in taken]
 
 
+def reached_by_features(feature_file: ast.FeatureFile, records: Sequence[Mapping[str, str]]) -> bool:
+    """Whether the feature file substitutes every record's alternate in its stylistic set and in salt already:
+    the designer included the file :func:`wai_font.fontio.ufo.builds.write_alternates_features` wrote (for a
+    build with no feature writers), so the writer must not add the lookups again."""
+    if not records:
+        return False
+    outputs: dict[str, set[str]] = {}
+    for statement in feature_file.statements:
+        if isinstance(statement, ast.FeatureBlock):
+            outputs.setdefault(statement.name, set()).update(_substituted(statement))
+    return all(record["name"] in outputs.get("salt", set())
+               and (not record["feature"] or record["name"] in outputs.get(record["feature"], set()))
+               for record in records)
+
+
+def _substituted(block: ast.Block) -> set[str]:
+    """The glyph names single and alternate substitutions of a block (and its lookups) put in."""
+    found: set[str] = set()
+    pending = list(block.statements)
+    while pending:
+        statement = pending.pop()
+        if isinstance(statement, ast.SingleSubstStatement):
+            for replacement in statement.replacements:
+                found.update(replacement.glyphSet())
+        elif isinstance(statement, ast.AlternateSubstStatement):
+            found.update(statement.replacement.glyphSet())
+        elif isinstance(statement, ast.Block):
+            pending += statement.statements
+    return found
+
+
 def feature_file_tags(feature_file: ast.FeatureFile) -> set[str]:
     """The feature tags a parsed feature file defines at its top level."""
     return {statement.name for statement in feature_file.statements if isinstance(statement, ast.FeatureBlock)}

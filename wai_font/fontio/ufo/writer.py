@@ -75,6 +75,7 @@ from wai_font.fontio.ufo.compile import compile_ufo
 from wai_font.fontio.ufo.features import (
     alternate_feature_blocks,
     feature_file_tags,
+    reached_by_features,
     record_tags,
     renamed_variations_prefix,
 )
@@ -218,7 +219,7 @@ def ufo_with_alternates(
     elif move_includes is not None:
         ufo.features.text = relocate_includes(features, move_includes.base, move_includes.folder, move_includes.copies,
                                               rewrite)
-    _check_generated_features(records, features, ufo.keys(), path)
+    _check_generated_features(records, previous, features, ufo.keys(), path)
     if new_family is not None:
         _rename_family(ufo.info, font.family, new_family)
     report = WriteReport(
@@ -362,10 +363,14 @@ def _copy_changes(ufo: ufoLib2.Font, original: ufoLib2.Font, written: ufoLib2.Fo
     written.lib.update(copy.deepcopy(ufo.lib))
 
 
-def _check_generated_features(records: Sequence[Mapping[str, str]], features: UfoFeatures, glyph_names: Iterable[str],
-                              path: Path) -> None:
+def _check_generated_features(records: Sequence[Mapping[str, str]], previous: Sequence[Mapping[str, str]],
+                              features: UfoFeatures, glyph_names: Iterable[str], path: Path) -> None:
     """The features the writer will add parse after the designer's: the source's did, so a failure is wai-font's."""
-    blocks = alternate_feature_blocks(records, feature_file_tags(features.tree), path.name)
+    existing = feature_file_tags(features.tree)
+    if reached_by_features(features.tree, previous):
+        # The designer included the earlier runs' alternates feature file: those sets are wai-font's own.
+        existing -= record_tags(previous)
+    blocks = alternate_feature_blocks(records, existing, path.name)
     text = features.inlined + "\n" + "\n".join(block.asFea() for block in blocks)
     try:
         Parser(io.StringIO(text), glyphNames=list(glyph_names), followIncludes=False).parse()
