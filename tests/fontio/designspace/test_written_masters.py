@@ -4,6 +4,7 @@ copy, not every glyph parsed, copied and serialised again)."""
 
 from __future__ import annotations
 
+import plistlib
 import shutil
 from pathlib import Path
 
@@ -25,6 +26,12 @@ def test_written_masters_keep_every_other_glyph_file_of_the_input_byte_for_byte(
     # A designer's file as an editor left it: a comment and its own indentation, which ufoLib would not write.
     glif = light / "glyphs" / "H_.glif"
     glif.write_text(glif.read_text().replace("<advance", "<!-- kept by the designer -->\n      <advance", 1))
+    # A background layer no source draws from is neither compiled nor read: fontmake ignores it, so does add,
+    # and the output gets the file as it is (a half-saved one here).
+    background = light / "glyphs.background" / "H_.glif"
+    background.write_text("<?xml version='1.0'?><glyph name=")
+    with open(light / "glyphs.background" / "contents.plist", "wb") as file:
+        plistlib.dump({"H": "H_.glif"}, file)
     before = digest(project)
     write_outline_svg(project / "sources" / "RobotoFlex.designspace", "B", tmp_path / "B.svg")
     output = tmp_path / "out" / "RobotoFlexBear.designspace"
@@ -35,6 +42,7 @@ def test_written_masters_keep_every_other_glyph_file_of_the_input_byte_for_byte(
     assert digest(project) == before
     written = tmp_path / "out" / "RobotoFlexBear-RobotoFlex_wght100.ufo"
     assert "kept by the designer" in (written / "glyphs" / "H_.glif").read_text()
+    assert (written / "glyphs.background" / background.name).read_bytes() == background.read_bytes()
     new = _glifs(written)
     assert set(new) - set(_glifs(light)) == {"B_.bear.glif"}
     assert {name: data for name, data in new.items() if name != "B_.bear.glif"} == _glifs(light)

@@ -43,7 +43,7 @@ from wai_font.fontio.glyphs import read_glyph
 from wai_font.fontio.pens import MasterContourPen, compatible_contours
 from wai_font.fontio.types import Axis, AxisLocation, FontSource, MasterOutline, VaryingOutline
 from wai_font.fontio.ufo.includes import one_line, project_root
-from wai_font.fontio.ufo.reader import open_ufo
+from wai_font.fontio.ufo.reader import load_layer, open_ufo
 
 
 def error_reason(error: BaseException) -> str:
@@ -334,6 +334,8 @@ def _opened_masters(path: Path, document: DesignSpaceDocument, default: SourceDe
                 f"{path}: source {label!r} names the layer {source.layerName!r}, which {shown} does not have; "
                 "fix the layer name."
             )
+        if source.layerName is not None:
+            load_layer(font, source.layerName)
         masters.append(DesignspaceMaster(label, _location(document, source), font, source.layerName,
                                          _user_location(document, source)))
     return masters

@@ -398,6 +398,10 @@ def _master_ufos(
     """
     built: dict[str, ufoLib2.Font] = {}
     report: WriteReport | None = None
+    layers: dict[str, set[str]] = {}  # per UFO, the layers its layer sources draw from
+    for master in masters.masters:
+        if master.layer is not None:
+            layers.setdefault(os.path.realpath(master.font.path), set()).add(master.layer)
     for index, master in enumerate(masters.masters):
         key = os.path.realpath(master.font.path)
         if key in built or master.layer is not None:
@@ -406,7 +410,7 @@ def _master_ufos(
         ufo, master_report = ufo_with_alternates(
             master.font, concept,
             {base: per_master[index] for base, per_master in outlines.items() if per_master[index] is not None}, target,
-            family_name=family_name, keep_family=keep_family, move_includes=move,
+            family_name=family_name, keep_family=keep_family, move_includes=move, keep_layers=layers.get(key, ()),
         )
         built[key] = ufo
         if report is None:
@@ -415,7 +419,7 @@ def _master_ufos(
         key = os.path.realpath(master.font.path)
         if key not in built:
             # A UFO only layer sources use: its default layer is no master and gets no alternate.
-            built[key] = shared_copy(master.font.ufo)
+            built[key] = shared_copy(master.font.ufo, layers.get(key, ()))
             features = read_features(master.font.ufo.features.text or "", master.font.ufo.keys(),
                                      Path(master.font.path), master.font.include_root)
             built[key].features.text = relocate_includes(features, move.base, move.folder, move.copies)

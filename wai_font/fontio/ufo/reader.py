@@ -1,8 +1,11 @@
-"""Opening a UFO source: a folder of glyphs, font info and features, read whole and checked.
+"""Opening a UFO source: a folder of glyphs, font info and features, read and checked.
 
 :func:`open_ufo` refuses a UFO that could make wai-font read files outside it (a symbolic link leading
-out of the folder), reads it completely with ufoLib2 (``lazy=False``: a damaged ``.glif`` fails now, with
-ufoLib's sentence naming the file on one line, :func:`_ufo_error`), and takes its vertical metrics from
+out of the folder), reads its info, features, groups, kerning, lib, data, images and every glyph of its
+default layer with ufoLib2 (a damaged ``.glif`` fails now, with ufoLib's sentence naming the file on one
+line, :func:`_ufo_error`); another layer is read whole when a designspace source draws from it
+(:func:`load_layer`), and the others (backgrounds) never: an output gets them as files, copied. It takes
+its vertical metrics from
 ``fontinfo.plist``. Unset metrics get what a compiler would derive (ascender 0.8 em, descender -0.2 em,
 cap height 0.7 em, x-height 0.5 em, 1000 units per em; the Windows extent from the ink's bounds), and
 every value must be a finite number a compiled font can hold.
@@ -84,7 +87,12 @@ def _open_ufo(path: Path) -> FontSource:
             f"{path} holds {outside}, a symbolic link to a place outside the UFO; replace the link with the file itself."
         )
     try:
-        ufo = ufoLib2.Font.open(path, lazy=False)
+        ufo = ufoLib2.Font.open(path, lazy=True)
+        # What a master is drawn from, now; other layers (backgrounds) only when a designspace source names
+        # one (load_layer): they are copied to an output as they are, never parsed.
+        ufo.layers.defaultLayer.unlazify()
+        ufo.data.unlazify()
+        ufo.images.unlazify()
     except Exception as error:  # ufoLib: UFOLibError/GlifLibError; expat and plistlib errors beneath them
         raise _ufo_error(path, error) from error
     info = ufo.info
@@ -114,6 +122,19 @@ def _open_ufo(path: Path) -> FontSource:
         ttfont=None,
         ufo=ufo,
     )
+
+
+def load_layer(font: FontSource, name: str) -> None:
+    """Read every glyph of the UFO layer ``name`` now (a designspace's layer source), so a damaged ``.glif``
+    there is refused at opening like the default layer's.
+
+    Raises:
+        InputFontError: ufoLib cannot read a glyph of it.
+    """
+    try:
+        font.ufo.layers[name].unlazify()
+    except Exception as error:  # ufoLib: UFOLibError/GlifLibError; expat and plistlib errors beneath them
+        raise _ufo_error(Path(font.path), error) from error
 
 
 def open_ufo(path: Path, face: int | None, include_root: Path | None = None) -> FontSource:

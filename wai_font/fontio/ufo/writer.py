@@ -41,7 +41,7 @@ import copy
 import io
 import logging
 import os
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Collection, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -170,13 +170,15 @@ def ufo_with_alternates(
     keep_family: bool = False,
     inline_includes: bool = False,
     move_includes: IncludeMove | None = None,
+    keep_layers: Collection[str] = (),
 ) -> tuple[ufoLib2.Font, WriteReport]:
     """The new UFO (``font``'s copied, with alternates, kerning, lib keys, features and family) and its report.
 
     Writes nothing; ``output`` only goes into the report. ``inline_includes``: the new features.fea
     carries the included files' text instead of the include statements (a UFO to compile).
     ``move_includes``: the UFO will be saved in another folder, so its include paths are rewritten to
-    resolve from there (copies it needs are added to ``move_includes.copies``). Other arguments and
+    resolve from there (copies it needs are added to ``move_includes.copies``). ``keep_layers``: layers
+    besides the default the new font carries (:func:`shared_copy`). Other arguments and
     errors as :func:`write_ufo_alternates`.
 
     Shape:
@@ -190,7 +192,7 @@ def ufo_with_alternates(
     new_family = output_family(font.family, concept, family_name=family_name, keep_family=keep_family,
                                written_by_wai_font=bool(previous),
                                earlier_concepts=tuple(dict.fromkeys(r["concept"] for r in previous)))
-    ufo = shared_copy(font.ufo)
+    ufo = shared_copy(font.ufo, keep_layers)
     tag = first_free_set(feature_file_tags(features.tree) | record_tags(previous))
     warnings: list[str] = []
     if tag is None:
@@ -275,9 +277,13 @@ def save_ufo(ufo: ufoLib2.Font, output: Path, original: FontSource | None = None
     atomic_write_dir(output, save)
 
 
-def shared_copy(ufo: ufoLib2.Font) -> ufoLib2.Font:
+def shared_copy(ufo: ufoLib2.Font, keep_layers: Collection[str] | None = None) -> ufoLib2.Font:
     """A new font to add alternates to: its own layers, info, features, groups, kerning and lib, ``ufo``'s
     glyph objects shared, not copied.
+
+    Only the default layer and ``keep_layers`` (a designspace's layer sources) come along: no compile reads
+    the others (backgrounds), and :func:`save_changes` writes the new UFO over a copy of the input's folder,
+    which keeps them as they are.
 
     Nothing wai-font writes changes a glyph it did not make (a glyph it draws over is copied first,
     :func:`own_glyph`), so the input stays as it was opened; copying every glyph of a 1,000-glyph master
@@ -288,7 +294,7 @@ def shared_copy(ufo: ufoLib2.Font) -> ufoLib2.Font:
     default = ufo.layers.defaultLayer
     layers = [Layer(name=layer.name, glyphs={glyph.name: glyph for glyph in layer}, color=layer.color,
                     lib=copy.deepcopy(layer.lib), default=layer is default)
-              for layer in ufo.layers]
+              for layer in ufo.layers if layer is default or layer.name in (keep_layers or ())]
     return ufoLib2.Font(layers=LayerSet.from_iterable(layers), info=copy.deepcopy(ufo.info),
                         features=Features(ufo.features.text), groups=copy.deepcopy(ufo.groups),
                         kerning=copy.deepcopy(ufo.kerning), lib=copy.deepcopy(ufo.lib), data=copy.deepcopy(ufo.data),
@@ -328,9 +334,12 @@ def save_changes(ufo: ufoLib2.Font, original: FontSource | None, path: Path, sho
 
     try:
         if original is None or _format_version(Path(original.path)) != 3:
+            for layer in original.ufo.layers if original is not None else ():
+                if layer.name not in ufo.layers:  # a layer shared_copy left out: saved whole, as it is
+                    ufo.layers.append(copy.deepcopy(layer))
             ufo.save(path, overwrite=True)
             return
-        shutil.copytree(original.path, path)
+        shutil.copytree(original.path, path, copy_function=shutil.copyfile)  # contents only: a new file
         written = ufoLib2.Font.open(path, lazy=True)
         _copy_changes(ufo, original.ufo, written)
         written.save()
@@ -339,7 +348,8 @@ def save_changes(ufo: ufoLib2.Font, original: FontSource | None, path: Path, sho
 
 
 def _copy_changes(ufo: ufoLib2.Font, original: ufoLib2.Font, written: ufoLib2.Font) -> None:
-    """Step of :func:`save_changes`: what ``ufo`` has that ``original`` (opened from the same folder as ``written``) has not."""
+    """Step of :func:`save_changes`: what ``ufo`` has that ``original`` (opened from the same folder as ``written``)
+    has not; a layer ``ufo`` does not carry (:func:`shared_copy`) stays as the copy has it."""
     for layer in ufo.layers:
         before = original.layers[layer.name] if layer.name in original.layers else None
         target = written.layers[layer.name] if layer.name in written.layers else written.newLayer(layer.name)
@@ -351,8 +361,6 @@ def _copy_changes(ufo: ufoLib2.Font, original: ufoLib2.Font, written: ufoLib2.Fo
         target.color = layer.color
         target.lib.clear()
         target.lib.update(copy.deepcopy(layer.lib))
-    for name in set(written.layers.layerOrder).difference(ufo.layers.layerOrder):
-        del written.layers[name]
     written.info = copy.deepcopy(ufo.info)
     written.features.text = ufo.features.text
     written.groups.clear()
