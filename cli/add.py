@@ -82,9 +82,6 @@ def add(
     from wai_font.geometry import clean_outline, simplify_outline
 
     check_family_options(family_name, keep_family)
-    if features_file and Path(output or "").suffix.lower() not in ("", *SOURCE_OUTPUTS):
-        raise ConfigError(f"--features-file writes a feature file beside a .ufo or .designspace output; {output} is a "
-                          "compiled font, whose features are in it already.")
     if len(glyphs) != len(outlines):
         raise ConfigError(
             f"Got {len(glyphs)} --glyph and {len(outlines)} --outline options; give one --outline per --glyph, in order."
@@ -124,6 +121,9 @@ def add(
     if (ots_warning := check_input_with_ots(source, strict=strict)) is not None:
         click.echo(f"warning: {ots_warning}", err=True)
     output = output or default_output_path(source, concept, family_name)
+    if features_file and Path(output).suffix.lower() not in SOURCE_OUTPUTS:
+        raise ConfigError(f"--features-file writes a feature file beside a .ufo or .designspace output; {output} is a "
+                          "compiled font, whose features are in it already.")
     specimen_path = Path(output).with_name(f"{Path(output).stem}.specimen.html")
     if specimen:
         check_output_path(source.path, specimen_path, force)
