@@ -9,7 +9,14 @@ lines, on-curve points added at extrema).
 
 In a variable font (or designspace) the alternate varies like its base when the SVG still has the points
 ``wai-font build`` wrote (its metadata keeps the split plan: :mod:`wai_font.fontio.varying`), or when
-``--outline-master`` gives a drawing per location; any other outline stays static, with a warning.
+``--outline-master`` gives a drawing per location; any other outline stays static, with a warning. An SVG
+built on a designspace also varies in the variable font fontmake compiled from it (its record keeps the
+masters the build read).
+
+A UFO or designspace whose project builds with no feature writers (``fontmake --feature-writer None`` in
+its build script; ``--features-file`` to ask anyway) also gets ``OUTPUT_STEM.alternates.fea`` beside the
+output, and ``add`` prints the ``include`` line and the masters that need it
+(:mod:`wai_font.fontio.ufo.builds`).
 """
 
 from __future__ import annotations
