@@ -9,16 +9,27 @@ lines, on-curve points added at extrema).
 
 In a variable font (or designspace) the alternate varies like its base when the SVG still has the points
 ``wai-font build`` wrote (its metadata keeps the split plan: :mod:`wai_font.fontio.varying`), or when
-``--outline-master`` gives a drawing per location; any other outline stays static, with a warning.
+``--outline-master`` gives a drawing per location; any other outline stays static, with a warning. An SVG
+built on a designspace also varies in the variable font fontmake compiled from it (its record keeps the
+masters the build read).
+
+A UFO or designspace whose project builds with no feature writers (``fontmake --feature-writer None`` in
+its build script; ``--features-file`` to ask anyway) also gets ``OUTPUT_STEM.alternates.fea`` beside the
+output, and ``add`` prints the ``include`` line and the masters that need it
+(:mod:`wai_font.fontio.ufo.builds`).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 
 from wai_font.errors import ConfigError, OutlineFileError
+
+if TYPE_CHECKING:
+    from wai_font.fontio.types import FontSource, WriteReport
 
 
 @click.command()
@@ -41,6 +52,10 @@ from wai_font.errors import ConfigError, OutlineFileError
                    "the source holding .git, else the source's folder].")
 @click.option("--strict", is_flag=True, help="Refuse an input font that OTS (the sanitizer browsers run) rejects, instead of warning.")
 @click.option("--specimen", is_flag=True, help="Also write OUTPUT_STEM.specimen.html beside the output: the alternates in a browser page.")
+@click.option("--features-file", is_flag=True,
+              help="UFO/designspace: also write the alternates' ssNN and salt as OUTPUT_STEM.alternates.fea to include, "
+                   "for builds that run no feature writers (fontmake --feature-writer None) [written anyway when the "
+                   "project's build script says so].")
 def add(
     font: Path,
     glyphs: tuple[str, ...],
@@ -56,13 +71,20 @@ def add(
     strict: bool,
     specimen: bool,
     include_root: Path | None,
+    features_file: bool,
 ) -> None:
     """Add the outline(s) to FONT as alternates reached by a new ssNN and salt."""
-    from wai_font.fontio import (check_output_path, default_output_path, inspect_font, open_font, read_glyph,
-                                 resolve_glyph, write_alternates)
-    from wai_font.fontio.naming import check_family_options
+    from wai_font.fontio import (
+        check_output_path,
+        default_output_path,
+        open_font,
+        read_glyph,
+        resolve_glyph,
+        write_alternates,
+    )
     from wai_font.fontio.binary.sanitize import check_input_with_ots
-    from wai_font.fontio.svg import read_glyph_svg, read_svg_record
+    from wai_font.fontio.naming import check_family_options
+    from wai_font.fontio.svg import read_glyph_svg, read_svg_record, svg_ascender
     from wai_font.fontio.varying import from_master_drawings, from_svg_record
     from wai_font.geometry import clean_outline, simplify_outline
 
@@ -82,7 +104,8 @@ def add(
         if base in alternates:
             raise ConfigError(f"Glyph {base!r} is given twice; pass each --glyph once.")
         read_glyph(source, base)  # refuses a base with no outline (space) before anything is written
-        drawn = read_glyph_svg(outline, source.metrics.ascender)
+        record = read_svg_record(outline)
+        drawn = read_glyph_svg(outline, svg_ascender(record, source.metrics.ascender))
         if source.is_variable:
             from wai_font.fontio import read_glyph_masters
 
@@ -90,7 +113,8 @@ def add(
             drawings = [(_master_location(source, where), read_glyph_svg(Path(path), source.metrics.ascender), path)
                         for where, path in (_master_option(text) for text in outline_masters)]
             varying = (from_master_drawings(base_masters, drawn, drawings, base) if drawings else
-                       from_svg_record(base_masters, drawn, read_svg_record(outline), base))
+                       from_svg_record(base_masters, drawn, record, base,
+                                       source.metrics.units_per_em))
             if varying is not None:  # compatible across masters as drawn: no clean-up, which is per drawing
                 alternates[base] = varying
                 continue
@@ -104,6 +128,9 @@ def add(
     if (ots_warning := check_input_with_ots(source, strict=strict)) is not None:
         click.echo(f"warning: {ots_warning}", err=True)
     output = output or default_output_path(source, concept, family_name)
+    if features_file and Path(output).suffix.lower() not in SOURCE_OUTPUTS:
+        raise ConfigError(f"--features-file writes a feature file beside a .ufo or .designspace output; {output} is a "
+                          "compiled font, whose features are in it already.")
     specimen_path = Path(output).with_name(f"{Path(output).stem}.specimen.html")
     if specimen:
         check_output_path(source.path, specimen_path, force)
@@ -112,6 +139,55 @@ def add(
     for message in report.warnings:
         click.echo(f"warning: {message}", err=True)
     click.echo(f"wrote {report.output}")
+    if Path(report.output).suffix.lower() in SOURCE_OUTPUTS:
+        # A source's inspection reads back the record the writer just wrote (no shaper runs on a source), so
+        # the report says it without reading every master again.
+        for base, name in report.alternates.items():
+            reach = f"{report.feature_tag} {concept!r}" if report.feature_tag else "salt only"
+            salt = f"salt {report.salt_index[base]}" if base in report.salt_index else "no salt"
+            click.echo(f"  {base} -> {name}  ({reach}, {salt})")
+        _echo_features_file(source, Path(report.output), features_file)
+    else:
+        _echo_reached(source, report, concept)
+    if specimen:
+        from wai_font.proof import write_specimen
+
+        click.echo(f"wrote {write_specimen(Path(report.output), specimen_path, concept)}")
+
+
+SOURCE_OUTPUTS = (".ufo", ".designspace")
+"""Outputs that are sources: what inspecting them reads is the writer's own record."""
+
+
+def _echo_features_file(source: FontSource, output: Path, asked: bool) -> None:
+    """For a project whose build runs no feature writers (or ``--features-file``): write the alternates'
+    features as a file to include, and say where the ``include`` goes."""
+    from wai_font.fontio.ufo.builds import (
+        without_writers_note,
+        write_alternates_features,
+    )
+
+    note = without_writers_note(source.path, source.include_root) if source.include_root is not None else None
+    if note is None and not asked:
+        return
+    if note is not None:
+        click.echo(f"note: {note}", err=True)
+    if output.suffix.lower() == ".designspace":
+        from wai_font.fontio.designspace.reader import document_master_paths
+
+        default, masters = document_master_paths(output)
+    else:
+        default, masters = output, (output,)
+    written = write_alternates_features(output, default, masters)
+    click.echo(f"wrote {written.path}")
+    click.echo(f"  for builds without feature writers, add `{written.include}` to the features.fea of "
+               f"{', '.join(written.masters)}")
+
+
+def _echo_reached(source: FontSource, report: WriteReport, concept: str) -> None:
+    """How each alternate of a written binary font is reached, as inspecting the written file finds it."""
+    from wai_font.fontio import inspect_font, open_font
+
     # What HarfBuzz does with the written file, not what the writer meant: a shaper may never reach it.
     written = open_font(report.output)
     reached = inspect_font(written).alternates
@@ -131,10 +207,6 @@ def add(
         else:
             reach = "salt only" if found and found.salt_index else "not reached by any feature"
         click.echo(f"  {base} -> {name}  ({reach}, {salt})")
-    if specimen:
-        from wai_font.proof import write_specimen
-
-        click.echo(f"wrote {write_specimen(Path(report.output), specimen_path, concept)}")
 
 
 def _master_location(source, where: str):

@@ -43,7 +43,7 @@ from wai_font.fontio.glyphs import read_glyph
 from wai_font.fontio.pens import MasterContourPen, compatible_contours
 from wai_font.fontio.types import Axis, AxisLocation, FontSource, MasterOutline, VaryingOutline
 from wai_font.fontio.ufo.includes import one_line, project_root
-from wai_font.fontio.ufo.reader import open_ufo
+from wai_font.fontio.ufo.reader import load_layer, open_ufo
 
 
 def error_reason(error: BaseException) -> str:
@@ -334,6 +334,8 @@ def _opened_masters(path: Path, document: DesignSpaceDocument, default: SourceDe
                 f"{path}: source {label!r} names the layer {source.layerName!r}, which {shown} does not have; "
                 "fix the layer name."
             )
+        if source.layerName is not None:
+            load_layer(font, source.layerName)
         masters.append(DesignspaceMaster(label, source_location(document, source), font, source.layerName,
                                          source_user_location(document, source)))
     return masters
@@ -409,6 +411,20 @@ def designspace_glyph_masters(font: FontSource, name: str) -> VaryingOutline:
     outlines = [MasterOutline(master.location, drawn, float(master.glyphs()[name].width))
                 for master, drawn in zip(having, contours)]
     return VaryingOutline(tuple(outlines))
+
+
+def document_master_paths(path: Path) -> tuple[Path, tuple[Path, ...]]:
+    """A written designspace's default master UFO and every master UFO (layer sources' UFOs once), by path.
+
+    Raises:
+        InputFontError: the document does not parse or has no default source.
+    """
+    document = read_document(path)
+    default = document.findDefault()
+    if default is None or not default.path:
+        raise InputFontError(f"{path} has no source at the default location; add a master there.")
+    paths = tuple(dict.fromkeys(Path(source.path) for source in document.sources if source.path and source.layerName is None))
+    return Path(default.path), paths
 
 
 def open_designspace_source(path: Path, face: int | None, include_root: Path | None = None) -> FontSource:

@@ -40,7 +40,6 @@ import numpy as np
 import ufoLib2
 from fontTools.designspaceLib import DesignSpaceDocument
 from fontTools.feaLib.lexer import Lexer
-from fontTools.ufoLib.errors import UFOLibError
 
 from wai_font.errors import GlyphError, OutputError
 from wai_font.fontio.designspace.masters import (
@@ -68,6 +67,9 @@ from wai_font.fontio.ufo.writer import (
     IncludeMove,
     feature_copies_folder,
     fill_alternate,
+    own_glyph,
+    save_changes,
+    shared_copy,
     ufo_with_alternates,
 )
 
@@ -167,7 +169,8 @@ def compatible_points(masters: Sequence[Sequence[np.ndarray]], name: str) -> lis
     return result
 
 
-def _draw_points(glyph, contours: Sequence[Sequence[tuple[int, int, str | None]]]) -> None:
+def draw_points(glyph, contours: Sequence[Sequence[tuple[int, int, str | None]]]) -> None:
+    """Replace a UFO glyph's contours (ufoLib2 or defcon) with one master's :func:`compatible_points`."""
     glyph.clearContours()
     pen = glyph.getPointPen()
     for contour in contours:
@@ -395,6 +398,10 @@ def _master_ufos(
     """
     built: dict[str, ufoLib2.Font] = {}
     report: WriteReport | None = None
+    layers: dict[str, set[str]] = {}  # per UFO, the layers its layer sources draw from
+    for master in masters.masters:
+        if master.layer is not None:
+            layers.setdefault(os.path.realpath(master.font.path), set()).add(master.layer)
     for index, master in enumerate(masters.masters):
         key = os.path.realpath(master.font.path)
         if key in built or master.layer is not None:
@@ -403,7 +410,7 @@ def _master_ufos(
         ufo, master_report = ufo_with_alternates(
             master.font, concept,
             {base: per_master[index] for base, per_master in outlines.items() if per_master[index] is not None}, target,
-            family_name=family_name, keep_family=keep_family, move_includes=move,
+            family_name=family_name, keep_family=keep_family, move_includes=move, keep_layers=layers.get(key, ()),
         )
         built[key] = ufo
         if report is None:
@@ -412,7 +419,7 @@ def _master_ufos(
         key = os.path.realpath(master.font.path)
         if key not in built:
             # A UFO only layer sources use: its default layer is no master and gets no alternate.
-            built[key] = copy.deepcopy(master.font.ufo)
+            built[key] = shared_copy(master.font.ufo, layers.get(key, ()))
             features = read_features(master.font.ufo.features.text or "", master.font.ufo.keys(),
                                      Path(master.font.path), master.font.include_root)
             built[key].features.text = relocate_includes(features, move.base, move.folder, move.copies)
@@ -435,7 +442,7 @@ def _draw_compatibly(
                 continue  # a sparse master without the base: varLib interpolates the alternate there too
             if name not in layer:
                 fill_alternate(layer.newGlyph(name), layer[base], [])
-            _draw_points(layer[name], points[base][index])
+            draw_points(own_glyph(layer, master.glyphs(), name), points[base][index])
 
 
 def _own_features(masters: DesignspaceMasters) -> set[str]:
@@ -548,11 +555,9 @@ def _write_family(path: Path, masters: DesignspaceMasters, files: Mapping[str, P
     except OSError as error:
         raise OutputError(f"Cannot write in {out.parent}: {error.strerror}; choose another output folder.") from error
     try:
+        originals = {os.path.realpath(m.font.path): m.font for m in masters.masters}
         for key, ufo in built.items():
-            try:
-                ufo.save(scratch / files[key].name, overwrite=True)
-            except (UFOLibError, OSError) as error:
-                raise OutputError(f"ufoLib could not save {files[key]}: {error_reason(error)}; nothing was written.") from error
+            save_changes(ufo, originals[key], scratch / files[key].name, files[key])
         copied = []
         if move.copies:
             real = Path(os.path.realpath(move.folder))

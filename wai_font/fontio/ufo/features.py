@@ -86,20 +86,27 @@ class DesignerSalt:
     """Glyphs a designer's plain single substitution in salt replaces at every value."""
 
 
-def designer_salt(feature_file: ast.FeatureFile) -> DesignerSalt:
+def designer_salt(feature_file: ast.FeatureFile, ours: Collection[str] = ()) -> DesignerSalt:
     """The designer's salt in a parsed feature file (includes followed), with the lookups it references.
 
     Only substitutions without context decide a glyph's values: a contextual or ligature rule replaces a
-    base in some text only, and counts just for ``present``.
+    base in some text only, and counts just for ``present``. A rule that puts in one of ``ours`` (the
+    alternates of earlier runs, from a ``.alternates.fea`` file the designer included) is wai-font's, not
+    the designer's.
     """
     lookups = {s.name: s for s in _walk(feature_file.statements) if isinstance(s, ast.LookupBlock)}
     salts = [s for s in feature_file.statements if isinstance(s, ast.FeatureBlock) and s.name == "salt"]
     values: dict[str, int] = {}
     fixed: set[str] = set()
     seen: set[str] = set()
+    present = False
     pending = [statement for block in salts for statement in block.statements]
     while pending:
         statement = pending.pop()
+        if isinstance(statement, _SUBSTITUTIONS):
+            if _puts_in(statement) & set(ours):
+                continue
+            present = True
         if isinstance(statement, ast.LookupReferenceStatement) and statement.lookup.name not in seen:
             seen.add(statement.lookup.name)
             pending += lookups.get(statement.lookup.name, statement.lookup).statements
@@ -113,7 +120,16 @@ def designer_salt(feature_file: ast.FeatureFile) -> DesignerSalt:
               and not (statement.prefix or statement.suffix or statement.forceChain)):
             for glyphs in statement.glyphs:
                 fixed.update(_glyphs(glyphs))
-    return DesignerSalt(present=bool(salts), values=values, fixed=frozenset(fixed))
+    return DesignerSalt(present=present, values=values, fixed=frozenset(fixed))
+
+
+def _puts_in(statement: ast.Statement) -> set[str]:
+    """The glyphs a plain single or alternate substitution puts in (none for other kinds)."""
+    if isinstance(statement, ast.AlternateSubstStatement):
+        return set(_glyphs(statement.replacement))
+    if isinstance(statement, ast.SingleSubstStatement):
+        return {glyph for replacement in statement.replacements for glyph in _glyphs(replacement)}
+    return set()
 
 
 def salt_values(records: Sequence[Mapping[str, str]], designer: DesignerSalt) -> dict[str, int | None]:
@@ -265,6 +281,37 @@ def _forms(record: Mapping[str, str], records: Sequence[Mapping[str, str]]) -> l
     """The rule forms a record maps to its alternate: none that is itself a base or alternate of the records."""
     taken = {r["base"] for r in records} | {r["name"] for r in records}
     return [form for form in record.get("forms", "").split() if form not in taken]
+
+
+def reached_by_features(feature_file: ast.FeatureFile, records: Sequence[Mapping[str, str]]) -> bool:
+    """Whether the feature file substitutes every record's alternate in its stylistic set and in salt already:
+    the designer included the file :func:`wai_font.fontio.ufo.builds.write_alternates_features` wrote (for a
+    build with no feature writers), so the writer must not add the lookups again."""
+    if not records:
+        return False
+    outputs: dict[str, set[str]] = {}
+    for statement in feature_file.statements:
+        if isinstance(statement, ast.FeatureBlock):
+            outputs.setdefault(statement.name, set()).update(_substituted(statement))
+    return all(record["name"] in outputs.get("salt", set())
+               and (not record["feature"] or record["name"] in outputs.get(record["feature"], set()))
+               for record in records)
+
+
+def _substituted(block: ast.Block) -> set[str]:
+    """The glyph names single and alternate substitutions of a block (and its lookups) put in."""
+    found: set[str] = set()
+    pending = list(block.statements)
+    while pending:
+        statement = pending.pop()
+        if isinstance(statement, ast.SingleSubstStatement):
+            for replacement in statement.replacements:
+                found.update(replacement.glyphSet())
+        elif isinstance(statement, ast.AlternateSubstStatement):
+            found.update(statement.replacement.glyphSet())
+        elif isinstance(statement, ast.Block):
+            pending += statement.statements
+    return found
 
 
 def feature_file_tags(feature_file: ast.FeatureFile) -> set[str]:

@@ -31,7 +31,7 @@ def inspect_ufo(font: FontSource) -> FontInfo:
         tags.add("kern")
     if _has_mark_anchors(ufo):
         tags.add("mark")
-    values = salt_values(records, designer_salt(features.tree))
+    values = salt_values(records, designer_salt(features.tree, ours=[r["name"] for r in records]))
     found = tuple(
         WaiAlternate(
             base=r["base"],

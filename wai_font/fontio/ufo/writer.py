@@ -26,10 +26,13 @@ source's project root) is copied once into ``<output stem>-features/`` beside th
 (:func:`wai_font.fontio.ufo.includes.relocate_includes`). Compiled, the UFO gets the inlined text
 (:mod:`wai_font.fontio.ufo.includes`), so ufo2ft never opens an include itself.
 
-The input UFO is never touched: :func:`ufo_with_alternates` makes the new ``ufoLib2.Font`` from a deep
-copy, in memory; :func:`write_ufo_alternates` then saves it as a UFO directory or, for a ``.ttf`` /
-``.otf`` output, compiles it as fontmake does (:func:`wai_font.fontio.ufo.compile.compile_ufo`) and writes
-the binary. Either way the output appears atomically, and no temporary font file is ever written.
+The input UFO is never touched: :func:`ufo_with_alternates` makes the new ``ufoLib2.Font`` in memory from
+a :func:`shared_copy` (its own layers, info, groups, kerning and lib; the input's glyph objects shared, as
+nothing here changes a glyph it did not make); :func:`write_ufo_alternates` then saves it as a UFO
+directory (the input's folder copied and only what changed written over it, :func:`save_changes`, so
+every other file stays the designer's byte for byte) or, for a ``.ttf`` / ``.otf`` output, compiles it as
+fontmake does (:func:`wai_font.fontio.ufo.compile.compile_ufo`) and writes the binary. Either way the
+output appears atomically, and no temporary font file is ever written.
 """
 
 from __future__ import annotations
@@ -38,7 +41,7 @@ import copy
 import io
 import logging
 import os
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Collection, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -74,6 +77,7 @@ from wai_font.fontio.ufo.features import (
     alternate_feature_blocks,
     designer_salt,
     feature_file_tags,
+    reached_by_features,
     record_tags,
     renamed_variations_prefix,
     salt_values,
@@ -147,7 +151,7 @@ def write_ufo_alternates(
         if copies:
             check_output_path(Path(font.path), feature_copies_folder(out), force)
         if not dry_run:
-            save_ufo(ufo, out)
+            save_ufo(ufo, out, font)
             if copies:
                 save_feature_copies(feature_copies_folder(out), copies)
     else:
@@ -169,13 +173,15 @@ def ufo_with_alternates(
     keep_family: bool = False,
     inline_includes: bool = False,
     move_includes: IncludeMove | None = None,
+    keep_layers: Collection[str] = (),
 ) -> tuple[ufoLib2.Font, WriteReport]:
     """The new UFO (``font``'s copied, with alternates, kerning, lib keys, features and family) and its report.
 
     Writes nothing; ``output`` only goes into the report. ``inline_includes``: the new features.fea
     carries the included files' text instead of the include statements (a UFO to compile).
     ``move_includes``: the UFO will be saved in another folder, so its include paths are rewritten to
-    resolve from there (copies it needs are added to ``move_includes.copies``). Other arguments and
+    resolve from there (copies it needs are added to ``move_includes.copies``). ``keep_layers``: layers
+    besides the default the new font carries (:func:`shared_copy`). Other arguments and
     errors as :func:`write_ufo_alternates`.
 
     Shape:
@@ -189,7 +195,7 @@ def ufo_with_alternates(
     new_family = output_family(font.family, concept, family_name=family_name, keep_family=keep_family,
                                written_by_wai_font=bool(previous),
                                earlier_concepts=tuple(dict.fromkeys(r["concept"] for r in previous)))
-    ufo = copy.deepcopy(font.ufo)
+    ufo = shared_copy(font.ufo, keep_layers)
     tag = first_free_set(feature_file_tags(features.tree) | record_tags(previous))
     warnings: list[str] = []
     if tag is None:
@@ -218,8 +224,8 @@ def ufo_with_alternates(
     elif move_includes is not None:
         ufo.features.text = relocate_includes(features, move_includes.base, move_includes.folder, move_includes.copies,
                                               rewrite)
-    designer = designer_salt(features.tree)
-    _check_generated_features(records, features, designer, ufo.keys(), path)
+    designer = designer_salt(features.tree, ours=[r["name"] for r in previous])
+    _check_generated_features(records, previous, features, designer, ufo.keys(), path)
     if new_family is not None:
         _rename_family(ufo.info, font.family, new_family)
     values = salt_values(records, designer)
@@ -266,22 +272,122 @@ def save_feature_copies(folder: Path, copies: dict[Path, str]) -> None:
     atomic_write_dir(folder, save)
 
 
-def save_ufo(ufo: ufoLib2.Font, output: Path) -> None:
-    """Save ``ufo`` as the directory ``output``, atomically (an existing one is replaced only on success)."""
+def save_ufo(ufo: ufoLib2.Font, output: Path, original: FontSource | None = None) -> None:
+    """Save ``ufo`` as the directory ``output``, atomically (an existing one is replaced only on success).
+
+    ``original``: the opened UFO ``ufo`` is a :func:`shared_copy` of; its folder is copied and only what
+    differs is written over the copy (:func:`save_changes`), so the input's other files stay byte for byte.
+    """
 
     def save(path: Path) -> None:
-        try:
-            ufo.save(path, overwrite=True)
-        except UFOLibError as error:
-            raise OutputError(f"ufoLib could not save {output}: {one_line(error)}; nothing was written.") from error
+        save_changes(ufo, original, path, output)
 
     atomic_write_dir(output, save)
 
 
-def _check_generated_features(records: Sequence[Mapping[str, str]], features: UfoFeatures, designer: DesignerSalt,
-                              glyph_names: Iterable[str], path: Path) -> None:
+def shared_copy(ufo: ufoLib2.Font, keep_layers: Collection[str] | None = None) -> ufoLib2.Font:
+    """A new font to add alternates to: its own layers, info, features, groups, kerning and lib, ``ufo``'s
+    glyph objects shared, not copied.
+
+    Only the default layer and ``keep_layers`` (a designspace's layer sources) come along: no compile reads
+    the others (backgrounds), and :func:`save_changes` writes the new UFO over a copy of the input's folder,
+    which keeps them as they are.
+
+    Nothing wai-font writes changes a glyph it did not make (a glyph it draws over is copied first,
+    :func:`own_glyph`), so the input stays as it was opened; copying every glyph of a 1,000-glyph master
+    cost more than reading it.
+    """
+    from ufoLib2.objects import Features, Layer, LayerSet
+
+    default = ufo.layers.defaultLayer
+    layers = [Layer(name=layer.name, glyphs={glyph.name: glyph for glyph in layer}, color=layer.color,
+                    lib=copy.deepcopy(layer.lib), default=layer is default)
+              for layer in ufo.layers if layer is default or layer.name in (keep_layers or ())]
+    return ufoLib2.Font(layers=LayerSet.from_iterable(layers), info=copy.deepcopy(ufo.info),
+                        features=Features(ufo.features.text), groups=copy.deepcopy(ufo.groups),
+                        kerning=copy.deepcopy(ufo.kerning), lib=copy.deepcopy(ufo.lib), data=copy.deepcopy(ufo.data),
+                        images=copy.deepcopy(ufo.images))
+
+
+def own_glyph(layer: ufoLib2.objects.Layer, original: ufoLib2.objects.Layer | None, name: str):
+    """Glyph ``name`` of ``layer`` (of a :func:`shared_copy`), copied first when it is still ``original``'s object."""
+    if original is not None and name in original and layer[name] is original[name]:
+        layer.insertGlyph(layer[name], overwrite=True)
+    return layer[name]
+
+
+def _format_version(path: Path) -> int | None:
+    """The UFO's ``metainfo.plist`` formatVersion, None when it cannot be read."""
+    import plistlib
+
+    try:
+        with open(path / "metainfo.plist", "rb") as file:
+            version = plistlib.load(file).get("formatVersion")
+    except (OSError, ValueError, AttributeError):
+        return None
+    return version if isinstance(version, int) else None
+
+
+def save_changes(ufo: ufoLib2.Font, original: FontSource | None, path: Path, shown: Path) -> None:
+    """Create the UFO folder ``path`` holding ``ufo``.
+
+    With ``original`` (a UFO 3 folder ``ufo`` is a :func:`shared_copy` of): its folder copied, then the
+    glyphs that are not ``original``'s objects, the layers, font info, features, groups, kerning and lib
+    written over the copy in place (ufoLib2 saves only what it loaded). Else ``ufo`` saved whole.
+
+    Raises:
+        OutputError: ufoLib or the file system failed; ``shown`` names the output.
+    """
+    import shutil
+
+    try:
+        if original is None or _format_version(Path(original.path)) != 3:
+            for layer in original.ufo.layers if original is not None else ():
+                if layer.name not in ufo.layers:  # a layer shared_copy left out: saved whole, as it is
+                    ufo.layers.append(copy.deepcopy(layer))
+            ufo.save(path, overwrite=True)
+            return
+        shutil.copytree(original.path, path, copy_function=shutil.copyfile)  # contents only: a new file
+        written = ufoLib2.Font.open(path, lazy=True)
+        _copy_changes(ufo, original.ufo, written)
+        written.save()
+    except (UFOLibError, OSError) as error:
+        raise OutputError(f"ufoLib could not save {shown}: {one_line(error)}; nothing was written.") from error
+
+
+def _copy_changes(ufo: ufoLib2.Font, original: ufoLib2.Font, written: ufoLib2.Font) -> None:
+    """Step of :func:`save_changes`: what ``ufo`` has that ``original`` (opened from the same folder as ``written``)
+    has not; a layer ``ufo`` does not carry (:func:`shared_copy`) stays as the copy has it."""
+    for layer in ufo.layers:
+        before = original.layers[layer.name] if layer.name in original.layers else None
+        target = written.layers[layer.name] if layer.name in written.layers else written.newLayer(layer.name)
+        for name in layer.keys():
+            if before is None or name not in before or before[name] is not layer[name]:
+                target.insertGlyph(layer[name], overwrite=True)
+        for name in set(target.keys()).difference(layer.keys()):
+            del target[name]
+        target.color = layer.color
+        target.lib.clear()
+        target.lib.update(copy.deepcopy(layer.lib))
+    written.info = copy.deepcopy(ufo.info)
+    written.features.text = ufo.features.text
+    written.groups.clear()
+    written.groups.update(copy.deepcopy(ufo.groups))
+    written.kerning.clear()
+    written.kerning.update(ufo.kerning)
+    written.lib.clear()
+    written.lib.update(copy.deepcopy(ufo.lib))
+
+
+def _check_generated_features(records: Sequence[Mapping[str, str]], previous: Sequence[Mapping[str, str]],
+                              features: UfoFeatures, designer: DesignerSalt, glyph_names: Iterable[str],
+                              path: Path) -> None:
     """The features the writer will add parse after the designer's: the source's did, so a failure is wai-font's."""
-    blocks = alternate_feature_blocks(records, feature_file_tags(features.tree), path.name, designer)
+    existing = feature_file_tags(features.tree)
+    if reached_by_features(features.tree, previous):
+        # The designer included the earlier runs' alternates feature file: those sets are wai-font's own.
+        existing -= record_tags(previous)
+    blocks = alternate_feature_blocks(records, existing, path.name, designer)
     text = features.inlined + "\n" + "\n".join(block.asFea() for block in blocks)
     try:
         Parser(io.StringIO(text), glyphNames=list(glyph_names), followIncludes=False).parse()
