@@ -139,14 +139,15 @@ def add(
     for message in report.warnings:
         click.echo(f"warning: {message}", err=True)
     click.echo(f"wrote {report.output}")
-    if Path(report.output).suffix.lower() in SOURCE_OUTPUTS:
+    if Path(report.output).suffix.lower() in (*SOURCE_OUTPUTS, *GLYPHS_OUTPUTS):
         # A source's inspection reads back the record the writer just wrote (no shaper runs on a source), so
         # the report says it without reading every master again.
         for base, name in report.alternates.items():
             reach = f"{report.feature_tag} {concept!r}" if report.feature_tag else "salt only"
             salt = f"salt {report.salt_index[base]}" if base in report.salt_index else "no salt"
             click.echo(f"  {base} -> {name}  ({reach}, {salt})")
-        _echo_features_file(source, Path(report.output), features_file)
+        if Path(report.output).suffix.lower() in SOURCE_OUTPUTS:
+            _echo_features_file(source, Path(report.output), features_file)
     else:
         _echo_reached(source, report, concept)
     if specimen:
@@ -156,7 +157,9 @@ def add(
 
 
 SOURCE_OUTPUTS = (".ufo", ".designspace")
-"""Outputs that are sources: what inspecting them reads is the writer's own record."""
+"""Outputs that are UFO sources: what inspecting them reads is the writer's own record."""
+GLYPHS_OUTPUTS = (".glyphs", ".glyphspackage")
+"""Glyphs sources: the same, and their features are entries of the file (no feature file to include)."""
 
 
 def _echo_features_file(source: FontSource, output: Path, asked: bool) -> None:
