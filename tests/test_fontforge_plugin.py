@@ -25,7 +25,7 @@ from wai_font.fontio.svg import glyph_svg, read_glyph_svg
 from wai_font.geometry import clean_outline
 
 from tests.cli.test_fontforge import OUTLINE_FLAGS, fontforge
-from tests.fontio.helpers import ots_passes, shape_names
+from tests.fontio.helpers import kerning_mismatches, ots_passes, shape, shape_names
 
 ROOT = Path(__file__).resolve().parent.parent
 WAI_FONT = str(Path(sys.executable).parent / "wai-font")
@@ -86,7 +86,7 @@ errors = [failure(lambda: import_alternate(font, Path(args["svg"]), "B", "bear")
 refused_unsaved = failure(lambda: run_wai_font_add(font, ["B"], "owl", [Path(args["svg"])], Path(args["out"] + ".x")))
 validation = {name: font[name].validate(True) for name in ("B", "B.bear", "B.cat")}
 font.generate(args["out"])
-print(json.dumps({"bear": [bear.name, bear.feature_tag, bear.salt_index], "cat": [cat.name, cat.feature_tag, cat.salt_index],
+print(json.dumps({"bear": [bear.name, bear.feature_tag, bear.salt_index], "bear_warnings": list(bear.warnings), "cat": [cat.name, cat.feature_tag, cat.salt_index],
                   "errors": errors, "unsaved": refused_unsaved, "validation": validation, "features": features(font)}))
 """
 
@@ -98,6 +98,10 @@ def test_import_alternate_adds_the_glyph_its_stylistic_set_and_salt(request, fix
     out = tmp_path / f"Imported{font_path.suffix}"
     found = run_fontforge(IMPORT, {"font": str(font_path), "svg": str(svg), "out": str(out)}, tmp_path)
     bear_set, cat_set = found["bear"][1], found["cat"][1]
+    # Cantarell's ccmp rules name B, which FontForge's Python cannot edit: the notice says so.
+    assert [w.split(" name ")[0] for w in found["bear_warnings"]] == (
+        ["Cantarell-Regular.otf: the contextual lookups 'ccmp' Glyph Composition/Decomposition in Latin lookup 2"]
+        if fixture == "cantarell" else [])
     assert found["bear"] == ["B.bear", bear_set, 1] and found["cat"] == ["B.cat", cat_set, 2]
     assert bear_set.startswith("ss") and cat_set.startswith("ss") and bear_set < cat_set
     # FontForge's lookups: one single substitution per set, one alternate lookup under salt holding both.
@@ -215,3 +219,39 @@ def test_without_the_command_on_path_the_plugin_says_how_to_start_fontforge(quic
     assert found["error"] == ["OutputError", said]
     toolchain = (ROOT / "docs" / "toolchain.md").read_text()
     assert "/usr/bin/python3 -m venv --system-site-packages ~/.local/share/wai-font-fontforge" in toolchain
+
+
+KERNED = """
+font = fontforge.open(args["font"])
+done = [import_alternate(font, Path(svg), glyph, "bear") for glyph, svg in args["svgs"]]
+font.generate(args["out"])
+print(json.dumps({"warnings": [list(d.warnings) for d in done], "tags": [d.feature_tag for d in done]}))
+"""
+
+
+def test_import_alternate_keeps_the_bases_kerning_marks_and_classes(quicksand: Path, tmp_path: Path) -> None:
+    """Issue 21: B.bear imported by the plugin kerned like nothing (B.bear V: 651 where B V is 643); add kept it.
+
+    Quicksand kerns B by class (B first) and V both by class and by pairs (nine glyphs kern before V),
+    and both take marks: every pair and mark position of the alternate with ss01 is its base's.
+    """
+    svgs = []
+    for glyph in ("B", "V"):
+        svg = tmp_path / f"Quicksand.{glyph}.bear.svg"
+        font = open_font(quicksand)
+        base = read_glyph(font, glyph)
+        svg.write_text(glyph_svg([np.asarray(c) * [0.9, 1.0] + [25.0, 0.0] for c in base.contours],
+                                 ascender=font.metrics.ascender, descender=font.metrics.descender,
+                                 advance=base.advance, name=f"{glyph}.bear"))
+        svgs.append([glyph, str(svg)])
+    out = tmp_path / "Kerned.ttf"
+    found = run_fontforge(KERNED, {"font": str(quicksand), "svgs": svgs, "out": str(out)}, tmp_path)
+    assert found == {"warnings": [[], []], "tags": ["ss01", "ss02"]}  # one set per import
+    on = {"ss01": True, "ss02": True}
+    assert [glyph[:2] for glyph in shape(out, "BV", on)] == [("B.bear", 643), ("V.bear", 665)]
+    assert [glyph[:2] for glyph in shape(quicksand, "BV")] == [("B", 643), ("V", 665)]
+    assert shape(out, "AV", on)[0][1] == shape(quicksand, "AV")[0][1] < 600  # a pair before V
+    for glyph in ("B", "V"):
+        assert kerning_mismatches(quicksand, out, glyph, on) == [], glyph
+    classes = TTFont(out)["GDEF"].table.GlyphClassDef.classDefs
+    assert classes["B.bear"] == classes["B"] and classes["V.bear"] == classes["V"]

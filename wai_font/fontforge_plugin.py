@@ -7,11 +7,11 @@ calls its :func:`fontforge_plugin_init`, which registers the menu items with
 
 * **Import alternate SVG...** reads a wai-font SVG (what ``wai-font build`` writes, or a designer's
   redraw of it) into the open font as the alternate of a glyph: glyph ``B.bear`` with the base's
-  advance, the outline read and cleaned exactly as ``wai-font add`` reads it, a stylistic set named
+  advance, kerning, anchors and classes (:func:`inherit_positioning`), the outline read and cleaned exactly as ``wai-font add`` reads it, a stylistic set named
   after the concept (the first one the font does not use) and ``salt``; the font's ``aalt`` is rebuilt
   when it has one. The font is changed in FontForge, as any edit is; saving it is the designer's call.
 * **Run wai-font add...** runs the ``wai-font add`` command on the file the open font was read from
-  and opens what it wrote: the binary writer's full treatment (kerning, marks, GDEF, names, the
+  and opens what it wrote: the binary writer's full treatment (contextual rules too, names, the
   marker record ``wai-font inspect`` reads), for a font file rather than a FontForge project.
 
 The menu callbacks only ask for paths and names; the work is done by :func:`import_alternate` and
@@ -57,6 +57,8 @@ CU2QU_ERROR_EM = 0.001
 """Cubic-to-quadratic tolerance on a TrueType layer, in em: the binary writer's and ufo2ft's."""
 DEFAULT_SCRIPTS = (("DFLT", "dflt"), ("latn", "dflt"))
 """Language systems for a font whose lookups name none."""
+CONTEXTUAL_KINDS = ("gsub_context", "gsub_contextchain", "gpos_context", "gpos_contextchain")
+"""FontForge's lookup types whose rules its Python cannot edit."""
 
 
 @dataclass(frozen=True)
@@ -100,10 +102,11 @@ def import_alternate(font, svg: Path, glyph: str, concept: str) -> ImportedAlter
     new.correctDirection()
     # cu2qu's implied points fall between units; the binary writer rounds too (FontForge flags 0x80000 otherwise).
     new.round()
+    positioning_warnings = inherit_positioning(font, base, name)
 
     record = {"base": base, "name": name, "concept": concept, "feature": tag or ""}
     blocks = alternate_feature_blocks([record], existing, _label(font))
-    warnings = []
+    warnings = list(positioning_warnings)
     if salt_alternates is not None:
         # One alternate list per base, so salt=2 reaches the second concept: extend the existing one.
         subtable, alternates = salt_alternates
@@ -122,6 +125,81 @@ def import_alternate(font, svg: Path, glyph: str, concept: str) -> ImportedAlter
         warnings.append(f"All twenty stylistic sets of {_label(font)} are taken; {concept!r} is reachable through salt only.")
     log.debug("imported %s into %s (%s, salt %d)", name, _label(font), tag, salt)
     return ImportedAlternate(name=name, feature_tag=tag, salt_index=salt, warnings=tuple(warnings))
+
+
+def inherit_positioning(font, base: str, name: str) -> list[str]:
+    """Give the alternate ``name`` the positioning of ``base`` in the FontForge ``font``, as ``wai-font add`` does.
+
+    Wherever the base is positioned, the alternate is added beside it with the same values
+    (:mod:`wai_font.fontio.binary.kerning` does the same to a binary font's GPOS and GDEF):
+
+    * kerning pairs and single positionings of the base's own (``getPosSub``), and pairs of every
+      glyph whose second glyph is the base;
+    * kerning classes: the alternate joins each class, first or second, that holds the base;
+    * anchors (mark to base, ligature, mark to mark, cursive) are copied, as is the GDEF glyph class;
+    * mark classes (GDEF mark attachment classes) that hold the base take the alternate too.
+
+    FontForge's Python cannot read or edit the rules of contextual lookups, so where one names the base
+    (found in the feature file FontForge writes for it) the alternate stays out of it, and a warning says
+    which lookups and that ``Run wai-font add`` gives the full treatment.
+
+    Returns:
+        The warnings, one line each.
+    """
+    source = font[base]
+    new = font[name]
+    for entry in source.getPosSub("*"):
+        subtable, kind, *values = entry
+        if kind in ("Pair", "Position"):
+            new.addPosSub(subtable, *values)
+    for glyph in font.glyphs():
+        for entry in glyph.getPosSub("*"):
+            subtable, kind, *values = entry
+            if kind == "Pair" and values[0] == base:
+                glyph.addPosSub(subtable, name, *values[1:])
+    for lookup in font.gpos_lookups:
+        for subtable in font.getLookupSubtables(lookup):
+            if font.isKerningClass(subtable):
+                _join_kerning_classes(font, subtable, base, name)
+    new.anchorPoints = source.anchorPoints
+    new.glyphclass = source.glyphclass
+    if font.markClasses:
+        font.markClasses = tuple((label, (*glyphs, name) if base in glyphs else glyphs)
+                                 for label, glyphs in font.markClasses)
+    contextual = _contextual_lookups_naming(font, base)
+    if not contextual:
+        return []
+    return [(f"{_label(font)}: the contextual lookups {', '.join(contextual)} name {base} and FontForge's Python cannot "
+             f"edit their rules, so {name} is not in them; Run wai-font add gives an alternate every rule its base has.")]
+
+
+def _join_kerning_classes(font, subtable: str, base: str, name: str) -> None:
+    """Put ``name`` into each class of the kerning class ``subtable`` that holds ``base``."""
+    firsts, seconds, offsets = font.getKerningClass(subtable)
+
+    def joined(classes):
+        return tuple((*members, name) if members and base in members else (members or ()) for members in classes)
+
+    if any(members and base in members for members in (*firsts, *seconds)):
+        font.alterKerningClass(subtable, joined(firsts), joined(seconds), offsets)
+
+
+def _contextual_lookups_naming(font, base: str) -> list[str]:
+    """The contextual lookups (GSUB and GPOS) whose rules, as FontForge writes them in feature syntax, name ``base``."""
+    from fontTools.feaLib.lexer import Lexer
+
+    found = []
+    with tempfile.TemporaryDirectory(prefix="wai-font-") as folder:
+        for lookup in (*font.gsub_lookups, *font.gpos_lookups):
+            if font.getLookupInfo(lookup)[0] not in CONTEXTUAL_KINDS:
+                continue
+            path = Path(folder) / "lookup.fea"
+            font.generateFeatureFile(str(path), lookup)
+            names = {value for kind, value, _ in Lexer(path.read_text(encoding="utf-8"), str(path))
+                     if kind == Lexer.NAME}
+            if base in names or f"\\{base}" in names:
+                found.append(lookup)
+    return found
 
 
 def wai_font_add_command(font, glyphs: Sequence[str], concept: str, outlines: Sequence[Path], output: Path, *,
