@@ -8,6 +8,7 @@ import numpy as np
 from click.testing import CliRunner
 from PIL import Image
 
+from tests.cli.test_fontforge import validation
 from tests.fontio.helpers import shape_names
 from wai_font_cli.main import cli
 
@@ -29,6 +30,12 @@ def test_word_gives_every_letter_an_alternate_and_a_proof_row(quicksand, tiny_mo
     rows = np.flatnonzero(proof.max(axis=1) > 128)
     bands = 1 + int((np.diff(rows) > 1).sum())
     assert bands == 12  # a caption and a word per row
+    # Issue 21: FontForge flagged a.bear (self-intersecting, 0x4) where a was clean. Here e.bear's spike
+    # crossed itself at its tip, which overlap removal left as a speck of a contour, and r.bear's quadratics
+    # kept an extremum cu2qu added to a pausing stem (0x20). Every alternate passes wherever its base does.
+    flags = validation(out, [name for c in "Bear" for name in (c, alternates[c])], tmp_path)
+    assert {c: flags[alternates[c]] for c in "Bear" if not flags[c]} == {c: [] for c in "Bear" if not flags[c]}
+    assert not any(flags[c] for c in "Bear")
 
 
 def test_word_with_a_letter_the_font_lacks_is_one_line(quicksand, tiny_model_dir, tmp_path):

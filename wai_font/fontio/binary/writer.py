@@ -23,9 +23,12 @@ side bearings, ``maxp`` point and contour maxima. Everything else of the font is
    outer contour, odd a hole. Outers go clockwise for TrueType and counter-clockwise for CFF, holes
    the other way.
 2. **Overlaps removed** with skia-pathops (the engine behind ``fontTools.ttLib.removeOverlaps``,
-   called directly because that function strips the hints of every CFF glyph once one changes).
+   called directly because that function strips the hints of every CFF glyph once one changes). The
+   union's slivers and specks (the loop where an optimised spike crosses itself, cut off at its tip)
+   are dropped: FontForge's validation calls them self-intersecting once rounded.
 3. **Outlines.** glyf cannot hold cubics: ``Cu2QuPen`` at 0.001 em (fontmake's tolerance) gives
-   quadratics; the stored box is the control box of the points, TrueType's convention. CFF charstrings
+   quadratics, and where one of them, as stored, has an extremum inside, it gets a point there
+   (:mod:`wai_font.fontio.binary.extrema`); the stored box is the control box of the points, TrueType's convention. CFF charstrings
    store ``advance - nominalWidthX`` (nothing when the advance is the ``defaultWidthX``) of the private
    dict they use: a CID-keyed CFF (the CJK OTFs) or a CFF2 font gives the alternate the base glyph's
    ``FDSelect`` entry and that font dict's private dict, and a CID-keyed alternate takes the next free
@@ -82,6 +85,7 @@ from fontTools.ttLib.tables import otTables as ot
 from fontTools.ttLib.tables.TupleVariation import TupleVariation
 
 from wai_font.errors import GlyphError, InputFontError, OutputError
+from wai_font.fontio.binary.extrema import ExtremaQuadraticPen
 from wai_font.fontio.binary.features import FeatureMerge, add_alternate_features
 from wai_font.fontio.binary.inspect import earlier_concepts, written_by_wai_font
 from wai_font.fontio.binary.kerning import inherit_positioning
@@ -169,6 +173,29 @@ def _without_overlaps(path: pathops.Path, glyph_name: str, warnings: list[str]) 
         return path
 
 
+SLIVER_WIDTH = 0.5
+"""A contour of the union thinner than this on average (area over its longer side, font units) holds no
+ink: overlap removal leaves one where an outline's spike crosses itself at its tip, and rounded to
+integers it collapses onto a point that FontForge's validation calls self-intersecting."""
+SPECK_EM = 0.01
+"""A contour of the union whose longer side is under this fraction of the em (10 units of 1000) is a
+speck: the loop where an optimised outline crosses itself, cut off by overlap removal, touching the
+rest at one point (FontForge: self-intersecting). It is dropped; no glyph of a text face draws a
+separate shape that small (a period is several times larger)."""
+
+
+def _without_specks(path: pathops.Path, units_per_em: int) -> pathops.Path:
+    """The path without the contours that hold no ink (:data:`SLIVER_WIDTH`) and the specks
+    (:data:`SPECK_EM`); all of it if every contour is one."""
+    kept = pathops.Path()
+    for contour in path.contours:
+        x_min, y_min, x_max, y_max = contour.bounds
+        longer = max(x_max - x_min, y_max - y_min)
+        if longer >= SPECK_EM * units_per_em and abs(contour.area) >= SLIVER_WIDTH * longer:
+            kept.addPath(contour)
+    return kept if list(kept.contours) else path
+
+
 INT16_RANGE = (-32768, 32767)
 """Coordinates, bounding boxes and side bearings of a binary font are 16-bit signed font units."""
 MAX_CID = 65535
@@ -206,7 +233,8 @@ MAX_TRUETYPE_POINTS = 65535
 def _add_glyf_glyph(ttfont: TTFont, name: str, path: pathops.Path) -> tuple[int, int, int, int]:
     """Add the quadratic glyph; returns its stored box, the control box of its points."""
     tt_pen = TTGlyphPen(None)
-    pen = Cu2QuPen(tt_pen, CU2QU_MAX_ERR_EM * ttfont["head"].unitsPerEm, reverse_direction=False, all_quadratic=True)
+    pen = Cu2QuPen(ExtremaQuadraticPen(tt_pen), CU2QU_MAX_ERR_EM * ttfont["head"].unitsPerEm, reverse_direction=False,
+                   all_quadratic=True)
     path.draw(pen)
     glyph = tt_pen.glyph()
     if glyph.numberOfContours > 0 and len(glyph.coordinates) > MAX_TRUETYPE_POINTS:
@@ -484,7 +512,7 @@ def _add_static_glyph(
         warnings.append(f"{name} crosses itself more than {MAX_SELF_CROSSINGS} times; its overlaps are kept "
                         "(fonts draw them filled), not removed.")
     else:
-        path = _without_overlaps(path, name, warnings)
+        path = _without_specks(_without_overlaps(path, name, warnings), ttfont["head"].unitsPerEm)
     if "glyf" in ttfont:
         return _add_glyf_glyph(ttfont, name, path)
     return _add_cff_glyph(ttfont, base, name, path)
