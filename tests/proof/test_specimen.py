@@ -10,6 +10,8 @@ ink of the letters.
 from __future__ import annotations
 
 import base64
+import html
+import json
 import os
 import re
 import shutil
@@ -86,6 +88,41 @@ def b_end_px(font: Path, size: int) -> float:
     ttfont = TTFont(font)
     base = ttfont.getBestCmap()[ord("B")]
     return PAD_PX + ttfont["hmtx"][base][0] * size / ttfont["head"].unitsPerEm
+
+
+_MEASURE = """
+document.fonts.ready.then(() => {
+  const root = document.documentElement;
+  const found = {window: root.clientWidth, page: root.scrollWidth, samples: []};
+  for (const sample of document.querySelectorAll(".sample")) {
+    const cell = sample.parentElement.getBoundingClientRect();
+    const range = document.createRange();
+    range.selectNodeContents(sample);
+    const text = range.getBoundingClientRect();
+    found.samples.push({size: parseFloat(sample.style.fontSize), text: sample.textContent,
+                        cell: [cell.left, cell.right], ink: [text.left, text.right], height: text.height});
+  }
+  const out = document.createElement("pre");
+  out.id = "wai-measured";
+  out.textContent = JSON.stringify(found);
+  document.body.appendChild(out);
+});
+"""
+
+
+def layout(page: Path, tmp_path: Path, width: int) -> dict:
+    """Element boxes of the page in Chromium at a ``width`` px window: the page, every sample's cell and text."""
+    measured = tmp_path / f"measured-{width}.html"
+    measured.write_text(page.read_text(encoding="utf-8").replace("</body>", f"<script>{_MEASURE}</script></body>"),
+                        encoding="utf-8")
+    done = subprocess.run([CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+                           "--disable-component-update", "--no-first-run", f"--user-data-dir={tmp_path / 'profile'}",
+                           "--hide-scrollbars", "--force-device-scale-factor=1", f"--window-size={width},900",
+                           "--virtual-time-budget=3000", "--dump-dom", measured.as_uri()],
+                          capture_output=True, text=True, timeout=120, check=False, env={**os.environ, "HOME": str(tmp_path)})
+    found = re.search(r'<pre id="wai-measured">([^<]*)</pre>', done.stdout)
+    assert found, f"chromium measured nothing: {done.stderr[-500:]}"
+    return json.loads(html.unescape(found.group(1)))
 
 
 # smoke
@@ -192,3 +229,24 @@ def test_build_writes_the_specimen_and_scores_into_report_and_proof(quicksand: P
     expected = proof_image(out, "Bear 0", {report["output"]["feature_tag"]: True}, label="bear", notes=[caption])
     shown = Image.open(result.proof)
     assert shown.size == expected.size and shown.tobytes() == expected.tobytes()
+
+
+@needs_chromium
+@pytest.mark.parametrize("width", [800, 1200, 1600])
+def test_chromium_fits_every_sample_in_its_cell_and_the_cells_in_the_window(quicksand_bear: Path, tmp_path: Path,
+                                                                            width: int) -> None:
+    """Issue 21: the 36 px pangram overflowed its 720 px cell, and below 1488 px the right cell lay off screen."""
+    found = layout(quicksand_bear.with_name("QuicksandBear-Regular.specimen.html"), tmp_path, width)
+    assert found["window"] == width and found["page"] <= width, "the page scrolls sideways"
+    samples = found["samples"]
+    assert len(samples) == 2 * (len(WORD_SIZES) + 3)
+    for sample in samples:
+        (cell_left, cell_right), (ink_left, ink_right) = sample["cell"], sample["ink"]
+        assert 0 <= cell_left and cell_right <= width, sample
+        assert cell_left <= ink_left and ink_right <= cell_right, f"{sample['text']!r} at {sample['size']} px overflows"
+    for default, styled in zip(samples[::2], samples[1::2], strict=True):
+        widths = [s["cell"][1] - s["cell"][0] for s in (default, styled)]
+        assert widths[0] == widths[1] and default["height"] == styled["height"], (default, styled)  # same lines
+        assert widths[0] == (CELL_PX if width >= 2 * CELL_PX + 2 * BODY_MARGIN_PX else (width - 2 * BODY_MARGIN_PX) / 2)
+    pangram = next(s for s in samples if s["size"] == 36 and s["text"].startswith("SPHINX"))
+    assert pangram["height"] > 1.5 * 36 * 1.3  # wrapped (Quicksand's 36 px line is 750 px wide), not cut

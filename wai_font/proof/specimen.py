@@ -15,7 +15,7 @@ The left cell is the font as typed; the right cell the same text with
 ``font-feature-settings: "ss01" 1`` (or ``"salt" N`` for an alternate only salt reaches), which is
 exactly what a web page would write to get the alternate. Both cells have the same fixed width and the
 same left edge within the cell, so in a screenshot the two cells of a row differ only where the
-alternate is drawn. Labels and headings are gray and the samples black, so the samples can be told
+alternate is drawn. Cells narrow with the window and long lines wrap (:data:`CELL_PX`). Labels and headings are gray and the samples black, so the samples can be told
 apart from the captions by darkness alone.
 
 A variable font gets a range slider per ``fvar`` axis (minimum to maximum, starting at the default);
@@ -46,7 +46,9 @@ WORD_SIZES = (120, 72, 36, 18)
 PANGRAM_SIZES = (36, 18, 12)
 """Pixel sizes of the pangram rows."""
 CELL_PX = 720
-"""Width of each of the two cells of a row, in CSS pixels (fixed, so both cells start on whole pixels)."""
+"""Width of each of the two cells of a row, in CSS pixels, where the window has room (1488 px and up);
+a narrower window shares its width between the two, and a line too long for its cell wraps, the same
+way in both cells (the alternate has its base's advance), so nothing is cut off or off screen."""
 PAD_PX = 16
 """Left padding of the text inside a cell, in CSS pixels."""
 
@@ -151,11 +153,12 @@ body {{ margin: 24px; background: #fff; color: #777; font: 13px/1.4 sans-serif; 
 h1 {{ font-size: 16px; font-weight: normal; margin: 0 0 16px; }}
 h2 {{ font-size: 13px; font-weight: normal; margin: 24px 0 8px; }}
 .axes label {{ display: block; }}
-.row {{ display: grid; grid-template-columns: {cell}px {cell}px; column-gap: 0; }}
+.row {{ display: grid; grid-template-columns: repeat(2, minmax(0, {cell}px)); column-gap: 0; }}
 .label {{ padding-left: {pad}px; color: #999; font-size: 11px; }}
-.cell {{ width: {cell}px; overflow: hidden; }}
+.cell {{ min-width: 0; overflow: hidden; }}
 .sample {{ font-family: "WaiSpecimen", monospace; font-variation-settings: var(--wai-variations, normal);
-           color: #000; white-space: pre; margin: 0; padding-left: {pad}px; line-height: 1.3; }}
+           color: #000; white-space: pre-wrap; overflow-wrap: anywhere; margin: 0; padding-left: {pad}px;
+           line-height: 1.3; }}
 """
 
 _SCRIPT = """
