@@ -10,7 +10,7 @@ import pytest
 from PIL import Image
 
 from wai_font.errors import ConfigError, InputFontError, OutputError
-from wai_font.proof import proof_image, save_png
+from wai_font.proof import axis_end_locations, proof_at_axis_ends, proof_image, save_png
 
 
 @pytest.fixture(scope="module")
@@ -224,3 +224,37 @@ def test_notes_are_caption_lines_of_the_second_block_only(font_with_alternate: P
     assert note_rows.sum() > 10
     without_captions = proof_image(font_with_alternate, "HBH", {"ss01": True}, caption=False, notes=["B.test: 0.97"])
     assert without_captions.tobytes() == proof_image(font_with_alternate, "HBH", {"ss01": True}, caption=False).tobytes()
+
+
+def find_block(sheet: np.ndarray, block: np.ndarray) -> int | None:
+    """The row at which ``block`` lies in ``sheet`` (from its left edge, white to its right), if it does."""
+    height, width = block.shape
+    first = int(np.flatnonzero((block < 255).any(axis=1))[0])
+    for row in np.flatnonzero((sheet[:, :width] == block[first]).all(axis=1)):
+        top = int(row) - first
+        if 0 <= top <= sheet.shape[0] - height and np.array_equal(sheet[top : top + height, :width], block) and (
+                sheet[top : top + height, width:] == 255).all():
+            return top
+    return None
+
+
+def test_a_variable_font_is_proofed_at_its_default_and_every_axis_end(inter_vf: Path, quicksand: Path) -> None:
+    """Issue 21: a collapse at the Black end was visible only in the specimen's slider; the proof showed the default."""
+    assert axis_end_locations(inter_vf) == (("wght 400 (default)", {}), ("wght 100", {"wght": 100.0}),
+                                            ("wght 900", {"wght": 900.0}))
+
+    def draw(variations):
+        return proof_image(inter_vf, "Bear", {"ss01": True}, variations=variations, label="bear")
+
+    sheet = np.asarray(proof_at_axis_ends(inter_vf, draw))
+    blocks = [np.asarray(draw(location or None)) for _, location in axis_end_locations(inter_vf)]
+    tops = [find_block(sheet, block) for block in blocks]
+    assert None not in tops and tops == sorted(tops), tops  # each proof whole, in order, under its heading
+    assert tops[1] - tops[0] > blocks[0].shape[0] and tops[2] - tops[1] > blocks[1].shape[0]
+    thin, black = ((255 - block.astype(np.int64)).sum() for block in blocks[1:])
+    assert black > 2 * thin
+    # A static font's proof is the one proof, as before.
+    assert axis_end_locations(quicksand) == ()
+    alone = proof_image(quicksand, "Bear", {"ss01": True})
+    assert np.array_equal(np.asarray(proof_at_axis_ends(quicksand, lambda v: proof_image(quicksand, "Bear", {"ss01": True},
+                                                                                      variations=v))), np.asarray(alone))

@@ -100,7 +100,9 @@ document.fonts.ready.then(() => {
     range.selectNodeContents(sample);
     const text = range.getBoundingClientRect();
     found.samples.push({size: parseFloat(sample.style.fontSize), text: sample.textContent,
-                        cell: [cell.left, cell.right], ink: [text.left, text.right], height: text.height});
+                        cell: [cell.left, cell.right], ink: [text.left, text.right], height: text.height,
+                        end: sample.closest(".row").dataset.axisEnd || null,
+                        variations: getComputedStyle(sample).fontVariationSettings});
   }
   const out = document.createElement("pre");
   out.id = "wai-measured";
@@ -110,7 +112,7 @@ document.fonts.ready.then(() => {
 """
 
 
-def layout(page: Path, tmp_path: Path, width: int) -> dict:
+def layout(page: Path, tmp_path: Path, width: int, fragment: str = "") -> dict:
     """Element boxes of the page in Chromium at a ``width`` px window: the page, every sample's cell and text."""
     measured = tmp_path / f"measured-{width}.html"
     measured.write_text(page.read_text(encoding="utf-8").replace("</body>", f"<script>{_MEASURE}</script></body>"),
@@ -118,7 +120,7 @@ def layout(page: Path, tmp_path: Path, width: int) -> dict:
     done = subprocess.run([CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
                            "--disable-component-update", "--no-first-run", f"--user-data-dir={tmp_path / 'profile'}",
                            "--hide-scrollbars", "--force-device-scale-factor=1", f"--window-size={width},900",
-                           "--virtual-time-budget=3000", "--dump-dom", measured.as_uri()],
+                           "--virtual-time-budget=3000", "--dump-dom", measured.as_uri() + fragment],
                           capture_output=True, text=True, timeout=120, check=False, env={**os.environ, "HOME": str(tmp_path)})
     found = re.search(r'<pre id="wai-measured">([^<]*)</pre>', done.stdout)
     assert found, f"chromium measured nothing: {done.stderr[-500:]}"
@@ -250,3 +252,17 @@ def test_chromium_fits_every_sample_in_its_cell_and_the_cells_in_the_window(quic
         assert widths[0] == (CELL_PX if width >= 2 * CELL_PX + 2 * BODY_MARGIN_PX else (width - 2 * BODY_MARGIN_PX) / 2)
     pangram = next(s for s in samples if s["size"] == 36 and s["text"].startswith("SPHINX"))
     assert pangram["height"] > 1.5 * 36 * 1.3  # wrapped (Quicksand's 36 px line is 750 px wide), not cut
+
+
+@needs_chromium
+def test_chromium_shows_every_axis_end_of_a_variable_font_whatever_the_sliders_say(inter_bear: Path,
+                                                                                   tmp_path: Path) -> None:
+    """Issue 21: only the slider reached the axis ends; now each alternate has a row at wght 100 and at 900."""
+    page = inter_bear.with_name("InterBear.specimen.html")
+    text = page.read_text(encoding="utf-8")
+    assert re.findall(r'data-axis-end="([^"]+)"', text) == ["wght 100", "wght 900"]
+    found = layout(page, tmp_path, 1600, "#wght=100")
+    ends = [(s["end"], s["variations"]) for s in found["samples"] if s["end"]]
+    assert ends == [("wght 100", '"wght" 100')] * 2 + [("wght 900", '"wght" 900')] * 2
+    assert {s["variations"] for s in found["samples"] if not s["end"]} == {'"wght" 100'}  # the slider's location
+    assert all(s["ink"][1] <= s["cell"][1] for s in found["samples"])

@@ -33,7 +33,7 @@ from wai_font import __version__
 from wai_font.errors import WaiFontError
 from wai_font.fontio import CubicGlyph, FontSource, WriteReport, atomic_write_bytes, open_font, write_alternates
 from wai_font.fontio.morph import with_morph
-from wai_font.proof import proof_image, save_png, word_proof_image, write_specimen
+from wai_font.proof import proof_at_axis_ends, proof_image, save_png, word_proof_image, write_specimen
 from wai_font.fontio.svg import glyph_svg
 from wai_font.fontio.types import VaryingOutline
 from wai_font.fontio.varying import SplitPlan, apply_split_plan, carry_displacement
@@ -289,17 +289,20 @@ def score_concepts(output: Path, written: Sequence[WriteReport], family: str) ->
 def proof_of(groups: Sequence[GroupOutcome], written: Sequence[WriteReport],
              scores: Sequence[Mapping[str, GlyphScore | None]], output: Path):
     """The proof sheet: every concept's word with its set on, captioned with the scores (``--word``: the
-    word as typed, each letter replaced alone, and all)."""
+    word as typed, each letter replaced alone, and all); a variable font's at its default and at every
+    axis end, MRPH 0 included."""
     from wai_font.evaluate import score_caption
 
     if len(groups) == 1 and groups[0].config.word:
-        return word_proof_image(output, groups[0].config.word, written[0].alternates)
+        return proof_at_axis_ends(output, lambda variations: word_proof_image(
+            output, groups[0].config.word, written[0].alternates, variations=variations), size_px=120)
     features: dict[str, bool | int] = {r.feature_tag: True for r in written if r.feature_tag} or {"salt": 1}
     texts, unencoded = zip(*(proof_text(g.config.concept, g.plan.glyphs) for g in groups))
     pairs = [(name, r.alternates[name]) for r, names in zip(written, unencoded) for name in names]
-    return proof_image(output, " ".join(t for t in texts if t), features,
-                       label=" + ".join(g.config.concept for g in groups), glyphs=pairs,
-                       notes=[score_caption(score) for group in scores for score in group.values() if score])
+    return proof_at_axis_ends(output, lambda variations: proof_image(
+        output, " ".join(t for t in texts if t), features, variations=variations,
+        label=" + ".join(g.config.concept for g in groups), glyphs=pairs,
+        notes=[score_caption(score) for group in scores for score in group.values() if score]))
 
 
 def proof_text(concept: str, glyphs: Sequence[CubicGlyph]) -> tuple[str, tuple[str, ...]]:

@@ -31,7 +31,7 @@ the file gets the same permissions as the fonts beside it (those the umask allow
 from __future__ import annotations
 
 import io
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -44,7 +44,7 @@ from wai_font.errors import ConfigError, InputFontError
 from wai_font.fontio import atomic_write_bytes
 from wai_font.proof.preview import compile_ufo_for_preview, is_source
 
-__all__ = ["proof_image", "save_png", "word_proof_image"]
+__all__ = ["axis_end_locations", "proof_at_axis_ends", "proof_image", "save_png", "word_proof_image"]
 
 
 @dataclass(frozen=True)
@@ -323,20 +323,24 @@ def _composed(lines: Sequence[_Line], stacks: Sequence[Sequence[_Line]], size_px
     return Image.fromarray(255 - ink, mode="L")
 
 
-def word_proof_image(font_path: Path, word: str, alternates: Mapping[str, str], *, size_px: int = 120) -> Image.Image:
+def word_proof_image(font_path: Path, word: str, alternates: Mapping[str, str], *, size_px: int = 120,
+                     variations: Mapping[str, float] | None = None) -> Image.Image:
     """The word as the paper shows it: as typed, with each single letter replaced, and with all replaced.
 
     Each row is the word shaped by HarfBuzz with default features; a row swaps the glyph of one letter
     (or of every letter) for its alternate in place, so the designer sees which replacements read best.
-    A small caption in the font names each row (``default``, ``B.bear``, ``all``).
+    A small caption in the font names each row (``default``, ``B.bear``, ``all``). ``variations``: design
+    coordinates of a variable font, as for :func:`proof_image`.
 
     Raises:
         InputFontError: the file cannot be read or is not a font.
-        ConfigError: an empty word, or no letter of it has an alternate in ``alternates`` (base -> name).
+        ConfigError: an empty word, or no letter of it has an alternate in ``alternates`` (base -> name),
+            or a variation the font does not have.
     """
     if not word:
         raise ConfigError("The proof word is empty; pass the word to show.")
     hb_font, ft_face = _open_font(font_path)
+    _set_variations(hb_font, ft_face, variations or {}, font_path)
     buffer = hb.Buffer()
     buffer.add_str(word)
     buffer.guess_segment_properties()
@@ -380,6 +384,66 @@ def _caption_layout(stacks: Sequence[Sequence[_Line]], note_gap: int) -> tuple[l
         offsets.append(rows)
         height = max(height, bottom)
     return offsets, height
+
+
+def axis_end_locations(font_path: Path) -> tuple[tuple[str, dict[str, float]], ...]:
+    """Where a variable font is proofed: ``(caption, design location)`` of its default (an empty location),
+    then of each axis's minimum and maximum with the other axes at their defaults (an end that is the
+    default is the default's block). ``MRPH`` is an axis like any other: 0 (the letter) and 100 (the
+    concept, its default). Empty for a static font.
+
+    Raises:
+        InputFontError: the file cannot be read or is not a font.
+    """
+    _, ft_face = _open_font(font_path)
+    if not ft_face.has_multiple_masters:
+        return ()
+    axes = ft_face.get_variation_info().axes
+    default = ", ".join(f"{axis.tag} {axis.default:g}" for axis in axes)
+    locations: list[tuple[str, dict[str, float]]] = [(f"{default} (default)", {})]
+    for axis in axes:
+        for value in dict.fromkeys((float(axis.minimum), float(axis.maximum))):
+            if value != axis.default:
+                locations.append((f"{axis.tag} {value:g}", {axis.tag: value}))
+    return tuple(locations)
+
+
+def proof_at_axis_ends(font_path: Path, draw: Callable[[Mapping[str, float] | None], Image.Image], *,
+                       size_px: int = 160) -> Image.Image:
+    """``draw``'s proof at the default of a variable font and at every axis end (:func:`axis_end_locations`),
+    one block under the other, each under a heading naming its location, set in the font; a static font's
+    proof is ``draw(None)`` alone. A collapse at one end of an axis (the Black end of wght) shows there.
+
+    Args:
+        font_path: the font ``draw`` proofs.
+        draw: makes one proof for a location (None: the default), e.g. ``lambda v: proof_image(font,
+            "Bear", {"ss01": True}, variations=v)``.
+        size_px: the proof's pixels per em, which sizes the headings and margins as the captions are.
+
+    Raises:
+        InputFontError: the file cannot be read or is not a font; and whatever ``draw`` raises.
+    """
+    locations = axis_end_locations(font_path)
+    if not locations:
+        return draw(None)
+    hb_font, ft_face = _open_font(font_path)
+    caption_px, margin = max(12, size_px // 5), max(4, size_px // 4)
+    pieces = []
+    for caption, location in locations:
+        heading = _render_line(hb_font, ft_face, caption, {}, caption_px)
+        pieces.append((None if heading.has_missing_glyphs else heading, draw(location or None)))
+    width = max(max(image.width for _, image in pieces),
+                max((heading.right - heading.left + 2 * margin for heading, _ in pieces if heading), default=0))
+    heights = [(heading.bottom - heading.top + margin if heading else 0) + image.height for heading, image in pieces]
+    ink = np.zeros((margin + sum(heights), width), dtype=np.uint8)
+    top = margin
+    for (heading, image), height in zip(pieces, heights, strict=True):
+        if heading:
+            _stamp(ink, heading, margin - heading.left, top - heading.top)
+        block = 255 - np.asarray(image.convert("L"), dtype=np.uint8)
+        ink[top + height - image.height : top + height, : image.width] = block
+        top += height
+    return Image.fromarray(255 - ink, mode="L")
 
 
 def save_png(image: Image.Image, path: Path) -> None:

@@ -19,7 +19,9 @@ alternate is drawn. Cells narrow with the window and long lines wrap (:data:`CEL
 apart from the captions by darkness alone.
 
 A variable font gets a range slider per ``fvar`` axis (minimum to maximum, starting at the default);
-moving one sets ``font-variation-settings`` on every sample through one CSS variable. The starting
+moving one sets ``font-variation-settings`` on every sample through one CSS variable. Under its word
+rows each alternate also has one row per axis end (``wght 100``, ``wght 900``, ``MRPH 0``) at a fixed
+location, so every end is on the page whatever the sliders say. The starting
 values can be given in the page's address, ``specimen.html#wght=900&wdth=75``, so a link shows the
 font at one location. The page's only script is those few lines, inline.
 
@@ -39,12 +41,14 @@ from wai_font.errors import ConfigError
 from wai_font.fontio import WaiAlternate, atomic_write_bytes, inspect_font, open_font
 from wai_font.proof.preview import compile_ufo_for_preview, is_source
 
-__all__ = ["SpecimenAxis", "specimen_html", "write_specimen"]
+__all__ = ["SpecimenAxis", "axis_ends", "specimen_html", "write_specimen"]
 
 WORD_SIZES = (120, 72, 36, 18)
 """Pixel sizes of the concept word rows."""
 PANGRAM_SIZES = (36, 18, 12)
 """Pixel sizes of the pangram rows."""
+AXIS_END_SIZE = 72
+"""Pixel size of a variable font's word rows at each axis end (:func:`axis_ends`)."""
 CELL_PX = 720
 """Width of each of the two cells of a row, in CSS pixels, where the window has room (1488 px and up);
 a narrower window shares its width between the two, and a line too long for its cell wraps, the same
@@ -122,7 +126,26 @@ def _row(text: str, size: int, feature: str, caption: str) -> str:
             f'{html.escape(feature)}">{sample}</p></div></div>')
 
 
-def _section(alternate: WaiAlternate, char: str | None, concept: str) -> str:
+def _axis_end_row(text: str, size: int, feature: str, caption: str, tag: str, value: float) -> str:
+    """A row at one axis end (the other axes at their defaults), whatever the sliders say."""
+    sample, where = html.escape(text), f"{html.escape(tag)} {value:g}"
+    fixed = html.escape(f'"{tag}" {value:g}')
+    return (f'<div class="row" data-axis-end="{where}"><div class="label">default {where} {size} px</div>'
+            f'<div class="label">{html.escape(caption)} {where} {size} px</div>\n'
+            f'<div class="cell"><p class="sample" style="font-size: {size}px; font-variation-settings: {fixed}">'
+            f'{sample}</p></div><div class="cell"><p class="sample" style="font-size: {size}px; '
+            f'font-feature-settings: {html.escape(feature)}; font-variation-settings: {fixed}">{sample}</p></div></div>')
+
+
+def axis_ends(axes: Sequence[SpecimenAxis]) -> tuple[tuple[str, float], ...]:
+    """``(tag, value)`` of every axis's minimum and maximum that is not its default: the rows the
+    specimen shows at fixed locations (MRPH: 0, the letter; its default 100 is the concept)."""
+    return tuple((axis.tag, value) for axis in axes
+                 for value in dict.fromkeys((axis.minimum, axis.maximum)) if value != axis.default)
+
+
+def _section(alternate: WaiAlternate, char: str | None, concept: str,
+             ends: Sequence[tuple[str, float]] = ()) -> str:
     reach = _feature_css(alternate)
     where = ", ".join(part for part in (alternate.feature_tag,
                                         f"salt {alternate.salt_index}" if alternate.salt_index else None) if part)
@@ -133,6 +156,8 @@ def _section(alternate: WaiAlternate, char: str | None, concept: str) -> str:
         return f'<section><h2>{heading}</h2><p class="note">Not shown: {why}.</p></section>'
     feature, caption = reach
     rows = [_row(sample_word(concept, char), size, feature, caption) for size in WORD_SIZES]
+    rows += [_axis_end_row(sample_word(concept, char), AXIS_END_SIZE, feature, caption, tag, value)
+             for tag, value in ends]
     rows += [_row(sample_pangram(char), size, feature, caption) for size in PANGRAM_SIZES]
     return f'<section data-glyph="{html.escape(alternate.name)}"><h2>{heading}</h2>\n' + "\n".join(rows) + "</section>"
 
@@ -199,14 +224,16 @@ def specimen_html(font_path: Path, concept: str | None = None) -> str:
         characters.setdefault(name, chr(code))
     title = f"{source.family} {source.style}".strip()
     word = concept if concept is not None else alternates[0].concept
-    sections = "\n".join(_section(alt, characters.get(alt.base), concept or alt.concept) for alt in alternates)
+    axes = _axes(data)
+    sections = "\n".join(_section(alt, characters.get(alt.base), concept or alt.concept, axis_ends(axes))
+                         for alt in alternates)
     face = (f'@font-face {{ font-family: "WaiSpecimen"; src: url("data:{mime};base64,'
             f'{base64.b64encode(data).decode("ascii")}") format("{css_format}"); }}')
     return (f'<!doctype html>\n<html lang="en"><head><meta charset="utf-8">\n'
             f"<title>{html.escape(title)}: {html.escape(word)}</title>\n"
             f"<style>\n{face}\n{_STYLE.format(cell=CELL_PX, pad=PAD_PX).strip()}\n</style></head>\n<body>\n"
             f"<h1>{html.escape(title)} &middot; {html.escape(font_path.name)}</h1>\n"
-            f"{_sliders(_axes(data))}\n{sections}\n<script>{_SCRIPT}</script>\n</body></html>\n")
+            f"{_sliders(axes)}\n{sections}\n<script>{_SCRIPT}</script>\n</body></html>\n")
 
 
 def write_specimen(font_path: Path, path: Path, concept: str | None = None) -> Path:

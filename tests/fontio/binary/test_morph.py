@@ -16,6 +16,7 @@ from fontTools.varLib import instancer
 
 from tests.fontio.helpers import freetype_coverage as ink
 from tests.proof.test_specimen import DARK, b_end_px, bands, cells, needs_chromium, screenshot
+from wai_font.proof import axis_end_locations, proof_at_axis_ends, proof_image
 from wai_font.proof.specimen import PAD_PX, WORD_SIZES
 from wai_font_cli.main import cli
 
@@ -67,6 +68,34 @@ def test_morph_axis_runs_from_the_letter_to_the_concept(morphed, tmp_path):
     if "fvar" not in TTFont(source):
         face_letter, face_base = ink(out, alternate, 0.0), ink(out, base, 0.0)
         assert np.abs(face_letter - face_base).sum() < 0.02 * face_base.sum()
+
+
+def test_the_proof_shows_mrph_0_and_100_and_every_other_axis_end(morphed):
+    """Issue 21: a variable font was proofed at its default only; MRPH 0 (the letter) never appeared."""
+    from PIL import Image
+
+    from wai_font.evaluate import GlyphScore, score_caption
+
+    source, out = morphed
+    report = json.loads(out.with_name("Morph.report.json").read_text())
+    tag = report["output"]["feature_tag"]
+    (letter, glyph), = report["glyphs"].items()
+    notes = [score_caption(GlyphScore(glyph=glyph["alternate"], letter=letter, **glyph["scores"]))]
+    captions = [caption for caption, _ in axis_end_locations(out)]
+    assert captions[0].endswith("MRPH 100 (default)") and captions[-1] == "MRPH 0"
+    assert captions[1:-1] == (["wght 100", "wght 900"] if "fvar" in TTFont(source) else [])
+    written = np.asarray(Image.open(out.with_name("Morph.proof.png")))
+    expected = proof_at_axis_ends(out, lambda v: proof_image(out, "Bear", {tag: True}, variations=v, label="bear",
+                                                              notes=notes))
+    assert np.array_equal(written, np.asarray(expected))
+    assert 'data-axis-end="MRPH 0"' in out.with_name("Morph.specimen.html").read_text(encoding="utf-8")
+    # At MRPH 0 the set draws the letter: the proof's two halves agree there, and differ at the concept end.
+    halves = {}
+    for value in (0.0, 100.0):
+        both = np.asarray(proof_image(out, "Bear", {tag: True}, variations={"MRPH": value}, caption=False), dtype=np.int64)
+        half = both.shape[0] // 2
+        halves[value] = np.abs(both[:half] - both[half:]).sum()
+    assert halves[0.0] < 0.1 * halves[100.0], halves
 
 
 def test_morph_axis_on_cff_is_one_line(cantarell, tiny_model_dir, tmp_path):
