@@ -25,7 +25,9 @@ side bearings, ``maxp`` point and contour maxima. Everything else of the font is
 2. **Overlaps removed** with skia-pathops (the engine behind ``fontTools.ttLib.removeOverlaps``,
    called directly because that function strips the hints of every CFF glyph once one changes). The
    union's slivers and specks (the loop where an optimised spike crosses itself, cut off at its tip)
-   are dropped: FontForge's validation calls them self-intersecting once rounded.
+   are dropped: FontForge's validation calls them self-intersecting once rounded. Where the outline
+   as stored (integers, quadratics) still crosses itself, its overlaps are removed again
+   (:mod:`wai_font.fontio.binary.stored`).
 3. **Outlines.** glyf cannot hold cubics: ``Cu2QuPen`` at 0.001 em (fontmake's tolerance) gives
    quadratics, and where one of them, as stored, has an extremum inside, it gets a point there
    (:mod:`wai_font.fontio.binary.extrema`); the stored box is the control box of the points, TrueType's convention. CFF charstrings
@@ -91,6 +93,7 @@ from wai_font.fontio.binary.inspect import earlier_concepts, written_by_wai_font
 from wai_font.fontio.binary.kerning import inherit_positioning
 from wai_font.fontio.binary.morph import add_morph_axis
 from wai_font.fontio.binary.reader import GRAPHITE_TABLES, decompile_tables
+from wai_font.fontio.binary.stored import settled_path
 from wai_font.fontio.binary.variation import (
     WrittenMasters,
     check_varying_outline,
@@ -512,7 +515,10 @@ def _add_static_glyph(
         warnings.append(f"{name} crosses itself more than {MAX_SELF_CROSSINGS} times; its overlaps are kept "
                         "(fonts draw them filled), not removed.")
     else:
-        path = _without_specks(_without_overlaps(path, name, warnings), ttfont["head"].unitsPerEm)
+        units_per_em = ttfont["head"].unitsPerEm
+        path = _without_specks(_without_overlaps(path, name, warnings), units_per_em)
+        path = settled_path(path, CU2QU_MAX_ERR_EM * units_per_em if "glyf" in ttfont else None,
+                            lambda union: _without_specks(union, units_per_em), units_per_em)
     if "glyf" in ttfont:
         return _add_glyf_glyph(ttfont, name, path)
     return _add_cff_glyph(ttfont, base, name, path)
