@@ -16,6 +16,7 @@ outline.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Callable
 
 import numpy as np
@@ -54,7 +55,7 @@ def _polylines(path: pathops.Path) -> tuple[list[np.ndarray], bool]:
         if verb == "moveTo":
             current = np.asarray(coordinates[0], dtype=np.float64)
             points = [current[None, :]]
-        elif verb == "closePath" or verb == "endPath":
+        elif verb in ("closePath", "endPath"):
             ring = np.concatenate(points)
             if len(ring) > 1 and np.array_equal(ring[0], ring[-1]):
                 ring = ring[:-1]
@@ -71,7 +72,7 @@ def _polylines(path: pathops.Path) -> tuple[list[np.ndarray], bool]:
                 drawn = ((1 - t) ** 3 * current + 3 * (1 - t) ** 2 * t * c1 + 3 * (1 - t) * t * t * c2 + t ** 3 * end)
             else:  # qCurveTo: off-curve points with implied on-curve points between them
                 offs, end = controls[:-1], controls[-1]
-                ends = [(a + b) / 2.0 for a, b in zip(offs, offs[1:], strict=False)] + [end]
+                ends = [(a + b) / 2.0 for a, b in itertools.pairwise(offs)] + [end]
                 pieces, start = [], current
                 for off, stop in zip(offs, ends, strict=True):
                     pieces.append((1 - t) ** 2 * start + 2 * (1 - t) * t * off + t * t * stop)
@@ -112,7 +113,7 @@ def _pieces(contour: pathops.Path) -> list[tuple[str, tuple[np.ndarray, ...]]]:
             current = points[0]
         elif verb == "qCurveTo":
             offs, end = points[:-1], points[-1]
-            ends = [(a + b) / 2.0 for a, b in zip(offs, offs[1:], strict=False)] + [end]
+            ends = [(a + b) / 2.0 for a, b in itertools.pairwise(offs)] + [end]
             for off, stop in zip(offs, ends, strict=True):
                 pieces.append(("qCurveTo", (current, off, stop)))
                 current = stop
