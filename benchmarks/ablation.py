@@ -63,7 +63,7 @@ class DiskGuidance:
         inside = ((x - centre) ** 2 + (y - centre) ** 2).sqrt() <= self.radius * size
         return torch.where(inside, 0.0, 1.0)
 
-    def __call__(self, images: torch.Tensor, generator: torch.Generator) -> torch.Tensor:
+    def __call__(self, images: torch.Tensor, generators: object) -> torch.Tensor:
         target = self.target(images.shape[-1], images.device)
         return self.strength * ((images - target) ** 2).mean()
 
@@ -102,7 +102,8 @@ def run_ablation(font_path: Path, letters: Sequence[str], *, steps: int, strengt
     rows = []
     for regularised in (True, False):
         config = regularised_config(steps, regularised, scale, lr)
-        result = optimize(outlines, DiskGuidance(strength), config, torch.Generator().manual_seed(seed))
+        result = optimize(outlines, DiskGuidance(strength), config,
+                          [torch.Generator().manual_seed(seed + i) for i in range(len(outlines))])
         contours = [[frame.canvas_to_font(np.asarray(c, dtype=np.float64)) for c in outline.to_numpy()]
                     for frame, outline in zip(frames, result.outlines)]
         images = glyph_images([(c, font.metrics) for c in contours])

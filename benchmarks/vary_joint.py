@@ -59,8 +59,8 @@ def main() -> None:
     joint_outlines, joint_limits, tied = with_masters(plan, frames, outlines, limits, device)
     for mode, (these, these_limits, these_tied) in {"plain": (outlines, limits, None),
                                                     "joint": (joint_outlines, joint_limits, tied)}.items():
-        result = optimize(these, guidance, loop, torch.Generator(device=device).manual_seed(0), y_limits=these_limits,
-                          tied=these_tied)
+        result = optimize(these, guidance, loop, [torch.Generator(device=device).manual_seed(i) for i in range(len(outlines))],
+                          y_limits=these_limits, tied=these_tied)
         seconds = statistics.median(h.seconds for h in result.history[1:])
         print(f"{mode:>5}: {len(these)} render(s) per step, {seconds:.3f} s per step")
 

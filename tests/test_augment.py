@@ -100,7 +100,8 @@ def test_uncovered_corners_get_the_fill(fill: float) -> None:
     # Each corner moves inwards by a uniform amount; with distortion 1 most images leave the pixel uncovered.
     assert (corners == fill).all(dim=1).sum() >= 4
     assert ((corners == fill) | (corners == 0.5) | ((corners - fill) * (corners - 0.5) < 0)).all()
-    assert (views[:, :, 32, 32] == 0.5).all()
+    # The centre stays inside the warped image unless all four corners come close to it (distortion 1).
+    assert (views[:, :, 32, 32] == 0.5).all(dim=1).sum() >= 6
 
 
 def test_gradient_reaches_the_image() -> None:
@@ -108,6 +109,17 @@ def test_gradient_reaches_the_image() -> None:
     augment(images, _seeded(4), p=1.0, crop_size=48).sum().backward()
     assert images.grad is not None
     assert (images.grad != 0).any(dim=(1, 2, 3)).all()
+
+
+def test_an_images_view_depends_only_on_its_own_generator() -> None:
+    """Issue 21: a glyph's views are the same whether it is augmented alone or in a batch with others."""
+    images, shared = _letter(3), _seeded(2)
+    batched = augment(images, [_seeded(1), shared, shared], p=1.0, crop_size=48)
+    assert torch.equal(batched[0], augment(images[:1], [_seeded(1)], p=1.0, crop_size=48)[0])
+    # One generator serving two images: they draw from it in turn, as from one generator for both.
+    assert torch.equal(batched[1:], augment(images[1:], _seeded(2), p=1.0, crop_size=48))
+    with pytest.raises(ValueError, match="one torch.Generator per batch element"):
+        augment(images, [_seeded(1)], crop_size=48)
 
 
 def test_parameters_come_only_from_the_generator() -> None:

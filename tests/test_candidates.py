@@ -62,12 +62,14 @@ def test_candidates_come_back_from_the_glyph_cache_under_keys_of_their_own(quick
     assert json.loads((tmp_path / "b" / "Bear.report.json").read_text())["cached"] is True
     assert sha(first) == sha(second)
     assert len(list((cache / "entries").rglob("*.json"))) == 2
-    # One candidate is the build it always was: not the first of two, no candidates in the report or salt.
+    # Each candidate has its own random stream (issue 21): a one-candidate build draws candidate 1's, so the
+    # cache has it; it writes no candidates in the report or salt.
     assert run_build(quicksand, single, tiny_model_dir, "--candidates", "1", "--cache", str(cache)).exit_code == 0
     report = json.loads((tmp_path / "one" / "Bear.report.json").read_text())
-    assert report["cached"] is False and "candidates" not in report["glyphs"]["B"]
-    assert len(list((cache / "entries").rglob("*.json"))) == 3
+    assert report["cached"] is True and "candidates" not in report["glyphs"]["B"]
+    assert len(list((cache / "entries").rglob("*.json"))) == 2
     assert shaped_names(single, "B", {"salt": 2})[0] == "B"
+    assert outline_of(single, "B.bear") in (outline_of(first, "B.bear"), outline_of(first, "B.bear.2"))
 
 
 @pytest.mark.parametrize("value", ["0", "-2"])

@@ -52,7 +52,7 @@ def generator(seed: int = 0) -> torch.Generator:
 
 
 def test_smoke_tiny_model_moves_points(glyph_b, tiny_guidance):
-    result = optimize([glyph_b], tiny_guidance, SMALL, generator())
+    result = optimize([glyph_b], tiny_guidance, SMALL, [generator()])
     assert len(result.history) == 3 and result.skipped_steps == 0
     assert not torch.equal(result.outlines[0].points, glyph_b.points)
     assert torch.isfinite(result.outlines[0].points).all()
@@ -63,7 +63,7 @@ def test_smoke_tiny_model_moves_points(glyph_b, tiny_guidance):
 
 def test_guidance_required_unless_sds_weight_is_zero(glyph_b):
     with pytest.raises(ValueError, match="sds_weight"):
-        optimize([glyph_b], None, SMALL, generator())
+        optimize([glyph_b], None, SMALL, [generator()])
 
 
 # shapes
@@ -71,7 +71,7 @@ def test_guidance_required_unless_sds_weight_is_zero(glyph_b):
 
 def test_batch_of_two_glyphs_keeps_structure(quicksand, glyph_b, tiny_guidance):
     glyph_o = canvas_outline(quicksand, "o", target=45)
-    result = optimize([glyph_b, glyph_o], tiny_guidance, replace(SMALL, steps=2), generator())
+    result = optimize([glyph_b, glyph_o], tiny_guidance, replace(SMALL, steps=2), [generator(), generator(1)])
     assert [o.segments for o in result.outlines] == [glyph_b.segments, glyph_o.segments]
     assert [o.points.shape for o in result.outlines] == [glyph_b.points.shape, glyph_o.points.shape]
     assert all(len(h.acap) == 2 and len(h.tone) == 2 for h in result.history)
@@ -85,7 +85,7 @@ def test_several_views_per_glyph_go_into_one_guidance_batch(quicksand, glyph_b):
         batches.append(tuple(images.shape))
         return images.mean()
 
-    optimize([glyph_b, glyph_o], recording, replace(SMALL, steps=1, views=3), generator())
+    optimize([glyph_b, glyph_o], recording, replace(SMALL, steps=1, views=3), [generator(), generator(1)])
     assert batches == [(6, 3, 512, 512)]
 
 
@@ -116,14 +116,14 @@ def test_learning_rate_schedule_scales_with_the_step_count(steps):
 
 def test_ten_step_run_moves_points_at_the_peak_rate(glyph_b):
     """The loop itself uses the scaled schedule: at 10 steps, step 2 runs at the peak."""
-    result = optimize([glyph_b], None, replace(OptimizeConfig(), steps=10, sds_weight=0.0), generator())
+    result = optimize([glyph_b], None, replace(OptimizeConfig(), steps=10, sds_weight=0.0), [generator()])
     rates = [h.lr for h in result.history]
     assert rates.index(max(rates)) == 2 and max(rates) == pytest.approx(0.4 ** 0.2)
 
 
 def test_regularisers_alone_leave_the_glyph_where_it_is(glyph_b):
     # ACAP and tone are both at their minimum for the initial outline, so nothing may move.
-    result = optimize([glyph_b], None, replace(SMALL, sds_weight=0.0), generator())
+    result = optimize([glyph_b], None, replace(SMALL, sds_weight=0.0), [generator()])
     assert torch.equal(result.outlines[0].points, glyph_b.points)
     assert all(a == pytest.approx(0.0, abs=1e-10) for h in result.history for a in h.acap)
 
@@ -133,7 +133,7 @@ def test_guidance_that_wants_more_ink_makes_the_glyph_bolder(glyph_b):
         return images.mean()
 
     config = replace(SMALL, steps=5, acap_weight=0.0, tone_peak=0.0)
-    result = optimize([glyph_b], darker, config, generator())
+    result = optimize([glyph_b], darker, config, [generator()])
     before = rasterize_outlines([glyph_b], 600, 600).sum()
     after = rasterize_outlines(list(result.outlines), 600, 600).sum()
     assert after > before * 1.01
@@ -146,8 +146,8 @@ def test_points_stay_within_the_y_limits(glyph_b):
     config = replace(SMALL, steps=5, lr=10.0, acap_weight=0.0, tone_peak=0.0)
     y = glyph_b.points[:, 1]
     limits = (float(y.min()), float(y.max()))
-    free = optimize([glyph_b], darker, config, generator()).outlines[0].points[:, 1]
-    held = optimize([glyph_b], darker, config, generator(), y_limits=[limits]).outlines[0].points[:, 1]
+    free = optimize([glyph_b], darker, config, [generator()]).outlines[0].points[:, 1]
+    held = optimize([glyph_b], darker, config, [generator()], y_limits=[limits]).outlines[0].points[:, 1]
     assert free.min() < limits[0] - 0.5 and free.max() > limits[1] + 0.5
     assert held.min() >= limits[0] and held.max() <= limits[1]
 
@@ -156,22 +156,34 @@ def test_non_finite_guidance_skips_steps_instead_of_crashing(glyph_b):
     def broken(images: torch.Tensor, gen: torch.Generator) -> torch.Tensor:
         return images.sum() * float("nan")
 
-    result = optimize([glyph_b], broken, SMALL, generator())
+    result = optimize([glyph_b], broken, SMALL, [generator()])
     assert result.skipped_steps == 3 and all(h.skipped for h in result.history)
     assert torch.equal(result.outlines[0].points, glyph_b.points)
 
 
 def test_same_seed_same_points_other_seed_other_points(glyph_b, tiny_guidance):
-    a = optimize([glyph_b], tiny_guidance, SMALL, generator(7)).outlines[0].points
-    b = optimize([glyph_b], tiny_guidance, SMALL, generator(7)).outlines[0].points
-    c = optimize([glyph_b], tiny_guidance, SMALL, generator(8)).outlines[0].points
+    a = optimize([glyph_b], tiny_guidance, SMALL, [generator(7)]).outlines[0].points
+    b = optimize([glyph_b], tiny_guidance, SMALL, [generator(7)]).outlines[0].points
+    c = optimize([glyph_b], tiny_guidance, SMALL, [generator(8)]).outlines[0].points
     assert torch.equal(a, b)
     assert not torch.equal(a, c)
 
 
+def test_a_glyph_moves_the_same_alone_or_batched_with_others(quicksand, glyph_b, tiny_guidance):
+    """Issue 21: each glyph draws its views, timesteps and noise from its own generator, so its batch mates
+    change nothing but the last bits of the batched kernels."""
+    glyph_o = canvas_outline(quicksand, "o", target=45)
+    config = replace(SMALL, steps=2, views=2)
+    alone = optimize([glyph_b], tiny_guidance, config, [generator(4)])
+    batched = optimize([glyph_o, glyph_b], tiny_guidance, config, [generator(9), generator(4)])
+    torch.testing.assert_close(batched.outlines[1].points, alone.outlines[0].points, atol=1e-4, rtol=0)
+    assert [h.timesteps for h in alone.history] == [h.timesteps[2:] for h in batched.history]
+    assert not torch.equal(alone.outlines[0].points, glyph_b.points)
+
+
 def test_resume_after_interrupt_equals_an_uninterrupted_run(glyph_b, tiny_guidance):
     config = replace(SMALL, steps=4)
-    straight = optimize([glyph_b], tiny_guidance, config, generator(3)).outlines[0].points
+    straight = optimize([glyph_b], tiny_guidance, config, [generator(3)]).outlines[0].points
 
     saved: list[LoopState] = []
 
@@ -180,10 +192,10 @@ def test_resume_after_interrupt_equals_an_uninterrupted_run(glyph_b, tiny_guidan
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        optimize([glyph_b], tiny_guidance, config, generator(3), on_step=interrupt,
+        optimize([glyph_b], tiny_guidance, config, [generator(3)], on_step=interrupt,
                  on_checkpoint=saved.append, checkpoint_every=2)
     assert [s.step for s in saved] == [2]
-    resumed = optimize([glyph_b], tiny_guidance, config, generator(999), resume=saved[0])
+    resumed = optimize([glyph_b], tiny_guidance, config, [generator(999)], resume=saved[0])
     assert torch.equal(resumed.outlines[0].points, straight)
     assert [h.step for h in resumed.history] == [2, 3]
 
@@ -201,7 +213,7 @@ def test_step_reports_point_gradient_norm_and_timesteps(glyph_b, tiny_guidance):
         seen.append(output.timesteps.tolist())
         return output
 
-    result = optimize([glyph_b], recording, config, generator(5))
+    result = optimize([glyph_b], recording, config, [generator(5)])
     assert [list(h.timesteps) for h in result.history] == seen
     assert all(len(h.timesteps) == 2 and all(50 <= t <= 948 for t in h.timesteps) for h in result.history)
     assert all(len(h.grad_norm) == 1 and h.grad_norm[0] > 0 for h in result.history)
@@ -215,7 +227,7 @@ def test_grad_norm_is_the_norm_of_the_gradient_adam_receives(glyph_b):
 
     config = replace(SMALL, steps=1, acap_weight=0.0, tone_peak=0.0, augment=replace(SMALL.augment, p=0.0,
                                                                                       crop_size=600))
-    report = optimize([glyph_b], darker, config, generator()).history[0]
+    report = optimize([glyph_b], darker, config, [generator()]).history[0]
     points = glyph_b.points.clone().requires_grad_(True)
     coverage = rasterize_outlines([glyph_b.with_points(points)], 600, 600)
     (1.0 - coverage)[:, None].expand(-1, 3, -1, -1).mean().backward()
@@ -227,7 +239,7 @@ def test_skipped_steps_report_non_finite_grad_norms(glyph_b):
     def broken(images: torch.Tensor, gen: torch.Generator) -> torch.Tensor:
         return images.sum() * float("nan")
 
-    history = optimize([glyph_b], broken, replace(SMALL, steps=2), generator()).history
+    history = optimize([glyph_b], broken, replace(SMALL, steps=2), [generator()]).history
     assert all(not math.isfinite(h.grad_norm[0]) for h in history)
     series = [{k: v for k, v in part.items() if k != "tone_weight_max"} for part in diagnostics_series(history)]
     assert series == [{"steps": [0, 0], "grad_norm": None, "timestep": None, "skipped": 1},
@@ -255,7 +267,7 @@ def test_tied_outlines_move_by_one_scaled_displacement(glyph_b):
 
     thin = glyph_b.with_points(glyph_b.points * 0.9 + 20.0)
     config = replace(SMALL, steps=4, acap_weight=0.0, tone_peak=0.0)
-    result = optimize([glyph_b, thin], darker, config, generator(), tied=[(0, 1.0), (0, 0.5)],
+    result = optimize([glyph_b, thin], darker, config, [generator()], tied=[(0, 1.0), (0, 0.5)],
                       y_limits=[(0.0, 600.0), (0.0, 600.0)])
     moved = result.outlines[0].points - glyph_b.points
     assert moved.abs().max() > 0.5

@@ -10,10 +10,13 @@ paper (with the official code's values) applies, to every rendered RGB image bef
    (kornia's ``RandomPerspective`` semantics, bilinear, corner pixel centres at ``0`` and ``size - 1``);
 2. a random ``512 x 512`` crop of the ``600 x 600`` canvas at a uniform integer offset.
 
-Every image of a batch gets its own parameters. kornia's augmentation classes draw them from the global
-RNG, which would make two runs with the same seed differ as soon as anything else draws random numbers,
-so :func:`augment` draws them from the ``torch.Generator`` it is given and applies them with kornia's
-functional ``get_perspective_transform`` and ``warp_perspective``, which are deterministic.
+Every image of a batch gets its own parameters, drawn from its own ``torch.Generator`` (one per image; one
+generator may serve several images, which then draw from it one after the other). kornia's augmentation
+classes draw them from the global RNG, which would make two runs with the same seed differ as soon as
+anything else draws random numbers, and a batch's draws would depend on its other images; so
+:func:`augment` draws them from the generators it is given and applies them with kornia's functional
+``get_perspective_transform`` and ``warp_perspective``, which are deterministic. An image's views are
+then the same whatever else is in its batch.
 
 The perspective leaves four triangles at the image corners that no source pixel covers. The official code
 fills them with black (kornia's zero padding), which the diffusion model sees as ink next to a
@@ -24,6 +27,7 @@ a blend of image and fill, with no second pass. Pass ``fill=0.0`` to reproduce t
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import torch
@@ -31,7 +35,7 @@ from torch import Tensor
 
 from wai_font.errors import ConfigError, check_number
 
-__all__ = ["AugmentConfig", "augment"]
+__all__ = ["AugmentConfig", "Generators", "augment", "per_element"]
 
 
 def _check_options(distortion: float, p: float, crop_size: int) -> None:
@@ -64,25 +68,41 @@ class AugmentConfig:
         check_number("fill", self.fill, low=0, high=1, hint="0 black, 1 the canvas's white")
 
 
-def _perspective_corners(
-    batch: int, height: int, width: int, distortion: float, generator: torch.Generator
-) -> tuple[Tensor, Tensor]:
-    """Corner pixel centres and their randomly inset positions, ``(x, y)`` per corner, clockwise from top left.
+Generators = torch.Generator | Sequence[torch.Generator]
+"""One ``torch.Generator`` per batch element, or one for all of them (each element draws after the one before)."""
+
+
+def per_element(generators: Generators, batch: int) -> list[torch.Generator]:
+    """The generator of each of ``batch`` elements; anything but one per element, all on one device, is refused."""
+    found = [generators] * batch if isinstance(generators, torch.Generator) else list(generators)
+    if len(found) != batch or not all(isinstance(g, torch.Generator) for g in found):
+        raise ValueError(f"give one torch.Generator per batch element: {batch} elements, {len(found)} generators")
+    if len({str(g.device) for g in found}) > 1:
+        raise ValueError("the generators of one batch must all be on one device")
+    return found
+
+
+def _draw_parameters(generator: torch.Generator, height: int, width: int, distortion: float, p: float,
+                     crop_size: int) -> tuple[Tensor, Tensor, int, int]:
+    """One image's parameters, in a fixed order: whether it is warped, its four corner insets, its crop offset.
 
     Shape:
-        -> start (B, 4, 2), end (B, 4, 2), float32 on the generator's device
+        -> warped (), inset corners (4, 2) ``(x, y)`` clockwise from top left (float32, generator's device), y, x
     """
     device = generator.device
+    warped = torch.rand((), generator=generator, device=device) < p
     extent = torch.tensor([width - 1.0, height - 1.0], device=device)
     start = torch.tensor([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]], device=device) * extent
     inward = torch.tensor([[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]], device=device)
-    amount = torch.rand((batch, 4, 2), generator=generator, device=device) * (distortion * extent / 2)
-    return start.expand(batch, 4, 2), start + inward * amount
+    amount = torch.rand((4, 2), generator=generator, device=device) * (distortion * extent / 2)
+    offset_y = torch.randint(0, height - crop_size + 1, (), generator=generator, device=device)
+    offset_x = torch.randint(0, width - crop_size + 1, (), generator=generator, device=device)
+    return warped, start + inward * amount, int(offset_y), int(offset_x)
 
 
 def augment(
     images: Tensor,
-    generator: torch.Generator,
+    generators: Generators,
     *,
     distortion: float = 0.5,
     p: float = 0.7,
@@ -91,15 +111,16 @@ def augment(
 ) -> Tensor:
     """Random perspective (probability ``p``) then a random square crop, with fresh parameters per image.
 
-    All randomness comes from ``generator``, in a fixed order (which images are warped, the corner insets, the
-    crop offsets), drawn whether or not an image is warped, so the same seed gives the same views on any
-    device. Parameters are drawn on the generator's device and moved to the images'. The result is
+    Image ``i``'s randomness comes from ``generators[i]`` alone, in a fixed order (whether it is warped, its
+    corner insets, its crop offset), drawn whether or not it is warped, so the same seed gives the same
+    view on any device and in any batch. Parameters are drawn on the generators' device and moved to the
+    images'. The result is
     differentiable with respect to ``images``. With ``p = 0`` and ``crop_size`` equal to the image size
     this is the identity, exactly.
 
     Args:
         images: RGB renders in [0, 1], black glyph on white.
-        generator: the run's random stream.
+        generators: one random stream per image, or one for all (the images draw from it in turn).
         distortion: perspective strength in [0, 1] (see :class:`AugmentConfig`).
         p: probability of the perspective warp per image.
         crop_size: side of the output; at most the image's height and width.
@@ -120,16 +141,15 @@ def augment(
             f"use a crop size of at most {min(height, width)} or a larger canvas."
         )
 
-    device = generator.device
-    warped_mask = torch.rand(batch, generator=generator, device=device) < p
-    start, end = _perspective_corners(batch, height, width, distortion, generator)
-    offset_y = torch.randint(0, height - crop_size + 1, (batch,), generator=generator, device=device)
-    offset_x = torch.randint(0, width - crop_size + 1, (batch,), generator=generator, device=device)
-
-    warped_index = warped_mask.nonzero().squeeze(1).to(images.device)
+    warped_mask, end, offset_y, offset_x = zip(*(_draw_parameters(g, height, width, distortion, p, crop_size)
+                                                 for g in per_element(generators, batch)))
+    warped_index = torch.stack(warped_mask).nonzero().squeeze(1).to(images.device)
     if warped_index.numel():
         # kornia solves for and inverts the homography; half precision is not enough for that.
         work_dtype = images.dtype if images.dtype in (torch.float32, torch.float64) else torch.float32
+        end = torch.stack(end)
+        start = torch.tensor([[0.0, 0.0], [width - 1.0, 0.0], [width - 1.0, height - 1.0], [0.0, height - 1.0]],
+                             device=end.device).expand_as(end)
         homography = get_perspective_transform(start, end).to(images.device, work_dtype)[warped_index]
         selected = images.index_select(0, warped_index).to(work_dtype)
         warped = warp_perspective(selected - fill, homography, (height, width), align_corners=True) + fill
@@ -138,6 +158,6 @@ def augment(
     return torch.stack(
         [
             image[:, y : y + crop_size, x : x + crop_size]
-            for image, y, x in zip(images, offset_y.tolist(), offset_x.tolist())
+            for image, y, x in zip(images, offset_y, offset_x)
         ]
     )

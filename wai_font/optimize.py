@@ -18,8 +18,12 @@ Paper symbol -> name here:
 
 Several glyphs (and, optionally, several augmented views of each) share one batched guidance call,
 which is only a speed lever: the SDS surrogate is a mean over the batch, so it is multiplied by the
-number of glyphs to give every glyph the gradient it would get alone (averaged over its views). Only the point tensors and Adam's moments cross iterations; the triangulation, the
-reference angles and the blurred reference render are computed once from the initial outlines.
+number of glyphs to give every glyph the gradient it would get alone (averaged over its views). Each
+glyph has its own random stream (one ``torch.Generator`` per glyph, the caller's): its views, timesteps
+and noise are drawn from it alone, so a glyph's result does not depend on the glyphs batched with it
+(up to the last bits that batched kernels may round differently). Only the point tensors, Adam's moments
+and the streams cross iterations; the triangulation, the reference angles and the blurred reference
+render are computed once from the initial outlines.
 
 A step whose loss or gradient is not finite is skipped and counted, never fatal (the official code
 aborts the whole run on one NaN).
@@ -59,14 +63,15 @@ from wai_font.render import rasterize_outlines
 
 
 class Guidance(Protocol):
-    """Anything that maps a batch of RGB images in [0, 1] to a scalar whose gradient is the guidance.
+    """Anything that maps a batch of RGB images in [0, 1] to a scalar whose gradient is the guidance; image
+    ``b`` draws its randomness from ``generators[b]`` alone.
 
     :class:`~wai_font.guidance.ScoreDistillation` returns an :class:`~wai_font.guidance.SDSOutput` (the
     surrogate and the timesteps it drew); a plain scalar tensor (a synthetic guidance in tests and
     benchmarks) reports no timesteps.
     """
 
-    def __call__(self, images: torch.Tensor, generator: torch.Generator) -> torch.Tensor | SDSOutput: ...
+    def __call__(self, images: torch.Tensor, generators: Sequence[torch.Generator]) -> torch.Tensor | SDSOutput: ...
 
 
 MAX_STEPS = 1_000_000
@@ -149,8 +154,8 @@ class LoopState:
     """Adam's per-glyph state, ``torch.optim.Adam.state_dict()["state"]``: glyph index -> ``step``,
     ``exp_avg``, ``exp_avg_sq`` (no entry before a glyph's first step). The hyperparameters come from
     the config."""
-    generator: torch.Tensor
-    """``torch.Generator.get_state()`` after the last completed step."""
+    generators: list[torch.Tensor]
+    """``torch.Generator.get_state()`` of each glyph's stream after the last completed step."""
     skipped: int
     """Steps skipped so far because the loss or gradient was not finite."""
 
@@ -206,15 +211,16 @@ def _finite(loss: torch.Tensor, params: Sequence[torch.Tensor]) -> bool:
 
 
 def optimize(outlines: Sequence[Outline], guidance: Guidance | None, config: OptimizeConfig,
-             generator: torch.Generator, *, resume: LoopState | None = None,
+             generators: Sequence[torch.Generator], *, resume: LoopState | None = None,
              on_step: Callable[[StepReport], None] | None = None,
              on_checkpoint: Callable[[LoopState], None] | None = None, checkpoint_every: int = 0,
              y_limits: Sequence[tuple[float, float]] | None = None,
              tied: Sequence[tuple[int, float]] | None = None) -> OptimizeResult:
     """Optimise the control points of ``outlines`` (canvas pixels) towards the guidance's concept.
 
-    ``generator`` is the only source of randomness (augmentations, timesteps, noise); its device must be
-    the device of the outlines. ``guidance`` may be None only when ``config.sds_weight`` is 0.
+    ``generators`` are the only source of randomness (augmentations, timesteps, noise): one per glyph
+    (per tied group with ``tied``), on the device of the outlines; glyph ``g``'s views draw from
+    ``generators[g]`` alone, in the same order whatever else is in the batch. ``guidance`` may be None only when ``config.sds_weight`` is 0.
     ``on_checkpoint`` receives the loop state every ``checkpoint_every`` steps (0: never).
     ``y_limits`` gives per glyph the canvas rows ``(y_min, y_max)`` its control points must stay within
     (the font's Windows ascent and descent: ink beyond them is clipped there). A cubic lies inside the
@@ -243,6 +249,12 @@ def optimize(outlines: Sequence[Outline], guidance: Guidance | None, config: Opt
         assert groups == list(range(len(groups))), "tied groups are numbered 0..G-1"
         points = [torch.zeros_like(starts[[g for g, _ in tied].index(group)]).requires_grad_(True) for group in groups]
 
+    # Each guidance batch element's stream: its glyph's (or its tied group's), once per view.
+    owners = range(len(outlines)) if tied is None else [group for group, _ in tied]
+    if len(generators) != len(points):
+        raise ValueError(f"optimize() takes one generator per glyph: {len(points)} glyphs, {len(generators)} generators")
+    streams = [generators[owner] for owner in owners for _ in range(config.views)]
+
     def drawn() -> list[torch.Tensor]:
         """Each outline's current points: its own parameter, or its start plus its group's scaled displacement."""
         if tied is None:
@@ -256,7 +268,8 @@ def optimize(outlines: Sequence[Outline], guidance: Guidance | None, config: Opt
             for p, saved in zip(points, resume.points, strict=True):
                 p.copy_(saved)
         adam.load_state_dict({**adam.state_dict(), "state": resume.adam})
-        generator.set_state(resume.generator)
+        for generator, state in zip(generators, resume.generators, strict=True):
+            generator.set_state(state)
         first, skipped = resume.step, resume.skipped
 
     history: list[StepReport] = []
@@ -277,10 +290,10 @@ def optimize(outlines: Sequence[Outline], guidance: Guidance | None, config: Opt
         loss = coverage.new_zeros(())
         timesteps: tuple[int, ...] = ()
         if config.sds_weight != 0:
-            views = augment(images.repeat_interleave(config.views, dim=0), generator,
+            views = augment(images.repeat_interleave(config.views, dim=0), streams,
                             distortion=config.augment.distortion, p=config.augment.p,
                             crop_size=config.augment.crop_size, fill=config.augment.fill)
-            output = guidance(views, generator)
+            output = guidance(views, streams)
             if isinstance(output, SDSOutput):
                 output, timesteps = output.loss, tuple(output.timesteps.tolist())
             loss = loss + config.sds_weight * output * len(outlines)
@@ -306,7 +319,7 @@ def optimize(outlines: Sequence[Outline], guidance: Guidance | None, config: Opt
                             seconds=time.perf_counter() - started)
         history.append(report)
         if on_checkpoint is not None and checkpoint_every > 0 and (step + 1) % checkpoint_every == 0:
-            on_checkpoint(_state(step + 1, points, adam, generator, skipped))
+            on_checkpoint(_state(step + 1, points, adam, generators, skipped))
         if on_step is not None:
             on_step(report)
 
@@ -332,10 +345,10 @@ def _clamp_rows(points: Sequence[torch.Tensor], starts: Sequence[torch.Tensor],
         p[:, 1].copy_(torch.minimum(torch.maximum(p[:, 1], lo), torch.maximum(lo, hi)))
 
 
-def _state(step: int, points: Sequence[torch.Tensor], adam: torch.optim.Adam, generator: torch.Generator,
-           skipped: int) -> LoopState:
+def _state(step: int, points: Sequence[torch.Tensor], adam: torch.optim.Adam,
+           generators: Sequence[torch.Generator], skipped: int) -> LoopState:
     return LoopState(step=step, points=[p.detach().clone() for p in points], adam=copy.deepcopy(adam.state_dict()["state"]),
-                     generator=generator.get_state(), skipped=skipped)
+                     generators=[g.get_state() for g in generators], skipped=skipped)
 
 
 def _spread(values: Sequence[float]) -> list[float] | None:

@@ -104,10 +104,11 @@ def test_latent_gradient_is_the_closed_form(
     output = sds.step_latents(latents, generator)
     output.loss.backward()
 
-    # replay the documented draws (t, then eps) and run the UNet once per branch, not as one CFG batch
+    # replay the documented draws (each element's t, then each element's eps) and run the UNet once per
+    # branch, not as one CFG batch
     replay = torch.Generator().set_state(state)
-    timesteps = torch.randint(50, 949, (2,), generator=replay)
-    eps = torch.randn(latents.shape, generator=replay)
+    timesteps = torch.cat([torch.randint(50, 949, (1,), generator=replay) for _ in range(2)])
+    eps = torch.stack([torch.randn(latents.shape[1:], generator=replay) for _ in range(2)])
     abar = components.scheduler.alphas_cumprod[timesteps].view(2, 1, 1, 1)
     noised = abar.sqrt() * latents.detach() + (1 - abar).sqrt() * eps
     embeddings = {

@@ -6,7 +6,7 @@ import numpy as np
 
 
 def test_keys_follow_the_outline_not_the_name(tmp_path, monkeypatch):
-    from wai_font.store.cache import GlyphCache, GlyphEntry, glyph_keys
+    from wai_font.store.cache import GlyphCache, GlyphEntry, glyph_key
     from wai_font.fontio import CubicGlyph, FontMetrics
 
     square = np.array([[0, 0], [0, 50], [0, 100], [0, 100], [50, 100], [100, 100], [100, 100], [100, 50],
@@ -15,19 +15,19 @@ def test_keys_follow_the_outline_not_the_name(tmp_path, monkeypatch):
                           win_ascent=900, win_descent=250)
     glyph = CubicGlyph(name="B", contours=(square,), advance=600, unicode=66)
     settings = {"concept": "bear", "seed": 0}
-    key = glyph_keys([glyph], metrics, settings)[0]
+    key = glyph_key(glyph, metrics, settings)
     renamed = CubicGlyph(name="uni0042", contours=(square.copy(),), advance=700, unicode=66)
-    assert glyph_keys([renamed], metrics, settings)[0] == key
+    assert glyph_key(renamed, metrics, settings) == key
     moved = CubicGlyph(name="B", contours=(square + 1e-9,), advance=600, unicode=66)
-    assert glyph_keys([moved], metrics, settings)[0] != key
-    assert glyph_keys([glyph], metrics, {**settings, "concept": "cat"})[0] != key
-    assert glyph_keys([glyph, renamed], metrics, settings)[0] != key  # optimised with a batch mate
+    assert glyph_key(moved, metrics, settings) != key
+    assert glyph_key(glyph, metrics, {**settings, "concept": "cat"}) != key
+    assert glyph_key(glyph, metrics, {**settings, "stream": 1}) != key  # another random stream
     import wai_font.store.cache as cache_module
 
     installed = cache_module.library_versions()
     assert installed["torch"] and installed["diffusers"]
     monkeypatch.setattr(cache_module, "library_versions", lambda: {**installed, "torch": "0.0.1"})
-    assert glyph_keys([glyph], metrics, settings)[0] != key  # another torch, other kernels: another key
+    assert glyph_key(glyph, metrics, settings) != key  # another torch, other kernels: another key
     monkeypatch.undo()
 
     cache = GlyphCache(tmp_path)

@@ -7,9 +7,10 @@
 
 **Jobs.** The unit people count is a *glyph job*, font × concept × glyph; each is one progress event.
 The unit of work is a *group*, font × concept: its glyphs are optimised together, one batched guidance
-call per step, exactly as ``wai-font build --glyphs B,e`` does, so a build after a batch finds the same
-cache entries (:mod:`wai_font.store.cache`: a glyph's key includes the group it was optimised with).
-A group whose glyphs are all cached is not sent anywhere.
+call per step, exactly as ``wai-font build --glyphs B,e`` does. Each glyph (and candidate) draws from its
+own random stream and has a cache key of its own (:mod:`wai_font.store.cache`), so a build after a batch
+finds the same entries, and a group sends only the glyphs the cache lacks: adding ``a`` to ``bear =
+"B,e"`` optimises ``a`` alone. A group whose glyphs are all cached is not sent anywhere.
 
 **One font, every concept.** A font's concepts are written one after the other, each on the previous
 write's output (temporary files, the last one the real output): the writer adds a stylistic set to a
@@ -54,8 +55,8 @@ from wai_font.fontio.naming import default_output_path
 from wai_font.fontio.location import parse_location
 from wai_font.pipeline.finish import GroupOutcome, finish
 from wai_font.pipeline.job import BuildConfig, BuildPlan
-from wai_font.pipeline.optimise import (glyph_cache_keys, load_components_once, loop_settings, optimise_stored_group,
-                                        resolve_device, resume_if_fits, step_profile)
+from wai_font.pipeline.optimise import (all_copies, glyph_cache_keys, load_components_once, loop_settings,
+                                        optimise_stored_group, resolve_device, resume_if_fits, step_profile)
 from wai_font.pipeline.plan import plan_build, plan_font
 from wai_font.store.cache import GlyphCache, GlyphEntry, library_versions
 from wai_font.store.canonical import canonical_json, path_digest
@@ -76,9 +77,11 @@ class GroupTask:
     config: BuildConfig
     """With ``optimize`` and ``sds`` set; ``cache`` is the batch's cache folder."""
     keys: tuple[str, ...] | None
-    """The glyphs' cache keys; None when the model cannot be identified yet (nothing is stored)."""
+    """The cache keys of the copies to optimise; None when the model cannot be identified yet (nothing is stored)."""
     profile: dict[str, object] | None = None
     """Model identity, device and precision: under which the group's step times are recorded."""
+    todo: tuple[tuple[int, int], ...] | None = None
+    """The copies to optimise, (glyph index, candidate) each (those the cache lacks); None: every copy."""
 
 
 @dataclass(frozen=True)
@@ -86,6 +89,7 @@ class GroupResult:
     """A finished group, as a worker sends it back."""
 
     entries: tuple[GlyphEntry, ...]
+    """One per copy of the task's ``todo``, in its order."""
     resumed_from: int = 0
     """The step its checkpoint let it start from (0: from the beginning)."""
 
@@ -101,7 +105,10 @@ class GroupPlan:
     keys: tuple[str, ...] | None = None
     profile: dict[str, object] | None = None
     entries: list[GlyphEntry | None] = field(default_factory=list)
-    """Per glyph, the cached entry (before the run) or the optimised one (after); None: not there."""
+    """Per copy (:func:`~wai_font.pipeline.optimise.all_copies`), the cached entry (before the run) or the
+    optimised one (after); None: not there."""
+    hits: tuple[bool, ...] = ()
+    """Per copy, whether the cache had it before the run."""
     error: WaiFontError | None = None
     cached: bool = False
     seconds: float = 0.0
@@ -292,9 +299,11 @@ def look_up(batch: BatchPlan) -> None:
             device = resolve_device(group.config.device)
             group.keys = glyph_cache_keys(group.config, loop, group.plan, device) if batch.cache else None
             group.profile = step_profile(batch.cache, group.config, group.plan, device) if batch.cache else None
+            copies = all_copies(group.plan, group.config.candidates)
             group.entries = ([batch.cache.get(k) for k in group.keys] if batch.cache and group.keys
-                             else [None] * len(group.plan.names))
-            group.cached = all(e is not None for e in group.entries)
+                             else [None] * len(copies))
+            group.hits = tuple(e is not None for e in group.entries)
+            group.cached = all(group.hits)
         font.stamp = font_stamp(font)
         font.up_to_date = bool(font.previous and font.stamp and font.previous.get("stamp") == font.stamp
                                and all(p.exists() for g in font.groups for p in (*g.plan.paths.svgs, g.plan.paths.proof,
@@ -302,10 +311,15 @@ def look_up(batch: BatchPlan) -> None:
 
 
 def glyph_view_steps(group: GroupPlan) -> int:
-    """How much UNet work the group is: glyphs × views × steps."""
+    """How much UNet work the group still is: copies the cache lacks × views × steps."""
     loop = group.config.optimize
     assert loop is not None, "look_up() sets the loop settings"
-    return len(group.plan.names) * loop.views * loop.steps
+    return len(missing(group)) * loop.views * loop.steps
+
+
+def missing(group: GroupPlan) -> list[int]:
+    """The group's copies (indices into :func:`~wai_font.pipeline.optimise.all_copies`) the cache lacks."""
+    return [i for i, hit in enumerate(group.hits or [False] * len(group.entries)) if not hit]
 
 
 @dataclass(frozen=True)
@@ -346,8 +360,13 @@ def to_optimise(batch: BatchPlan) -> list[GroupPlan]:
 def tasks(batch: BatchPlan) -> list[GroupTask]:
     """The groups that need optimising, in manifest order."""
     todo = {id(g) for g in to_optimise(batch)}
-    return [GroupTask(index=i, config=g.config, keys=g.keys, profile=g.profile)
-            for i, g in enumerate(batch.groups()) if id(g) in todo]
+    found = []
+    for i, g in enumerate(batch.groups()):
+        if id(g) in todo:
+            copies, lacking = all_copies(g.plan, g.config.candidates), missing(g)
+            found.append(GroupTask(index=i, config=g.config, keys=tuple(g.keys[c] for c in lacking) if g.keys else None,
+                                   profile=g.profile, todo=tuple(copies[c] for c in lacking)))
+    return found
 
 
 def run_group(task: GroupTask, plan: BuildPlan | None = None) -> GroupResult:
@@ -364,9 +383,10 @@ def run_group(task: GroupTask, plan: BuildPlan | None = None) -> GroupResult:
     device = resolve_device(config.device)
     cache = GlyphCache(config.cache) if config.cache and task.keys else None
     checkpoint = cache.checkpoint_path(task.keys) if cache and task.keys and config.checkpoint_every else None
-    resume = resume_if_fits(checkpoint, config, plan, loop, device) if checkpoint else None
-    optimised = optimise_stored_group(config, plan, loop, device, keys=task.keys, checkpoint=checkpoint, resume=resume,
-                                      load=load_components_once, profile=task.profile if cache else None)
+    resume = resume_if_fits(checkpoint, config, plan, loop, device, task.todo) if checkpoint else None
+    optimised = optimise_stored_group(config, plan, loop, device, keys=task.keys, checkpoint=checkpoint,
+                                      todo=task.todo, resume=resume, load=load_components_once,
+                                      profile=task.profile if cache else None)
     if checkpoint:
         checkpoint.unlink(missing_ok=True)
     return GroupResult(entries=optimised.entries, resumed_from=resume.step if resume else 0)
@@ -399,17 +419,19 @@ def run_batch(batch: BatchPlan, execute: Callable[[Sequence[GroupTask], Mapping[
         if isinstance(outcome, WaiFontError):
             group.error = outcome
         else:
-            group.entries, group.resumed_from = list(outcome.entries), outcome.resumed_from
+            for copy, entry in zip(missing(group), outcome.entries, strict=True):
+                group.entries[copy] = entry
+            group.resumed_from = outcome.resumed_from
         _group_events(group, owner[id(group)], emit)
         _finish_font_if_done(owner[id(group)], emit)
     return _summary(batch, groups, time.perf_counter() - started, emit)
 
 
 def _group_events(group: GroupPlan, font: FontPlan, emit: Callable[[Event], None]) -> None:
-    for name in group.plan.names:
+    for name, cached in zip(group.plan.names, glyphs_cached(group), strict=True):
         status = "failed" if group.error else "up-to-date" if font.up_to_date else "ok"
         event: Event = {"event": "job", "font": str(font.entry.font), "concept": group.config.concept,
-                        "glyph": name, "cached": group.cached and not font.up_to_date, "status": status,
+                        "glyph": name, "cached": cached and not font.up_to_date, "status": status,
                         "seconds": round(group.seconds, 3)}
         if group.resumed_from:
             event["resumed_from_step"] = group.resumed_from
@@ -417,6 +439,13 @@ def _group_events(group: GroupPlan, font: FontPlan, emit: Callable[[Event], None
             event["error"] = f"{group.where}: {group.error.describe(manifest_key)}"
             event["error_type"] = type(group.error).__name__
         emit(event)
+
+
+def glyphs_cached(group: GroupPlan) -> list[bool]:
+    """Per glyph of the group, whether the cache had every one of its candidates before the run."""
+    copies = all_copies(group.plan, group.config.candidates)
+    hits = group.hits or (False,) * len(copies)
+    return [all(hit for (g, _), hit in zip(copies, hits) if g == glyph) for glyph in range(len(group.plan.names))]
 
 
 def _finish_font_if_done(font: FontPlan, emit: Callable[[Event], None]) -> None:
@@ -443,13 +472,13 @@ def _summary(batch: BatchPlan, groups: Sequence[GroupPlan], seconds: float,
              emit: Callable[[Event], None]) -> BatchSummary:
     jobs = sum(len(g.plan.names) for g in groups)
     current = {id(g) for f in batch.fonts if f.up_to_date for g in f.groups}
-    cached = sum(len(g.plan.names) for g in groups if g.cached and id(g) not in current)
+    cached = sum(sum(glyphs_cached(g)) for g in groups if id(g) not in current)
     up_to_date_jobs = sum(len(g.plan.names) for g in groups if id(g) in current)
     failed = tuple((f"{g.where} ({f.entry.font.name})", g.error.describe(manifest_key))
                    for f in batch.fonts for g in f.groups if g.error)
     failed += tuple((f"{f.entry.where} ({f.entry.font.name})", f.error.describe(manifest_key)) for f in batch.fonts
                     if f.error and not any(g.error for g in f.groups))
-    optimised = sum(len(g.plan.names) for g in groups if not g.cached and not g.error and id(g) not in current)
+    optimised = sum(len(g.plan.names) - sum(glyphs_cached(g)) for g in groups if not g.error and id(g) not in current)
     written = tuple(f.written for f in batch.fonts if f.written)
     kept = tuple(f.output for f in batch.fonts if f.up_to_date)
     data = {"manifest": str(batch.manifest.path), "jobs": jobs, "cached": cached, "optimised": optimised,

@@ -35,9 +35,13 @@ classifier-free-guidance batch of 2B latents (B unconditional, then B conditiona
 Precision: the networks may run in fp16/bf16 (weights or autocast, see :mod:`wai_font.guidance.precision`);
 the latent, the noise, the guidance combination and the residual ``w * (eps_hat - eps)`` are fp32.
 
-Randomness comes only from the ``generator`` argument, drawn in this order: the VAE posterior noise, the
-timesteps, then eps. Each is drawn on ``generator.device`` in fp32 and moved to the networks' device, so a
-CPU generator gives the same numbers whichever device the model is on.
+Randomness comes only from the ``generators`` argument, one ``torch.Generator`` per batch element (or
+one for all: the elements draw from it one after the other): element ``b``'s VAE
+posterior noise, timestep and eps come from ``generators[b]`` alone, in this order over the batch: every
+element's posterior noise, then every element's timestep, then every element's eps. An element's draws
+are then the same whatever else is in its batch (a glyph optimised alone or with others). Each is drawn
+on the generators' device in fp32 and moved to the networks' device, so a CPU generator gives the same
+numbers whichever device the model is on.
 """
 
 from __future__ import annotations
@@ -49,6 +53,7 @@ from typing import TYPE_CHECKING, Literal
 
 import torch
 
+from wai_font.augment import Generators, per_element
 from wai_font.errors import ConfigError, ModelError
 from wai_font.guidance.model import SDComponents
 from wai_font.guidance.prompts import encode_prompts
@@ -201,29 +206,30 @@ class ScoreDistillation:
             autocast_dtype=autocast_dtype,
         )
 
-    def __call__(self, images: torch.Tensor, generator: torch.Generator) -> SDSOutput:
+    def __call__(self, images: torch.Tensor, generators: Generators) -> SDSOutput:
         """:meth:`step`: the optimisation loop backpropagates ``loss`` and reports ``timesteps``."""
-        return self.step(images, generator)
+        return self.step(images, generators)
 
-    def step(self, images: torch.Tensor, generator: torch.Generator) -> SDSOutput:
-        """Encode ``images`` and evaluate SDS on their latents.
+    def step(self, images: torch.Tensor, generators: Generators) -> SDSOutput:
+        """Encode ``images`` and evaluate SDS on their latents; ``generators``: one per image.
 
         Shape:
             images: (B, 3, H, W) RGB in [0, 1], H and W multiples of 8 (512 for SD-1.5).
         """
-        return self.step_latents(self.encode(images, generator), generator)
+        return self.step_latents(self.encode(images, generators), generators)
 
-    def encode(self, images: torch.Tensor, generator: torch.Generator) -> torch.Tensor:
+    def encode(self, images: torch.Tensor, generators: Generators) -> torch.Tensor:
         """z = latent_scale * (one sample of the VAE posterior of 2x - 1), differentiable in ``images``.
 
-        The posterior is sampled here rather than by diffusers so that its noise is fp32 and drawn on the
-        generator's device, like every other draw.
+        The posterior is sampled here rather than by diffusers so that its noise is fp32 and drawn from
+        each image's generator, like every other draw.
 
         Shape:
             images: (B, 3, H, W) in [0, 1]; returns (B, 4, H/8, W/8), fp32 (fp64 for an fp64 VAE).
         """
         if images.dim() != 4 or images.shape[1] != 3 or images.shape[2] % 8 or images.shape[3] % 8:
             raise ValueError(f"images must have shape (B, 3, H, W) with H, W multiples of 8, got {tuple(images.shape)}")
+        generators = per_element(generators, images.shape[0])
         pixels = (2.0 * images - 1.0).to(self.device, self.vae_dtype)
         with self._autocast():
             moments = self.encoder(pixels)
@@ -233,9 +239,9 @@ class ScoreDistillation:
         mean, logvar = moments.to(torch.promote_types(moments.dtype, torch.float32)).chunk(2, dim=1)
         # diffusers clamps the log-variance to the same range before sampling
         std = torch.exp(0.5 * logvar.clamp(-30.0, 20.0))
-        return self.latent_scale * (mean + std * _randn(mean.shape, generator, self.device))
+        return self.latent_scale * (mean + std * _randn(mean.shape, generators, self.device))
 
-    def step_latents(self, z: torch.Tensor, generator: torch.Generator) -> SDSOutput:
+    def step_latents(self, z: torch.Tensor, generators: Generators) -> SDSOutput:
         """SDS on given latents: draw t and eps, run the UNet with guidance, return the surrogate.
 
         Shape:
@@ -243,10 +249,10 @@ class ScoreDistillation:
         """
         batch = z.shape[0]
         config = self.config
-        timesteps = torch.randint(
-            config.t_min, config.t_max + 1, (batch,), generator=generator, device=generator.device
-        ).to(self.device)
-        eps = _randn(z.shape, generator, self.device)
+        generators = per_element(generators, batch)
+        timesteps = torch.cat([torch.randint(config.t_min, config.t_max + 1, (1,), generator=g, device=g.device)
+                               for g in generators]).to(self.device)
+        eps = _randn(z.shape, generators, self.device)
         abar = self.alphas_cumprod[timesteps].view(batch, 1, 1, 1)
         with torch.no_grad():
             z_t = abar.sqrt() * z.detach().float() + (1.0 - abar).sqrt() * eps
@@ -281,6 +287,12 @@ class ScoreDistillation:
         return torch.autocast(device_type=self.device.type, dtype=self.autocast_dtype)
 
 
-def _randn(shape: torch.Size, generator: torch.Generator, device: torch.device) -> torch.Tensor:
-    """Standard normal fp32 noise drawn on the generator's device, then moved to ``device``."""
-    return torch.randn(shape, generator=generator, device=generator.device, dtype=torch.float32).to(device)
+def _randn(shape: torch.Size, generators: list[torch.Generator], device: torch.device) -> torch.Tensor:
+    """Standard normal fp32 noise, element ``b`` of the batch drawn from ``generators[b]`` on its device, then
+    moved to ``device``.
+
+    Shape:
+        shape (B, ...) -> (B, ...)
+    """
+    return torch.stack([torch.randn(shape[1:], generator=g, device=g.device, dtype=torch.float32)
+                        for g in generators]).to(device)

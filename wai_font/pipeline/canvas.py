@@ -72,17 +72,20 @@ def repeat(items: Sequence, copies: int) -> list:
 
 
 def with_masters(plan: BuildPlan, frames: Sequence[CanvasFrame], outlines: Sequence[Outline],
-                 limits: Sequence[tuple[float, float]], device: torch.device, copies: int = 1,
+                 limits: Sequence[tuple[float, float]], device: torch.device, which: Sequence[int] | None = None,
                  ) -> tuple[list[Outline], list[tuple[float, float]], list[tuple[int, float]]]:
     """``--vary joint``: the optimised outlines first, then each glyph's other masters, cut by the same split
-    plan and framed by the same canvas frame, tied to their glyph with its stroke-weight scale (each of a
-    glyph's ``copies`` candidates has masters of its own)."""
+    plan and framed by the same canvas frame, tied to their glyph with its stroke-weight scale.
+
+    ``which``: the plan's glyph index of each outline (None: one outline per glyph, in order); each of a
+    glyph's candidates has masters of its own."""
     from wai_font.geometry import Outline
 
     all_outlines, all_limits = list(outlines), list(limits)
     tied = [(g, 1.0) for g in range(len(outlines))]
-    for g, (glyph, masters, frame) in enumerate(zip(repeat(plan.glyphs, copies), repeat(plan.masters or (), copies),
-                                                    frames)):
+    which = range(len(plan.glyphs)) if which is None else which
+    for g, (index, frame) in enumerate(zip(which, frames, strict=True)):
+        glyph, masters = plan.glyphs[index], (plan.masters or ())[index]
         split, weight = glyph_split_plan(glyph, frame), stroke_weight(glyph.contours)
         for master in masters.masters:
             if master.location == plan.location:

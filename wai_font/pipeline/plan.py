@@ -63,8 +63,9 @@ def plan_build(config: BuildConfig) -> BuildPlan:
     needs_model = config.optimize is None or config.optimize.sds_weight != 0
     model = check_model_source(config.model, allow_pickle=config.allow_pickle) if needs_model else None
     fingerprint = content_fingerprint(font.path, config.face, names, config.concept)
-    checkpoint = (read_checkpoint(paths.checkpoint, input_fingerprint=fingerprint,
-                                  glyphs=len(names) * config.candidates) if config.resume else None)
+    # How many copies it must hold depends on what the cache has; the optimiser's stage checks that.
+    checkpoint = (read_checkpoint(paths.checkpoint, input_fingerprint=fingerprint, glyphs=None)
+                  if config.resume else None)
     with created_folders(paths.font.parent, paths.proof.parent):
         outlines = ({n: with_morph(m, [k.contours for k in m.masters]) if config.morph_axis else m
                      for n, m in zip(names, masters)} if masters else {g.name: g.contours for g in glyphs})

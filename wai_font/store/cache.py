@@ -1,15 +1,18 @@
 """The glyph cache: optimised outlines stored under a hash of everything that decided them.
 
-A build optimises a *group* of glyphs together (one batched guidance call per step, one random
-generator), so a glyph's result depends on the glyphs it was optimised with. The key of a glyph is
-therefore the SHA-256 of the canonical JSON (sorted keys, no spaces, no NaN) of::
+A build optimises a *group* of glyphs together (one batched guidance call per step), but each glyph
+(and each of its ``--candidates``) draws from a random stream of its own, seeded from the seed, the
+concept, the glyph and the candidate: its result does not depend on the glyphs batched with it, so each
+is its own entry and adding a letter to a group optimises that letter alone. The key of a glyph is the
+SHA-256 of the canonical JSON (sorted keys, no spaces, no NaN) of::
 
     algorithm   ALGORITHM, raised whenever the optimisation or the clean-up changes its output
-    group       each glyph of the group in order: its contours in font units and its character
-    index       which glyph of the group this entry is
+    glyph       its contours in font units and its character
     metrics     the font metrics the canvas frame and the ink limits read (units per em, cap height,
                 ascender, Windows ascent and descent)
     concept, prompt (formatted), negative_prompt, seed
+    stream, candidate   the seed of the glyph's own random stream and which candidate it is
+    masters     with ``--vary joint``, the glyph's masters (they share its guidance batch)
     loop, sds   every field of OptimizeConfig (augmentation included) and SDSConfig
     model       hub id and snapshot revision, or a digest of a local folder's files
     device, precision   the device type and the resolved dtypes: CPU and CUDA give different floats
@@ -46,7 +49,7 @@ import re
 import stat as stat_kind
 import sys
 import time
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -61,7 +64,7 @@ from wai_font.store.model_identity import model_identity
 
 log = logging.getLogger(__name__)
 
-ALGORITHM = "wai-font glyph 1"
+ALGORITHM = "wai-font glyph 2"
 """Part of every key; a change of what the optimisation computes must change it."""
 ENTRY_FORMAT = "wai-font glyph entry 2"
 """Entry format 2 holds a digest of its value; an entry of format 1 is a miss."""
@@ -107,20 +110,20 @@ class GlyphEntry:
     skipped_steps: int
 
 
-def glyph_keys(group: Sequence[CubicGlyph], metrics: FontMetrics, settings: Mapping[str, object]) -> tuple[str, ...]:
-    """The key of each glyph of ``group`` (optimised together) under ``settings``.
+def glyph_key(glyph: CubicGlyph, metrics: FontMetrics, settings: Mapping[str, object]) -> str:
+    """The key of ``glyph`` optimised under ``settings``.
 
-    ``settings`` holds everything else in the module docstring's list (concept, prompts, seed, loop, sds,
-    model, device, precision) as JSON-able values.
+    ``settings`` holds everything else in the module docstring's list (concept, prompts, seed, the
+    glyph's stream and candidate, loop, sds, model, device, precision) as JSON-able values.
     """
-    shared = {"algorithm": ALGORITHM, "versions": library_versions(), **settings,
-              "group": [{"contours": [np.asarray(c, dtype=np.float64).tolist() for c in g.contours],
-                         "unicode": g.unicode} for g in group],
-              "metrics": {"units_per_em": metrics.units_per_em, "cap_height": metrics.cap_height,
-                          "ascender": metrics.ascender, "win_ascent": metrics.win_ascent,
-                          "win_descent": metrics.win_descent}}
+    value = {"algorithm": ALGORITHM, "versions": library_versions(), **settings,
+             "glyph": {"contours": [np.asarray(c, dtype=np.float64).tolist() for c in glyph.contours],
+                       "unicode": glyph.unicode},
+             "metrics": {"units_per_em": metrics.units_per_em, "cap_height": metrics.cap_height,
+                         "ascender": metrics.ascender, "win_ascent": metrics.win_ascent,
+                         "win_descent": metrics.win_descent}}
     try:
-        return tuple(hashlib.sha256(canonical_json({**shared, "index": i})).hexdigest() for i in range(len(group)))
+        return hashlib.sha256(canonical_json(value)).hexdigest()
     except ValueError as error:  # a NaN or infinite setting
         raise ConfigError(f"a setting is not a finite number ({error}); give finite values") from None
 
@@ -275,20 +278,9 @@ def human_bytes(count: int) -> str:
     return f"{value:.1f} GiB"
 
 
-def all_cached(cache: GlyphCache, keys: Iterable[str]) -> list[GlyphEntry] | None:
-    """Every key's entry, or None as soon as one is missing."""
-    found = []
-    for key in keys:
-        entry = cache.get(key)
-        if entry is None:
-            return None
-        found.append(entry)
-    return found
-
-
 def store_group(cache: GlyphCache, keys: Sequence[str], entries: Sequence[GlyphEntry], names: Sequence[str],
                 concept: str) -> None:
-    """Store each glyph of an optimised group under its key, at once (``label`` only helps people reading)."""
+    """Store each optimised glyph under its key, at once (``label`` only helps people reading)."""
     for key, entry, name in zip(keys, entries, names, strict=True):
         cache.put(key, entry, label={"glyph": name, "concept": concept})
 

@@ -1,14 +1,14 @@
 """Resumable checkpoints of a build (``--checkpoint-every N``, ``--resume``), read and checked without torch.
 
 A checkpoint holds what the optimisation loop needs to continue exactly where it stopped: the control
-points of every glyph, Adam's two moments and step count per glyph, the random generator's state, the
+points of every glyph, Adam's two moments and step count per glyph, each glyph's random generator state, the
 next step and the number of skipped steps. It is a safetensors file: plain arrays and a small string
 header, no pickle, so a damaged or planted file cannot run code and can be checked with numpy alone,
 before torch or the model load::
 
     points.0  exp_avg.0  exp_avg_sq.0  adam_step.0   (glyph 0; Adam's entries are absent before its first step)
     points.1  ...                                      (glyph 1, ...)
-    generator                                          (uint8, torch.Generator.get_state())
+    generator                                          (uint8, (glyphs, n): each glyph's torch.Generator.get_state())
     metadata: format, input, settings, step, steps, skipped, glyphs
 
 Two fingerprints tie a checkpoint to its build. ``input`` covers what is optimised: the font's content
@@ -34,8 +34,9 @@ import numpy as np
 
 from wai_font.errors import OutputError
 
-FORMAT = "wai-font checkpoint 1"
-"""The ``format`` entry of the header; any other value is a foreign file."""
+FORMAT = "wai-font checkpoint 2"
+"""The ``format`` entry of the header; any other value is a foreign file. Format 2 holds one random
+generator per glyph (format 1, one for the whole group, is refused as an earlier version's)."""
 CHECKPOINT_SUFFIX = ".wai-checkpoint.safetensors"
 """A build's checkpoint sits next to its output: ``Font-Regular.ttf.wai-checkpoint.safetensors``."""
 
@@ -59,8 +60,8 @@ class Checkpoint:
     """Per glyph, (N_g, 2) float32 canvas pixels."""
     adam: tuple[dict[str, np.ndarray], ...]
     """Per glyph, Adam's ``exp_avg``, ``exp_avg_sq`` and ``step``; empty before the glyph's first step."""
-    generator: np.ndarray
-    """The generator's state bytes (uint8)."""
+    generators: np.ndarray
+    """Each glyph's generator state bytes, (glyphs, n) uint8."""
 
     def check_fits(self, settings: str, steps: int, point_counts: Sequence[int]) -> None:
         """Refuse a checkpoint of other settings, another step count, or other point counts."""
@@ -89,11 +90,11 @@ def content_fingerprint(font_path: Path, face: int | None, names: Sequence[str],
 
 def checkpoint_bytes(*, input_fingerprint: str, settings: str, steps: int, step: int, skipped: int,
                      points: Sequence[np.ndarray], adam: Sequence[dict[str, np.ndarray]],
-                     generator: np.ndarray) -> bytes:
+                     generators: Sequence[np.ndarray]) -> bytes:
     """The safetensors bytes of a checkpoint (write them with :func:`wai_font.fontio.atomic_write_bytes`)."""
     from safetensors.numpy import save
 
-    tensors: dict[str, np.ndarray] = {"generator": np.ascontiguousarray(generator, dtype=np.uint8)}
+    tensors: dict[str, np.ndarray] = {"generator": np.ascontiguousarray(np.stack(generators), dtype=np.uint8)}
     for index, (glyph_points, state) in enumerate(zip(points, adam, strict=True)):
         tensors[f"points.{index}"] = np.ascontiguousarray(glyph_points, dtype=np.float32)
         for name in ("exp_avg", "exp_avg_sq"):
@@ -106,13 +107,16 @@ def checkpoint_bytes(*, input_fingerprint: str, settings: str, steps: int, step:
     return save(tensors, metadata=metadata)
 
 
-def read_checkpoint(path: Path, *, input_fingerprint: str, glyphs: int) -> Checkpoint:
-    """Read and check the checkpoint at ``path`` for a build of ``glyphs`` glyphs with that input fingerprint."""
+def read_checkpoint(path: Path, *, input_fingerprint: str, glyphs: int | None) -> Checkpoint:
+    """Read and check the checkpoint at ``path`` for a build of ``glyphs`` glyphs (None: any number, which
+    :meth:`Checkpoint.check_fits` compares later) with that input fingerprint."""
     path = Path(path)
     if not path.is_file():
         raise OutputError(f"--resume: no checkpoint at {path}; run once with --checkpoint-every N first")
     data = path.read_bytes()
     metadata, tensors = _parse(path, data)
+    if metadata.get("format") == "wai-font checkpoint 1":
+        raise _damaged(path, "an earlier wai-font wrote it, with one random stream for the whole group")
     if metadata.get("format") != FORMAT or any(key not in metadata for key in _METADATA):
         raise _damaged(path, "it is not a wai-font checkpoint")
     if metadata["input"] != input_fingerprint:
@@ -122,19 +126,20 @@ def read_checkpoint(path: Path, *, input_fingerprint: str, glyphs: int) -> Check
         steps, step, skipped, count = (int(metadata[key]) for key in ("steps", "step", "skipped", "glyphs"))
     except ValueError:
         raise _damaged(path, "its step counts are not numbers") from None
-    if count != glyphs:
+    if glyphs is not None and count != glyphs:
         raise _damaged(path, f"it holds {count} outlines and this build optimises {glyphs}: other glyphs or another "
                              "number of candidates")
     if not 0 <= step <= steps or not 0 <= skipped <= step:
         raise _damaged(path, f"it is at step {step} (skipped {skipped}) of a {steps}-step run")
-    points, adam = _per_glyph(path, tensors, glyphs)
-    generator = tensors.pop("generator", None)
+    points, adam = _per_glyph(path, tensors, count)
+    generators = tensors.pop("generator", None)
     if tensors:
         raise _damaged(path, f"it has unknown entries {', '.join(sorted(tensors))}")
-    if generator is None or generator.dtype != np.uint8 or generator.ndim != 1 or not generator.size:
+    if generators is None or generators.dtype != np.uint8 or generators.ndim != 2 or len(generators) != count \
+            or not generators.size:
         raise _damaged(path, "its random generator state is missing")
     return Checkpoint(path=path, settings=metadata["settings"], steps=steps, step=step, skipped=skipped,
-                      points=points, adam=adam, generator=generator)
+                      points=points, adam=adam, generators=generators)
 
 
 def _parse(path: Path, data: bytes) -> tuple[dict[str, str], dict[str, np.ndarray]]:
