@@ -135,6 +135,26 @@ def test_a_bad_manifest_is_one_line_and_writes_nothing(tiny_model_dir, tmp_path,
     assert not (tmp_path / "cache" / "entries").exists()
 
 
+def test_a_letter_added_to_a_concept_is_the_only_one_optimised(tiny_model_dir, tmp_path):
+    """Issue 21: each glyph has its own random stream and cache key, so its group mates change nothing."""
+    from tests.pipeline.test_glyph_streams import drawn
+
+    body = f'[[fonts]]\npath = "{SAMPLES / "Quicksand-Regular.ttf"}"\n[fonts.concepts]\nbear = "{{}}"\n'
+    cache = tmp_path / "cache"
+    first = batch(manifest(tmp_path, tiny_model_dir, body.format("B,e")), tmp_path / "a", cache, "-q")
+    assert first.exit_code == 0, first.output
+    jobs = manifest(tmp_path, tiny_model_dir, body.format("B,e,a"))
+    assert "bear: B (cached), e (cached), a\n" in batch(jobs, tmp_path / "b", cache, "--dry-run").stdout
+    again = batch(jobs, tmp_path / "b", cache, "--progress", "jsonl")
+    assert again.exit_code == 0, again.output
+    assert {e["glyph"]: e["cached"] for e in jsonl(again) if e["event"] == "job"} == {"B": True, "e": True, "a": False}
+    summary = json.loads((tmp_path / "b" / "jobs.summary.json").read_text())
+    assert (summary["optimised"], summary["cached"]) == (1, 2)
+    old, new = (folder / "QuicksandBear-Regular.ttf" for folder in (tmp_path / "a", tmp_path / "b"))
+    assert drawn(new, "Be", {"ss01": True}) == drawn(old, "Be", {"ss01": True})
+    assert drawn(new, "a", {"ss01": True})[0][0] == "a.bear"
+
+
 def test_dry_run_lists_jobs_and_cache_hits(tiny_model_dir, tmp_path):
     body = f'[[fonts]]\npath = "{SAMPLES / "Quicksand-Regular.ttf"}"\n[fonts.concepts]\nbear = "B"\n'
     jobs, cache = manifest(tmp_path, tiny_model_dir, body), tmp_path / "cache"

@@ -60,7 +60,8 @@ class BuildConfig:
     negative_prompt: str = ""
     """Unconditional prompt of classifier-free guidance."""
     seed: int = 0
-    """Seed of the one torch.Generator that drives every random choice."""
+    """Seed of the run: each glyph's (and candidate's) own torch.Generator is seeded from it, the concept,
+    the glyph and the candidate (:func:`wai_font.pipeline.optimise.stream_seed`)."""
     device: Device = "auto"
     """``auto`` picks CUDA when available."""
     precision: Precision = "auto"
@@ -94,7 +95,8 @@ class BuildConfig:
     """Add the private axis MRPH (0 the letter, 100 the concept drawing) along which only the alternates
     vary (:mod:`wai_font.fontio.morph`); TrueType outlines only."""
     candidates: int = 1
-    """Candidates per glyph, optimised in the same batch (each its own noise, timesteps and views) and
+    """Candidates per glyph, optimised in the same batch (each its own random stream: candidate 1 is what a
+    one-candidate build makes, and more candidates add to those already cached) and
     written best first by legibility, then style: the best is the alternate in the stylistic set and
     ``salt`` 1, the others ``B.bear.2``, ``B.bear.3`` at the next salt values; binary outputs only."""
 
