@@ -1,8 +1,9 @@
 """``wai-font inspect``: what a font has, what is free, and which alternates wai-font added before.
 
 Each alternate is listed with what reaches it (its stylistic set, or salt only) and its salt index, as
-HarfBuzz shapes the font; then each concept with its set, the wai-font version that added it and its
-glyphs. ``--json`` prints the same report: ``alternates`` one entry per glyph, ``concepts`` grouped.
+HarfBuzz shapes the font (a further candidate of ``--candidates`` as ``candidate 2``); then each concept
+with its set, the wai-font version that added it, its glyphs and, with candidates, how many each glyph
+has and their salt values. ``--json`` prints the same report: ``alternates`` one entry per glyph, ``concepts`` grouped.
 """
 
 from __future__ import annotations
@@ -43,12 +44,16 @@ def inspect(font: Path, as_json: bool, face: int | None, include_root: Path | No
     ]
     for alt in info.alternates:
         salt = f"salt {alt.salt_index}" if alt.salt_index else "no salt"
-        reach = alt.feature_tag or ("salt only" if alt.salt_index else "not reached by any feature")
+        reach = (f"candidate {alt.candidate}" if alt.candidate > 1 else alt.feature_tag
+                 or ("salt only" if alt.salt_index else "not reached by any feature"))
         lines.append(f"  {alt.base} -> {alt.name}  concept {alt.concept!r}  {reach}  {salt}")
     if info.concepts:
         lines.append(f"concepts:    {len(info.concepts)}")
     for concept in info.concepts:
         version = f"wai-font {concept.version}" if concept.version else "wai-font version not recorded"
-        glyphs = " ".join(f"{alt.name} (salt {alt.salt_index or '-'})" for alt in concept.alternates)
+        glyphs = " ".join(f"{alt.name} (salt {alt.salt_index or '-'})" for alt in concept.alternates if alt.candidate == 1)
         lines.append(f"  {concept.concept!r}  {concept.feature_tag or 'salt only'}  {version}  glyphs {glyphs}")
+        if concept.candidates > 1:
+            more = " ".join(f"{alt.name} (salt {alt.salt_index or '-'})" for alt in concept.alternates if alt.candidate > 1)
+            lines.append(f"    {concept.candidates} candidates per glyph, the best first: {more}")
     click.echo("\n".join(lines))

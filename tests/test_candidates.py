@@ -52,6 +52,40 @@ def test_three_candidates_are_salt_one_to_three_in_legibility_order(quicksand, t
     info = inspect_font(open_font(out))
     assert [(a.base, a.name, a.salt_index) for a in info.alternates] == [("B", n, i + 1) for i, n in enumerate(by_salt)]
 
+    # Issue 21: candidates are first-class. inspect shows one concept with three candidates.
+    shown = CliRunner().invoke(cli, ["inspect", str(out)], catch_exceptions=False).output
+    concepts = shown[shown.index("concepts:"):].splitlines()
+    assert concepts == ["concepts:    1",
+                        f"  'bear'  {tag}  wai-font {info.concepts[0].version}  glyphs B.bear (salt 1)",
+                        "    3 candidates per glyph, the best first: B.bear.2 (salt 2) B.bear.3 (salt 3)"]
+    assert "B -> B.bear.3  concept 'bear'  candidate 3  salt 3" in shown
+    # Every candidate has its SVG; the third one put back with `wai-font add` is the glyph salt 3 gives.
+    svgs = sorted(path.name for path in tmp_path.glob("*.svg"))
+    assert svgs == ["Bear-Regular.B.bear.2.svg", "Bear-Regular.B.bear.3.svg", "Bear-Regular.B.bear.svg"]
+    added = tmp_path / "Added.ttf"
+    result = CliRunner().invoke(cli, ["add", str(quicksand), "--glyph", "B", "--concept", "bear", "--outline",
+                                      str(tmp_path / "Bear-Regular.B.bear.3.svg"), "--simplify", "0.001", "-o", str(added)])
+    assert result.exit_code == 0, result.output
+    # Same segments; points within a unit (the SVG keeps 0.01 units, the font rounds to whole ones).
+    back, built = outline_of(added, "B.bear"), outline_of(out, "B.bear.3")
+    assert [op for op, _ in back] == [op for op, _ in built]
+    assert np.abs(np.array([xy for _, pts in back for xy in pts]) - [xy for _, pts in built for xy in pts]).max() <= 1
+    # The proof shows each candidate as its salt value gives it, captioned with its glyph and scores.
+    from PIL import Image
+
+    from wai_font.proof import candidates_proof_image
+
+    rows = [({"salt": c["salt"]}, (f"salt {c['salt']}  {c['alternate']}: legibility {c['scores']['legibility']:.2f}, "
+                                   f"4-way {c['scores']['legibility_4way']:.2f}, style {c['scores']['style_4way']:.2f}"))
+            for c in candidates]
+    expected = candidates_proof_image(out, "B", rows)
+    proof = Image.open(tmp_path / "Bear-Regular.proof.png")
+    bottom = proof.crop((0, proof.height - expected.height, expected.width, proof.height))
+    assert bottom.tobytes() == expected.tobytes()
+    row = expected.height // 3
+    strips = [expected.crop((0, k * row, expected.width, (k + 1) * row)).tobytes() for k in range(3)]
+    assert len(set(strips)) == 3
+
 
 def test_candidates_come_back_from_the_glyph_cache_under_keys_of_their_own(quicksand, tiny_model_dir, tmp_path):
     cache = tmp_path / "cache"

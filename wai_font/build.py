@@ -63,6 +63,7 @@ def build(config: BuildConfig, on_step: Callable[[StepReport], None] | None = No
         run.timings.update(optimised.timings)
     finished = finish([GroupOutcome(config, plan, entries, cached=not todo)], run=run)  # type: ignore[arg-type]
     plan.paths.checkpoint.unlink(missing_ok=True)
-    return BuildResult(font=finished.font, svgs=plan.paths.svgs, proof=plan.paths.proof, report=plan.paths.report,
+    svgs = (*plan.paths.svgs, *(path for paths in plan.paths.candidate_svgs for path in paths))
+    return BuildResult(font=finished.font, svgs=svgs, proof=plan.paths.proof, report=plan.paths.report,
                        warnings=finished.written[0].warnings, skipped_steps=finished.entries[0][0].skipped_steps,
                        specimen=plan.paths.specimen)

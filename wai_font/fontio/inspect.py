@@ -21,8 +21,16 @@ def inspect_font(font: FontSource) -> FontInfo:
 
 
 def group_concepts(alternates: tuple[WaiAlternate, ...]) -> tuple[WaiConcept, ...]:
-    """The alternates grouped by concept, stylistic set and version, in the order they were added."""
+    """The alternates grouped by concept, stylistic set and version, in the order they were added.
+
+    A further candidate (``B.bear.2``, reached by salt only) belongs to its alternate's concept and set:
+    one concept with N candidates, its alternates first, then the candidates by rank.
+    """
+    roots = {(alt.base, alt.concept): alt for alt in alternates if alt.candidate == 1}
     groups: dict[tuple[str, str | None, str | None], list[WaiAlternate]] = {}
     for alt in alternates:
-        groups.setdefault((alt.concept, alt.feature_tag, alt.version), []).append(alt)
-    return tuple(WaiConcept(concept, tag, version, tuple(alts)) for (concept, tag, version), alts in groups.items())
+        root = roots.get((alt.base, alt.concept), alt)
+        groups.setdefault((alt.concept, root.feature_tag, root.version), []).append(alt)
+    return tuple(WaiConcept(concept, tag, version, tuple(sorted(alts, key=lambda alt: alt.candidate)),
+                            max(alt.candidate for alt in alts))
+                 for (concept, tag, version), alts in groups.items())

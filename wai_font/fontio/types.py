@@ -150,6 +150,9 @@ class WaiAlternate:
     """1-based position in the base glyph's salt alternates (``"salt" 2`` in CSS), or None."""
     version: str | None = None
     """The wai-font version that added it (``0.1.0``), or None for a font written before versions were recorded."""
+    candidate: int = 1
+    """Which of the base's candidates it is (``--candidates``): 1 the alternate itself (``B.bear``), 2 on
+    the further ones (``B.bear.2``), which salt alone reaches."""
 
 
 @dataclass(frozen=True)
@@ -163,7 +166,9 @@ class WaiConcept:
     version: str | None
     """The wai-font version that added it, or None when the font does not say."""
     alternates: tuple[WaiAlternate, ...]
-    """Its glyphs, each with the salt index HarfBuzz reaches it at."""
+    """Its glyphs, each with the salt index HarfBuzz reaches it at (further candidates after the alternates)."""
+    candidates: int = 1
+    """Candidates per glyph (the most any of its glyphs has): 1 without ``--candidates``."""
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,8 @@ the same :func:`finish`. Scores are measures of what was written (the letter cla
 
 ``candidates`` N: every glyph was optimised N times in the same batch; :func:`ranked_candidates` ranks
 the N results by what the letter classifier measures in a trial font (legibility, then style): the best
-is the alternate, the others follow it in salt; the SVG and the proof show the best.
+is the alternate, the others follow it in salt. Every candidate gets its SVG (``Bear.B.bear.2.svg``: edit
+it and put it back with ``wai-font add``), and the proof shows each under its salt value and scores.
 """
 
 from __future__ import annotations
@@ -33,7 +34,8 @@ from wai_font import __version__
 from wai_font.errors import WaiFontError
 from wai_font.fontio import CubicGlyph, FontSource, WriteReport, atomic_write_bytes, open_font, write_alternates
 from wai_font.fontio.morph import with_morph
-from wai_font.proof import proof_image, save_png, word_proof_image, write_specimen
+from wai_font.fontio.naming import candidate_glyph_name
+from wai_font.proof import candidates_proof_image, proof_image, save_png, stacked, word_proof_image, write_specimen
 from wai_font.fontio.svg import glyph_svg
 from wai_font.fontio.types import VaryingOutline
 from wai_font.fontio.varying import SplitPlan, apply_split_plan, carry_displacement
@@ -45,6 +47,7 @@ from wai_font.store.canonical import path_digest
 
 if TYPE_CHECKING:
     import torch
+    from PIL import Image
 
     from wai_font.evaluate import GlyphScore
     from wai_font.optimize import OptimizeConfig, StepReport
@@ -115,6 +118,7 @@ def finish(groups: Sequence[GroupOutcome], *, run: BuildRun | None = None, entry
     for group, ranks in zip(groups, ranked):
         log.info("writing %s", ", ".join(str(path) for path in group.plan.paths.svgs))
         write_svgs(group.plan, {name: ranks[name][0] for name in group.plan.names})
+        write_candidate_svgs(group.plan, ranks)
     writes = [ConceptWrite(g.config, {name: ranks[name][0].outline for name in g.plan.names},
                            {name: [c.outline for c in ranks[name][1:]] for name in g.plan.names}
                            if g.config.candidates > 1 else None) for g, ranks in zip(groups, ranked)]
@@ -129,7 +133,8 @@ def finish(groups: Sequence[GroupOutcome], *, run: BuildRun | None = None, entry
         log.info("scoring the written alternates (letter classifier)")
         scores = score_concepts(font, written, first.font.family)
         log.info("writing %s", paths.proof)
-        save_png(proof_of(groups, written, scores, font), staging.path(paths.proof))
+        save_png(with_candidates(proof_of(groups, written, scores, font), groups, written, ranked, font),
+                 staging.path(paths.proof))
         log.info("writing %s", paths.specimen)
         write_specimen(font, staging.path(paths.specimen), groups[0].config.concept if len(groups) == 1 else None)
         written = [replace(report, output=str(paths.font)) for report in written]
@@ -144,7 +149,8 @@ def finish(groups: Sequence[GroupOutcome], *, run: BuildRun | None = None, entry
         staging.commit()
     except WaiFontError as error:
         staging.discard()
-        kept = ", ".join(str(path) for g in groups for path in g.plan.paths.svgs)
+        kept = ", ".join(str(path) for g in groups for path in (*g.plan.paths.svgs, *(p for c in g.plan.paths.candidate_svgs
+                                                                                        for p in c)))
         raise error.with_message(f"{error.template.rstrip('.')}; nothing else was written, and the optimised outlines "
                                  f"are kept in {kept} (`wai-font add` puts them into a font)") from error
     except BaseException:
@@ -278,6 +284,19 @@ def write_svgs(plan: BuildPlan, best: Mapping[str, Candidate]) -> None:
         atomic_write_bytes(path, svg.encode())
 
 
+def write_candidate_svgs(plan: BuildPlan, ranked: Mapping[str, Sequence[Candidate]]) -> None:
+    """The editable SVG of each further candidate (rank 2 on, as salt orders them), named after its glyph."""
+    metrics = plan.font.metrics
+    for glyph, paths in zip(plan.glyphs, plan.paths.candidate_svgs):
+        if paths:
+            log.info("writing %s", ", ".join(str(path) for path in paths))
+        for rank, (candidate, path) in enumerate(zip(ranked[glyph.name][1:], paths, strict=True), start=2):
+            svg = glyph_svg(list(candidate.entry.contours), ascender=metrics.ascender, descender=metrics.descender,
+                            advance=glyph.advance, name=candidate_glyph_name(plan.alternates[glyph.name], rank),
+                            record=candidate.record)
+            atomic_write_bytes(path, svg.encode())
+
+
 def score_concepts(output: Path, written: Sequence[WriteReport], family: str) -> list[dict[str, GlyphScore | None]]:
     """Legibility and style of each concept's written alternates, by base glyph (None outside A-Z a-z)."""
     from wai_font.evaluate import score_alternates
@@ -300,6 +319,37 @@ def proof_of(groups: Sequence[GroupOutcome], written: Sequence[WriteReport],
     return proof_image(output, " ".join(t for t in texts if t), features,
                        label=" + ".join(g.config.concept for g in groups), glyphs=pairs,
                        notes=[score_caption(score) for group in scores for score in group.values() if score])
+
+
+def with_candidates(proof: Image.Image, groups: Sequence[GroupOutcome], written: Sequence[WriteReport],
+                    ranked: Sequence[Mapping[str, Sequence[Candidate]]], output: Path) -> Image.Image:
+    """The proof with, under it, each glyph of ``--candidates`` once per candidate, as its salt value gives
+    it, captioned with its glyph and scores (best first); the proof alone without candidates."""
+    parts = [proof]
+    for group, report, ranks in zip(groups, written, ranked):
+        if group.config.candidates == 1:
+            continue
+        for glyph in group.plan.glyphs:
+            if glyph.unicode is None:
+                continue  # no character reaches it; salt cannot show it
+            rows = [({"salt": salt}, f"salt {salt}  {name}: {candidate_scores(candidate)}") for (name, salt), candidate
+                    in zip(candidate_salts(report, glyph.name), ranks[glyph.name], strict=True) if salt]
+            if rows:
+                parts.append(candidates_proof_image(output, chr(glyph.unicode), rows))
+    return stacked(parts) if len(parts) > 1 else proof
+
+
+def candidate_salts(written: WriteReport, name: str) -> list[tuple[str, int | None]]:
+    """Each candidate glyph of base ``name``, best first, with the salt value that reaches it (None: none)."""
+    return [(written.alternates[name], written.salt_index.get(name)), *written.candidates.get(name, {}).items()]
+
+
+def candidate_scores(candidate: Candidate) -> str:
+    """``legibility 0.97, 4-way 0.99, style 0.62`` of a candidate; ``not scored`` outside A-Z a-z."""
+    score = candidate.score
+    if score is None:
+        return "not scored"
+    return f"legibility {score.legibility:.2f}, 4-way {score.legibility_4way:.2f}, style {score.style_4way:.2f}"
 
 
 def proof_text(concept: str, glyphs: Sequence[CubicGlyph]) -> tuple[str, tuple[str, ...]]:
@@ -337,7 +387,7 @@ def score_fields(score: GlyphScore | None) -> dict | None:
 def candidate_report(written: WriteReport, name: str, ranked: Sequence[Candidate]) -> list[dict]:
     """The report's line per candidate of ``name``, best first: its glyph, salt value, place in the batch
     and the scores it was ranked by (those of the written glyph, as ``wai-font evaluate`` gives them)."""
-    glyphs = [(written.alternates[name], written.salt_index.get(name)), *written.candidates.get(name, {}).items()]
+    glyphs = candidate_salts(written, name)
     return [{"alternate": glyph, "salt": salt, "batch_index": candidate.index, "acap_final": candidate.entry.acap_final,
              "tone_final": candidate.entry.tone_final, "scores": score_fields(candidate.score)}
             for (glyph, salt), candidate in zip(glyphs, ranked, strict=True)]

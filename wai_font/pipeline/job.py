@@ -122,6 +122,7 @@ class BuildResult:
 
     font: Path
     svgs: tuple[Path, ...]
+    """The SVG of each alternate, then those of the further candidates (``--candidates``)."""
     proof: Path
     report: Path
     warnings: tuple[str, ...]
@@ -140,6 +141,9 @@ class OutputPaths:
     report: Path
     checkpoint: Path
     specimen: Path
+    candidate_svgs: tuple[tuple[Path, ...], ...] = ()
+    """Per glyph, the SVG of each further candidate (``--candidates``), rank 2 first: ``Bear.B.bear.2.svg``;
+    empty with one candidate."""
 
 
 @dataclass(frozen=True)

@@ -22,7 +22,8 @@ from wai_font.errors import ConfigError, OutputError
 from wai_font.fontio import (FontSource, check_output_kind, check_output_path, inspect_font, open_font, read_glyph,
                              resolve_glyph)
 from wai_font.fontio.morph import check_morphable, with_morph
-from wai_font.fontio.naming import alternate_glyph_name, check_family_options, concept_suffix, default_output_path
+from wai_font.fontio.naming import (alternate_glyph_name, candidate_glyph_name, check_family_options, concept_suffix,
+                                    default_output_path)
 from wai_font.fontio.varying import interpolate_masters
 from wai_font.model_source import check_model_source
 from wai_font.pipeline.finish import ConceptWrite, outlines_to_write, write_concepts
@@ -104,13 +105,17 @@ def output_paths(font: FontSource, config: BuildConfig, names: tuple[str, ...]) 
     out = Path(config.output) if config.output else default_output_path(font, config.concept, config.family_name)
     previews = Path(config.preview_dir) if config.preview_dir else out.parent
     suffix = concept_suffix(config.concept)
-    paths = OutputPaths(font=out,
-                        svgs=tuple(previews / f"{out.stem}.{alternate_glyph_name(n, suffix)}.svg" for n in names),
+    alternates = [alternate_glyph_name(n, suffix) for n in names]
+    paths = OutputPaths(font=out, svgs=tuple(previews / f"{out.stem}.{a}.svg" for a in alternates),
                         proof=previews / f"{out.stem}.proof.png", report=previews / f"{out.stem}.report.json",
                         specimen=previews / f"{out.stem}.specimen.html",
-                        checkpoint=out.with_name(out.name + CHECKPOINT_SUFFIX))
+                        checkpoint=out.with_name(out.name + CHECKPOINT_SUFFIX),
+                        candidate_svgs=tuple(tuple(previews / f"{out.stem}.{candidate_glyph_name(a, rank)}.svg"
+                                                   for rank in range(2, config.candidates + 1))
+                                             for a in alternates) if config.candidates > 1 else ())
     check_output_kind(font, out)
-    for path in (paths.font, *paths.svgs, paths.proof, paths.report, paths.specimen):
+    for path in (paths.font, *paths.svgs, *(p for c in paths.candidate_svgs for p in c), paths.proof, paths.report,
+                 paths.specimen):
         check_output_path(font.path, path, config.force, parent_may_be_missing=True)
     return paths
 

@@ -348,9 +348,47 @@ def word_proof_image(font_path: Path, word: str, alternates: Mapping[str, str], 
     rows = [("default", {})] + [(hb_font.glyph_to_string(glyph), {i: glyph}) for i, glyph in spots.items()]
     rows += [("all", spots)] if len(spots) > 1 else []
     caption_px = max(12, size_px // 5)
-    margin, gap = max(4, size_px // 4), max(2, size_px // 10)
     lines = [(_render_line(hb_font, ft_face, name, {}, caption_px), _render_line(hb_font, ft_face, word, {}, size_px, swap=swap))
              for name, swap in rows]
+    return _captioned_rows(lines, size_px)
+
+
+def candidates_proof_image(font_path: Path, text: str, rows: Sequence[tuple[Mapping[str, bool | int], str]], *,
+                           size_px: int = 120) -> Image.Image:
+    """``text`` once per row, shaped by HarfBuzz with the row's features under the row's caption.
+
+    A build's ``--candidates`` show this way: ``{"salt": 2}`` captioned ``salt 2  B.bear.2: legibility
+    0.63, ...``, so each candidate is seen as salt gives it, with its scores. A caption the font cannot
+    render is left out.
+
+    Raises:
+        InputFontError: the file cannot be read or is not a font.
+        ConfigError: empty text, no rows, or a bad feature tag or value.
+    """
+    if not text or not rows:
+        raise ConfigError("The candidates proof needs a text and at least one row of features.")
+    for features, _ in rows:
+        _check_features(features)
+    hb_font, ft_face = _open_font(font_path)
+    caption_px = max(12, size_px // 5)
+    return _captioned_rows([(_render_line(hb_font, ft_face, caption, {}, caption_px),
+                             _render_line(hb_font, ft_face, text, features, size_px)) for features, caption in rows],
+                           size_px)
+
+
+def stacked(images: Sequence[Image.Image]) -> Image.Image:
+    """Gray images one under the other, left-aligned, on white: a proof with more proofs below it."""
+    canvas = Image.new("L", (max(image.width for image in images), sum(image.height for image in images)), 255)
+    top = 0
+    for image in images:
+        canvas.paste(image, (0, top))
+        top += image.height
+    return canvas
+
+
+def _captioned_rows(lines: Sequence[tuple[_Line, _Line]], size_px: int) -> Image.Image:
+    """Rows of (caption, text) lines, each caption over its text, a quarter em apart; black on white."""
+    margin, gap = max(4, size_px // 4), max(2, size_px // 10)
     left = min(min(c.left, t.left) for c, t in lines)
     width = max(max(c.right, t.right) for c, t in lines) - left + 2 * margin
     heights = [(c.bottom - c.top) * (not c.has_missing_glyphs) + gap + t.bottom - t.top for c, t in lines]

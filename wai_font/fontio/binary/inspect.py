@@ -46,15 +46,17 @@ def _stylistic_sets_of(ttfont, gsub) -> dict[str, list[tuple[str, str]]]:
     return found
 
 
-def _marked(ttfont) -> list[tuple[str, str, str, str | None]]:
-    """``(base, alternate, concept, version)`` for each glyph a wai-font marker names and the font still has."""
+def _marked(ttfont) -> list[tuple[str, str, str, str | None, int]]:
+    """``(base, alternate, concept, version, candidate)`` for each glyph a wai-font marker names and the font
+    still has; ``candidate`` is 1 for the alternate, 2 on for its further candidates."""
     glyphs = set(ttfont.getGlyphOrder())
-    found: list[tuple[str, str, str, str | None]] = []
+    found: list[tuple[str, str, str, str | None, int]] = []
     for concept, names, version in read_marker_records(ttfont):
         for alt in names:
-            base = candidate_root(alt, names).rpartition(".")[0]  # B.bear.2 is a candidate of B, like B.bear
+            root = candidate_root(alt, names)
+            base = root.rpartition(".")[0]  # B.bear.2 is a candidate of B, like B.bear
             if alt in glyphs and base in glyphs and all(alt != entry[1] for entry in found):
-                found.append((base, alt, concept, version))
+                found.append((base, alt, concept, version, int(alt.rpartition(".")[2]) if root != alt else 1))
     return found
 
 
@@ -81,14 +83,14 @@ def wai_alternates(font: FontSource) -> tuple[WaiAlternate, ...]:
     found = _marked(ttfont)
     if not found:
         return ()
-    shaper = GsubShaper(ttfont, sorted({base for base, _, _, _ in found}))
+    shaper = GsubShaper(ttfont, sorted({base for base, *_ in found}))
     sets = _stylistic_sets_of(ttfont, gsub)
     alternates = []
-    for base, alt, concept, version in found:
+    for base, alt, concept, version, candidate in found:
         # The set named after this concept first; then any other set that substitutes the alternate.
         candidates = sorted(sets.get(alt, []), key=lambda entry: entry[1] != concept)
         tag = next((tag for tag, _ in candidates if shaper.reaches(base, alt, {tag: True}, every_language=False)), None)
-        alternates.append(WaiAlternate(base, alt, concept, tag, shaper.salt_index(gsub, base, alt), version))
+        alternates.append(WaiAlternate(base, alt, concept, tag, shaper.salt_index(gsub, base, alt), version, candidate))
     return tuple(alternates)
 
 
