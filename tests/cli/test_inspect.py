@@ -44,7 +44,7 @@ def test_inspect_lists_alternates_added_before(tmp_path: Path, quicksand: Path, 
         assert run("add", source, "--glyph", "B", "--concept", "bear", "--outline", svg, "-o", output).exit_code == 0
         info = json.loads(run("inspect", output, "--json").stdout)
         assert info["alternates"] == [{"base": "B", "name": "B.bear", "concept": "bear", "feature_tag": tag, "salt_index": 1,
-                                       "version": __version__}]
+                                       "version": __version__, "candidate": 1}]
         assert tag in info["features"] and tag not in info["free_stylistic_sets"]
         text = run("inspect", output).stdout
         assert f"  B -> B.bear  concept 'bear'  {tag}  salt 1" in text.splitlines()
