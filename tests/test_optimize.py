@@ -181,6 +181,21 @@ def test_a_glyph_moves_the_same_alone_or_batched_with_others(quicksand, glyph_b,
     assert not torch.equal(alone.outlines[0].points, glyph_b.points)
 
 
+def test_a_glyph_whose_gradient_is_not_finite_skips_alone(quicksand, glyph_b):
+    """Issue 21: a diverging batch mate costs the other glyphs nothing; they step as they would alone."""
+    glyph_o = canvas_outline(quicksand, "o", target=45)
+    config = replace(SMALL, steps=2, acap_weight=0.0, tone_peak=0.0)
+
+    def broken_first(images: torch.Tensor, gen) -> torch.Tensor:  # the loop multiplies by the 2 glyphs
+        return images[0].sum() * float("nan") + images[1].mean() / 2
+
+    alone = optimize([glyph_b], lambda images, gen: images[0].mean(), config, [generator(1)])
+    batched = optimize([glyph_o, glyph_b], broken_first, config, [generator(0), generator(1)])
+    assert torch.equal(batched.outlines[0].points, glyph_o.points) and batched.skipped_steps == 2
+    torch.testing.assert_close(batched.outlines[1].points, alone.outlines[0].points, atol=1e-4, rtol=0)
+    assert not torch.equal(alone.outlines[0].points, glyph_b.points)
+
+
 def test_resume_after_interrupt_equals_an_uninterrupted_run(glyph_b, tiny_guidance):
     config = replace(SMALL, steps=4)
     straight = optimize([glyph_b], tiny_guidance, config, [generator(3)]).outlines[0].points

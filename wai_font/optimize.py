@@ -25,8 +25,9 @@ and noise are drawn from it alone, so a glyph's result does not depend on the gl
 and the streams cross iterations; the triangulation, the reference angles and the blurred reference
 render are computed once from the initial outlines.
 
-A step whose loss or gradient is not finite is skipped and counted, never fatal (the official code
-aborts the whole run on one NaN).
+A glyph whose gradient is not finite skips that step (Adam leaves its points and moments alone), never
+fatal (the official code aborts the whole run on one NaN); the other glyphs of the batch take their step,
+as they would alone. A step any glyph skipped is counted.
 
 Tied outlines (``tied``, ``--vary joint``): the masters of a variable font's glyph share one displacement
 ``d`` from their own starts, outline ``i`` drawn at ``start_i + s_i · d`` (``s_i`` the master's stroke weight
@@ -157,7 +158,7 @@ class LoopState:
     generators: list[torch.Tensor]
     """``torch.Generator.get_state()`` of each glyph's stream after the last completed step."""
     skipped: int
-    """Steps skipped so far because the loss or gradient was not finite."""
+    """Steps some glyph skipped so far because its gradient was not finite."""
 
 
 @dataclass(frozen=True)
@@ -204,10 +205,6 @@ def learning_rate(step: int, steps: int, *, warmup_fraction: float = 0.2, warmup
     warmed = min(progress / warmup_fraction, 1.0) if warmup_fraction > 0 else 1.0
     warmup = warmup_start + (1.0 - warmup_start) * math.sin(0.5 * math.pi * warmed)
     return warmup * math.exp(progress * math.log(final_ratio))
-
-
-def _finite(loss: torch.Tensor, params: Sequence[torch.Tensor]) -> bool:
-    return bool(torch.isfinite(loss)) and all(p.grad is None or bool(torch.isfinite(p.grad).all()) for p in params)
 
 
 def optimize(outlines: Sequence[Outline], guidance: Guidance | None, config: OptimizeConfig,
@@ -302,17 +299,19 @@ def optimize(outlines: Sequence[Outline], guidance: Guidance | None, config: Opt
         acap = acap_losses([o.points for o in current], triangles, reference_angles) if config.acap_weight else unused
         tone = tone_loss(coverage, reference_blurred, config.tone_sigma, config.tone_kernel) if beta else unused
         loss = loss + config.acap_weight * acap.sum() + beta * tone.sum()
-        # 5. Gradient step, skipped (and counted) when anything is not finite.
+        # 5. Gradient step of every glyph whose gradient is finite; the others skip it (counted).
         adam.zero_grad(set_to_none=True)
         loss.backward()
         grad_norm = tuple(0.0 if p.grad is None else float(p.grad.norm()) for p in points)
-        ok = _finite(loss, points)
-        if ok:
+        finite = [p.grad is None or bool(torch.isfinite(p.grad).all()) for p in points]
+        for p in (p for p, good in zip(points, finite) if not good):
+            p.grad = None  # Adam steps no parameter without a gradient
+        if any(finite):
             adam.step()
             if y_limits is not None:
                 _clamp_rows(points, starts, y_limits, tied)
-        else:
-            skipped += 1
+        ok = all(finite)
+        skipped += 0 if ok else 1
         report = StepReport(step=step, steps=config.steps, lr=lr, skipped=not ok,
                             acap=tuple(acap.detach().tolist()), tone=tuple(tone.detach().tolist()),
                             tone_weight=beta, grad_norm=grad_norm, timesteps=timesteps,
