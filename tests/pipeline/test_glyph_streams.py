@@ -15,6 +15,7 @@ import uharfbuzz as hb
 from click.testing import CliRunner
 from fontTools.pens.recordingPen import RecordingPen
 
+from tests.test_build import shaped_names
 from wai_font.fontio.svg import read_glyph_svg
 from wai_font_cli.main import cli
 
@@ -35,17 +36,12 @@ def svg_points(out: Path, glyph: str) -> np.ndarray:
 
 def drawn(font: Path, text: str, features: dict) -> list[tuple[str, list]]:
     """What HarfBuzz draws for ``text`` with ``features``: glyph name and outline of each glyph."""
-    face = hb.Face(font.read_bytes())
-    shaper = hb.Font(face)
-    buffer = hb.Buffer()
-    buffer.add_str(text)
-    buffer.guess_segment_properties()
-    hb.shape(shaper, buffer, features)
+    shaper = hb.Font(hb.Face(font.read_bytes()))
     found = []
-    for info in buffer.glyph_infos:
+    for name in shaped_names(font, text, features):
         pen = RecordingPen()
-        shaper.draw_glyph_with_pen(info.codepoint, pen)
-        found.append((shaper.glyph_to_string(info.codepoint), pen.value))
+        shaper.draw_glyph_with_pen(shaper.get_glyph_from_name(name), pen)
+        found.append((name, pen.value))
     return found
 
 
