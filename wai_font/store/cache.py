@@ -3,7 +3,12 @@
 A build optimises a *group* of glyphs together (one batched guidance call per step), but each glyph
 (and each of its ``--candidates``) draws from a random stream of its own, seeded from the seed, the
 concept, the glyph and the candidate: its result does not depend on the glyphs batched with it, so each
-is its own entry and adding a letter to a group optimises that letter alone. The key of a glyph is the
+is its own entry and adding a letter to a group optimises that letter alone. Not to the last bit: the
+UNet and VAE kernels round a batch of 3 differently from a batch of 1 (1e-6 relative in fp32 on CPU),
+guidance multiplies that by its scale and the loop carries it on (B of Quicksand with the tiny model,
+alone or with e and a: 7e-5 canvas pixels apart after 1 step, 5e-4 after 5, at the paper's learning
+rate), so an entry stands for the glyph in any group, and a build that finds some of its glyphs cached
+may differ in those last bits from one that optimised them all together. The key of a glyph is the
 SHA-256 of the canonical JSON (sorted keys, no spaces, no NaN) of::
 
     algorithm   ALGORITHM, raised whenever the optimisation or the clean-up changes its output
