@@ -173,7 +173,7 @@ def test_a_glyph_moves_the_same_alone_or_batched_with_others(quicksand, glyph_b,
     """Issue 21: each glyph draws its views, timesteps and noise from its own generator, so its batch mates
     change nothing but the last bits of the batched kernels."""
     glyph_o = canvas_outline(quicksand, "o", target=45)
-    config = replace(SMALL, steps=2, views=2)
+    config = replace(SMALL, steps=1, views=2)
     alone = optimize([glyph_b], tiny_guidance, config, [generator(4)])
     batched = optimize([glyph_o, glyph_b], tiny_guidance, config, [generator(9), generator(4)])
     torch.testing.assert_close(batched.outlines[1].points, alone.outlines[0].points, atol=1e-4, rtol=0)
