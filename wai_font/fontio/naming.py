@@ -18,6 +18,7 @@ keeps the input's names byte for byte, for a foundry's release build.
 
 from __future__ import annotations
 
+import json
 import re
 import unicodedata
 import zlib
@@ -328,6 +329,7 @@ def rename_binary(ttfont: TTFont, new_family: str) -> None:
     and sets the CFF FontName, FamilyName and FullName.
     """
     name_table = ttfont["name"]
+    before = name_snapshot(ttfont)
     old_family = _font_family(ttfont)
     old_postscript = str(name_table.getDebugName(6) or postscript_part(old_family))
     old_ps_family, _, old_ps_style = old_postscript.partition("-")
@@ -352,3 +354,149 @@ def rename_binary(ttfont: TTFont, new_family: str) -> None:
             if isinstance(value, str) and old_family and old_family in value:
                 # CFF strings are ASCII by convention, so a non-ASCII family goes in as its ASCII form.
                 setattr(top, key, _ascii_fold(value.replace(old_family, ascii_name(new_family), 1)))
+    keep_names_before(ttfont, before, old_family, new_family)
+
+
+def family_without_concept(family: str, concepts: Sequence[str], removed: str) -> str | None:
+    """The family a font named ``family`` gets back when ``removed`` leaves it, or None when it keeps its name.
+
+    Only a family wai-font named (:func:`named_by_wai_font`: ``Quicksand Bear Cat`` for bear, cat) is
+    renamed: to the name the remaining concepts give (``Quicksand Cat``), or the family from before
+    (``Quicksand``) when none remain. A family given with ``--family``, or kept, stays.
+    """
+    concepts = list(dict.fromkeys(concepts))
+    if removed not in concepts or not named_by_wai_font(family, concepts):
+        return None
+    words = _title_words(" ".join(concepts))
+    base = family[: -len(words) - 1]
+    remaining = [concept for concept in concepts if concept != removed]
+    return family_with_concept(base, " ".join(remaining)) if remaining else base
+
+
+NAMES_BEFORE_PREFIX = "wai-font names before: "
+"""A name record (ID >= 256) holding, as JSON, the input's names that :func:`unrename_binary` could not work
+out again from the renamed ones (EB Garamond 12's PostScript family ``EBGaramond12`` became ``EBGaramondBear``),
+written by the first rename only where there are such names."""
+
+
+def _name_key(record: NameRecord) -> str:
+    return f"{record.platformID}/{record.platEncID}/{record.langID}/{record.nameID}"
+
+
+def _cff_names(ttfont: TTFont) -> dict[str, str]:
+    if "CFF " not in ttfont:
+        return {}
+    cff = ttfont["CFF "].cff
+    top = cff.topDictIndex[0]
+    names = {"cff/FontName": cff.fontNames[0]}
+    names.update({f"cff/{key}": getattr(top, key) for key in ("FamilyName", "FullName")
+                  if isinstance(getattr(top, key, None), str)})
+    return names
+
+
+def _set_cff_names(ttfont: TTFont, names: Mapping[str, str]) -> None:
+    if "CFF " not in ttfont:
+        return
+    cff = ttfont["CFF "].cff
+    for key, value in names.items():
+        if key == "cff/FontName":
+            cff.fontNames[0] = value
+        elif key.startswith("cff/"):
+            setattr(cff.topDictIndex[0], key[4:], value)
+
+
+def _unrenamed(records: Iterable[NameRecord], cff: Mapping[str, str], postscript: str, instance_ps_ids: Collection[int],
+               current_family: str, restored_family: str, to_original: bool) -> dict[str, str]:
+    """Key -> the text :func:`unrename_binary` gives each name record and CFF name it changes."""
+    common = 0
+    while common < min(len(current_family), len(restored_family)) and current_family[common] == restored_family[common]:
+        common += 1
+    common = current_family.rfind(" ", 0, common + 1) if common < len(current_family) else common
+    added_now, added_after = current_family[common:], restored_family[common:]
+    ps_now = postscript_part(ascii_name(added_now)).replace("-", "")
+    ps_after = postscript_part(ascii_name(added_after)).replace("-", "")
+    ps_family_now = postscript.split("-")[0]
+    ps_family_after = (ps_family_now[: len(ps_family_now) - len(ps_now)] + ps_after
+                       if ps_now and ps_family_now.endswith(ps_now) else ps_family_now)
+    changed: dict[str, str] = {}
+    for record in records:
+        text = record.toUnicode()
+        if record.nameID in _FAMILY_IDS:
+            renamed = _replace_first(text, added_now, added_after)
+            if renamed == text:
+                renamed = _replace_first(text, ascii_name(added_now), ascii_name(added_after))
+        elif record.nameID in _POSTSCRIPT_IDS or record.nameID in instance_ps_ids:
+            renamed = _replace_first(text, ps_family_now, ps_family_after)
+        elif record.nameID == 3:
+            renamed = _replace_first(text, ps_family_now, ps_family_after)
+            renamed = renamed.removesuffix(";wai") if to_original else renamed
+        else:
+            continue
+        if renamed != text:
+            changed[_name_key(record)] = renamed
+    for key, value in cff.items():
+        old, new = (ps_family_now, ps_family_after) if key == "cff/FontName" else (ascii_name(added_now), ascii_name(added_after))
+        if _replace_first(value, old, new) != value:
+            changed[key] = _replace_first(value, old, new)
+    return changed
+
+
+def _instance_postscript_ids(ttfont: TTFont) -> set[int]:
+    if "fvar" not in ttfont:
+        return set()
+    return {inst.postscriptNameID for inst in ttfont["fvar"].instances if inst.postscriptNameID not in (0, 0xFFFF)}
+
+
+def keep_names_before(ttfont: TTFont, before: Mapping[str, str], old_family: str, new_family: str) -> None:
+    """After a first rename (``before``: :func:`name_snapshot` of the input), keep the names the inverse would
+    not give back, in a :data:`NAMES_BEFORE_PREFIX` record; nothing when it gives them all back."""
+    name_table = ttfont["name"]
+    if any(record.nameID >= 256 and record.toUnicode().startswith(NAMES_BEFORE_PREFIX) for record in name_table.names):
+        return
+    if any(key.endswith("/3") and text.endswith(";wai") for key, text in before.items()):
+        return  # renamed by wai-font before: the input's names are those of a wai-font font
+    now = name_snapshot(ttfont)
+    inverse = {**now, **_unrenamed(name_table.names, _cff_names(ttfont), str(name_table.getDebugName(6) or ""),
+                                   _instance_postscript_ids(ttfont), new_family, old_family, True)}
+    lost = {key: text for key, text in before.items() if inverse.get(key) != text}
+    if lost:
+        text = NAMES_BEFORE_PREFIX + json.dumps(lost, sort_keys=True)
+        name_table.addName(text, platforms=((3, 1, 0x409),), minNameID=256)
+
+
+def name_snapshot(ttfont: TTFont) -> dict[str, str]:
+    """Key -> text of every name record a rename may change, and of the CFF names."""
+    ids = set(_FAMILY_IDS) | set(_POSTSCRIPT_IDS) | {3} | _instance_postscript_ids(ttfont)
+    names = {_name_key(record): record.toUnicode() for record in ttfont["name"].names if record.nameID in ids}
+    return names | _cff_names(ttfont)
+
+
+def _replace_first(text: str, old: str, new: str) -> str:
+    """``text`` with the first ``old`` replaced by ``new`` (unchanged without ``old``)."""
+    return text.replace(old, new, 1) if old and old in text else text
+
+
+def unrename_binary(ttfont: TTFont, current_family: str, restored_family: str, *, to_original: bool) -> None:
+    """Undo what :func:`rename_binary` did when ``restored_family`` became ``current_family``, in place.
+
+    ``current_family`` is ``restored_family`` plus words (``Quicksand Bear Cat`` and ``Quicksand Cat``: what
+    the removed concept added). Each family-bearing record (IDs 1, 4, 16, 18, 21) loses those words in
+    its own language, the PostScript family in 6, 20, 25 and the named instances' names loses their
+    PostScript form, the CFF names follow, and with ``to_original`` (no concept is left: the family is the
+    one from before wai-font) the unique ID 3 loses its ``;wai`` and the names the first rename kept
+    (:func:`keep_names_before`) are put back, that record deleted.
+    """
+    name_table = ttfont["name"]
+    changed = _unrenamed(name_table.names, _cff_names(ttfont), str(name_table.getDebugName(6) or ""),
+                         _instance_postscript_ids(ttfont), current_family, restored_family, to_original)
+    if to_original:
+        for record in list(name_table.names):
+            text = record.toUnicode()
+            if record.nameID >= 256 and text.startswith(NAMES_BEFORE_PREFIX):
+                changed.update(json.loads(text[len(NAMES_BEFORE_PREFIX):]))
+                name_table.removeNames(nameID=record.nameID)
+    for record in name_table.names:
+        key = _name_key(record)
+        if key in changed:
+            _set_record(record, changed[key], _ascii_fold(changed[key]))
+    _set_cff_names(ttfont, {key: value for key, value in changed.items() if key.startswith("cff/")})

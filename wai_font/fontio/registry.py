@@ -72,6 +72,14 @@ class FormatHandler:
     refuse_output: Callable[[FontSource, Path, str], str | None] | None = None
     """``refuse_output(font, output, extensions)``: the format's own sentence for an output extension it
     cannot write (``extensions`` lists those it can), or None for the general one."""
+    choose: Callable[..., None] | None = None
+    """``choose(font, group, chosen, output)``: write ``output`` with ``chosen`` the candidate the group's
+    stylistic set and first salt value give (:func:`wai_font.fontio.editing.choose_candidate`, which has
+    checked the names and the output); None where the format cannot."""
+    remove: Callable[..., str | None] | None = None
+    """``remove(font, concept, names, whole, output)``: write ``output`` without the alternates ``names``
+    and, with ``whole``, without the concept's set, salt entries and marker, its family rename undone;
+    returns the family given back, or None (:func:`wai_font.fontio.editing.remove_concept`)."""
 
     def matches(self, path: Path) -> bool:
         """Whether ``path`` names a font of this format, by its extension (any case)."""

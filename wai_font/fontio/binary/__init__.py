@@ -11,6 +11,7 @@ everything else as stored, hinting and feature code included. The modules, each 
   makes of them; :mod:`~wai_font.fontio.binary.kerning`: GPOS, GDEF and kern inherited from the base;
 * :mod:`~wai_font.fontio.binary.morph`: the MRPH axis added to the tables;
 * :mod:`~wai_font.fontio.binary.inspect`: the alternates earlier runs added, found by their markers;
+* :mod:`~wai_font.fontio.binary.editing`: a candidate chosen, a concept's alternates removed again;
 * :mod:`~wai_font.fontio.binary.sanitize`: OTS's verdict, as a browser would give it.
 
 Importing this package registers the format (:func:`wai_font.fontio.registry.register_format`).
@@ -18,6 +19,7 @@ Importing this package registers the format (:func:`wai_font.fontio.registry.reg
 
 from __future__ import annotations
 
+from wai_font.fontio.binary.editing import choose_binary, remove_binary
 from wai_font.fontio.binary.inspect import inspect_binary
 from wai_font.fontio.binary.reader import EXTENSIONS, open_binary
 from wai_font.fontio.binary.variation import binary_axes, read_glyph_masters
@@ -36,6 +38,8 @@ BINARY = FormatHandler(
     output_kinds=OUTPUT_KINDS,
     writes_candidates=True,
     refuse_output=refuse_output,
+    choose=choose_binary,
+    remove=remove_binary,
 )
 """The binary format as the registry knows it."""
 

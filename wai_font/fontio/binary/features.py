@@ -31,6 +31,8 @@ stylistic set's name. Instead new lookups are appended with ``fontTools.otlLib``
   ``sortFeatureList`` restores tag order and remaps every feature index afterwards.
 * **marker.** A name record (ID >= 256) ``wai-font alternates for "bear": B.bear g.bear; made by wai-font
   0.1.0`` says which glyphs this run added, and which version, so :mod:`wai_font.fontio.binary.inspect` tells them from a designer's ``.alt`` glyphs.
+  Where the run turned a designer's single substitutions into alternate lists, ``; single lookups 7`` names
+  those lookups, so ``wai-font remove`` gives them back as they were (:mod:`wai_font.fontio.binary.editing`).
 
 What the merge reports is what HarfBuzz does, not what the tables seem to say (:class:`GsubShaper`):
 the stylistic set and the salt index are those with which shaping the base's character without a
@@ -75,8 +77,10 @@ _JOINING_SCRIPTS = frozenset({"Arab", "Syrc", "Mong", "Nkoo", "Phag", "Mand", "M
 MAX_SALT_TRIED = 8
 """Values of ``salt`` tried when looking for the languages that alone reach an alternate."""
 MARKER_PREFIX = "wai-font alternates for "
-_MARKER_RE = re.compile(r'^wai-font alternates for ("(?:[^"\\]|\\.)*"): ([^\s;]+(?: [^\s;]+)*)(?:; made by wai-font (\S+))?$')
-"""A marker; the version part is absent in fonts written before wai-font recorded it."""
+_MARKER_RE = re.compile(r'^wai-font alternates for ("(?:[^"\\]|\\.)*"): ([^\s;]+(?: [^\s;]+)*)(?:; made by wai-font ([^\s;]+))?'
+                        r'(?:; single lookups (\d+(?: \d+)*))?$')
+"""A marker; the version part is absent in fonts written before wai-font recorded it, the single lookups part
+where the run turned none of the font's lookups into alternate lists."""
 
 
 @dataclass(frozen=True)
@@ -353,7 +357,7 @@ def _to_alternate_lookup(lookup: ot.Lookup) -> None:
 
 
 def _extend_alternates(gsub: ot.GSUB, tag: str, base: str, alts: Sequence[str], extended: set[int],
-                       new_lookup: int) -> int:
+                       new_lookup: int, converted: set[int]) -> int:
     """Give every ``tag`` record a way to reach ``alts`` (in order): its list for ``base``, else ``new_lookup``.
 
     Returns the 1-based position the first of ``alts`` takes in the first list it joined (1 when it joined none).
@@ -364,6 +368,7 @@ def _extend_alternates(gsub: ot.GSUB, tag: str, base: str, alts: Sequence[str], 
         if found is not None and found[1] == _SINGLE_SUBST:
             # A lookup appended after it would never see the base, which this one already replaced.
             _to_alternate_lookup(gsub.LookupList.Lookup[found[0]])
+            converted.add(found[0])
         alternates = alternate_list(gsub, record, base)
         if alternates is None:
             record.Feature.LookupListIndex.append(new_lookup)
@@ -405,7 +410,7 @@ def _has_designer_salt(gsub: ot.GSUB, ours: set[str]) -> bool:
     return False
 
 
-def _add_salt(gsub: ot.GSUB, alternates: Mapping[str, Sequence[str]], designer_salt: bool) -> None:
+def _add_salt(gsub: ot.GSUB, alternates: Mapping[str, Sequence[str]], designer_salt: bool) -> list[int]:
     """Reach each base's ``alternates`` (the alternate, then its further candidates) through salt and aalt.
 
     With ``designer_salt`` (the font's own salt, :func:`_has_designer_salt`), a base that salt leaves
@@ -413,10 +418,11 @@ def _add_salt(gsub: ot.GSUB, alternates: Mapping[str, Sequence[str]], designer_s
     """
     lacking = _langsys_without(gsub, "salt")
     extended: set[int] = set()
+    converted: set[int] = set()
     fresh_lookups: list[int] = []
     for base, alts in alternates.items():
         salt_lookup = len(gsub.LookupList.Lookup)
-        position = _extend_alternates(gsub, "salt", base, alts, extended, salt_lookup)
+        position = _extend_alternates(gsub, "salt", base, alts, extended, salt_lookup, converted)
         if designer_salt:
             position = max(position, 2)
         # When existing salt lists took the alternate everywhere, the fresh lookup would be dead weight.
@@ -427,7 +433,7 @@ def _add_salt(gsub: ot.GSUB, alternates: Mapping[str, Sequence[str]], designer_s
             _append_lookup(gsub, otl.buildLookup([otl.buildAlternateSubstSubtable({base: padded})]))
             fresh_lookups.append(salt_lookup)
         aalt_lookup = len(gsub.LookupList.Lookup)
-        _extend_alternates(gsub, "aalt", base, alts, extended, aalt_lookup)
+        _extend_alternates(gsub, "aalt", base, alts, extended, aalt_lookup, converted)
         if any(aalt_lookup in record.Feature.LookupListIndex for record in gsub.FeatureList.FeatureRecord):
             # A base the font's aalt left alone stays itself at aalt=1 (text with aalt on is unchanged);
             # palettes list the alternates after it.
@@ -436,6 +442,7 @@ def _add_salt(gsub: ot.GSUB, alternates: Mapping[str, Sequence[str]], designer_s
         feature_index = _append_feature(gsub, "salt", fresh_lookups)
         for langsys in lacking:
             langsys.FeatureIndex.append(feature_index)
+    return sorted(converted)
 
 
 def _shaping_blob(ttfont: TTFont, extra: Mapping[int, str]) -> bytes:
@@ -593,23 +600,45 @@ class GsubShaper:
         return [(self._order[info.codepoint], info.cluster) for info in buffer.glyph_infos]
 
 
-def marker_text(concept: str, names: Sequence[str], version: str | None = __version__) -> str:
-    """The name record that says which glyphs one wai-font run added, and which version (ASCII, whatever the concept)."""
+def marker_text(concept: str, names: Sequence[str], version: str | None = __version__, single: Sequence[int] = ()) -> str:
+    """The name record that says which glyphs one wai-font run added, and which version (ASCII, whatever the concept).
+
+    ``single``: the font's salt and aalt lookups of single substitutions the run turned into alternate
+    lists (:func:`_to_alternate_lookup`), by index, which ``wai-font remove`` turns back.
+    """
     made_by = f"; made by wai-font {version}" if version else ""
-    return f"{MARKER_PREFIX}{json.dumps(concept)}: {' '.join(names)}{made_by}"
+    was_single = f"; single lookups {' '.join(map(str, single))}" if single else ""
+    return f"{MARKER_PREFIX}{json.dumps(concept)}: {' '.join(names)}{made_by}{was_single}"
 
 
-def read_marker_records(ttfont: TTFont) -> list[tuple[str, tuple[str, ...], str | None]]:
-    """``(concept, alternate glyph names, wai-font version or None)`` of every marker record, in name-ID order."""
+def marker_single_lookups(ttfont: TTFont) -> dict[int, tuple[int, ...]]:
+    """Name ID of each marker -> the lookups of single substitutions its run turned into alternate lists."""
+    found: dict[int, tuple[int, ...]] = {}
+    for record in ttfont["name"].names if "name" in ttfont else ():
+        if record.nameID >= 256 and record.nameID not in found:
+            match = _MARKER_RE.match(record.toUnicode(errors="replace"))
+            if match:
+                found[record.nameID] = tuple(int(index) for index in (match.group(4) or "").split())
+    return found
+
+
+def markers_by_name_id(ttfont: TTFont) -> dict[int, tuple[str, tuple[str, ...], str | None]]:
+    """Name ID -> ``(concept, alternate glyph names, wai-font version or None)`` of every marker record."""
     found: dict[int, tuple[str, tuple[str, ...], str | None]] = {}
     if "name" not in ttfont:
-        return []
+        return found
     for record in ttfont["name"].names:
         if record.nameID < 256 or record.nameID in found:
             continue
         match = _MARKER_RE.match(record.toUnicode(errors="replace"))
         if match:
             found[record.nameID] = (json.loads(match.group(1)), tuple(match.group(2).split()), match.group(3))
+    return found
+
+
+def read_marker_records(ttfont: TTFont) -> list[tuple[str, tuple[str, ...], str | None]]:
+    """``(concept, alternate glyph names, wai-font version or None)`` of every marker record, in name-ID order."""
+    found = markers_by_name_id(ttfont)
     return [found[name_id] for name_id in sorted(found)]
 
 
@@ -720,12 +749,12 @@ def add_alternate_features(ttfont: TTFont, alternates: Mapping[str, str], concep
         _add_stylistic_set(ttfont, gsub, tag, reached, concept)
     base_of = {alt: base for base, alt in alternates.items()}
     ours = {name for _, names, _ in read_marker_records(ttfont) for name in names}
-    _add_salt(gsub, {glyph: [alt, *more.get(base_of[alt], ())] for glyph, alt in reached.items()},
-              _has_designer_salt(gsub, ours))
+    converted = _add_salt(gsub, {glyph: [alt, *more.get(base_of[alt], ())] for glyph, alt in reached.items()},
+                          _has_designer_salt(gsub, ours))
     sortFeatureList(gsub)
     written = [name for base, alt in alternates.items() for name in (alt, *more.get(base, ()))]
     ttfont["name"].addMultilingualName(
-        {"en": marker_text(concept, written)}, ttFont=ttfont, minNameID=256, mac=False
+        {"en": marker_text(concept, written, single=converted)}, ttFont=ttfont, minNameID=256, mac=False
     )
     shaper = GsubShaper(ttfont, list(alternates))
     fates = {base: shaper.fate(base) for base in alternates}
