@@ -113,9 +113,11 @@ from wai_font_cli.add import add  # noqa: E402
 from wai_font_cli.batch import batch  # noqa: E402
 from wai_font_cli.build import build  # noqa: E402
 from wai_font_cli.cache import cache  # noqa: E402
+from wai_font_cli.choose import choose  # noqa: E402
 from wai_font_cli.evaluate import evaluate  # noqa: E402
 from wai_font_cli.inspect import inspect  # noqa: E402
+from wai_font_cli.remove import remove  # noqa: E402
 
-for _command in (add, batch, build, cache, evaluate, inspect):
+for _command in (add, batch, build, cache, choose, evaluate, inspect, remove):
     _add_verbose_option(_command)
     cli.add_command(_command)

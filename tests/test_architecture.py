@@ -35,9 +35,11 @@ LAYERS = (
 FORMATS = ("wai_font.fontio.binary", "wai_font.fontio.ufo", "wai_font.fontio.designspace")
 """fontio's formats, bottom to top: a format may use the core and the formats before it."""
 
-COMPILE_HALF = ("wai_font_cli.add", "wai_font_cli.inspect", "wai_font.ufo2ft", "wai_font.fontforge_plugin",
-                "wai_font.fontio", "wai_font.proof")
-"""``wai-font add``, ``inspect``, the ufo2ft plugins and the FontForge plugin: fontTools only, no torch."""
+COMPILE_HALF = ("wai_font_cli.add", "wai_font_cli.inspect", "wai_font_cli.choose", "wai_font_cli.remove",
+                "wai_font_cli.edit_options", "wai_font.ufo2ft", "wai_font.fontforge_plugin", "wai_font.fontio",
+                "wai_font.proof")
+"""``wai-font add``, ``inspect``, ``choose``, ``remove``, the ufo2ft plugins and the FontForge plugin: fontTools
+only, no torch."""
 
 
 def module_name(package: str, path: Path) -> str:

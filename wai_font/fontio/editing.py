@@ -28,6 +28,7 @@ from pathlib import Path
 
 from wai_font.errors import ConfigError, GlyphError, InputFontError, OutputError
 from wai_font.fontio.inspect import inspect_font
+from wai_font.fontio.naming import postscript_family, postscript_part
 from wai_font.fontio.output import check_output_kind, check_output_path
 from wai_font.fontio.registry import format_of
 from wai_font.fontio.types import FontSource, WaiAlternate
@@ -102,13 +103,16 @@ def find_candidate(font: FontSource, spec: str | None = None, *, glyph: str | No
                           "--candidate, not both.")
     groups = candidate_groups(font)
     if spec is not None:
+        head, _, tail = spec.partition(".")
+        # B.bear.3 in a font that names B uni0042: the glyph part may be a character, like --glyph.
+        spellings = [spec] + [f"{base}.{tail}" for base in _glyph_names(font, head) if tail and base != head]
         for group in groups:
-            names = {name: index for index, name in enumerate(group.names)}
-            stem, _, rank = spec.rpartition(".")
-            if spec in names:
-                return group, spec
-            if rank == "1" and stem == group.names[0]:
-                return group, group.names[0]
+            for spelling in spellings:
+                stem, _, rank = spelling.rpartition(".")
+                if spelling in group.names:
+                    return group, spelling
+                if rank == "1" and stem == group.names[0]:
+                    return group, group.names[0]
         listed = ", ".join(name for group in groups for name in group.names)
         raise GlyphError(f"{font.path.name} has no wai-font candidate {spec!r}; its candidates are {listed} "
                          "(or give --glyph, --concept and --candidate).")
@@ -124,14 +128,20 @@ def find_candidate(font: FontSource, spec: str | None = None, *, glyph: str | No
     return group, group.names[candidate - 1]
 
 
-def _group_for_glyph(font: FontSource, groups: Sequence[CandidateGroup], glyph: str) -> CandidateGroup:
-    """The group of ``glyph`` (a glyph name, a character, or ``U+0042``) among one concept's ``groups``."""
+def _glyph_names(font: FontSource, glyph: str) -> set[str]:
+    """The glyph names ``glyph`` may mean: itself, and the glyph its character (``B``, ``U+0042``) maps to."""
     names = {glyph}
     cmap = font.character_map()
     if len(glyph) == 1 and ord(glyph) in cmap:
         names.add(cmap[ord(glyph)])
-    if glyph.upper().startswith("U+") and all(ch in "0123456789abcdefABCDEF" for ch in glyph[2:]) and glyph[2:]:
+    if glyph.upper().startswith("U+") and glyph[2:] and all(ch in "0123456789abcdefABCDEF" for ch in glyph[2:]):
         names.add(cmap.get(int(glyph[2:], base=16), glyph))
+    return names
+
+
+def _group_for_glyph(font: FontSource, groups: Sequence[CandidateGroup], glyph: str) -> CandidateGroup:
+    """The group of ``glyph`` (a glyph name, a character, or ``U+0042``) among one concept's ``groups``."""
+    names = _glyph_names(font, glyph)
     for group in groups:
         if group.base in names:
             return group
@@ -209,3 +219,19 @@ def remove_concept(font: FontSource, concept: str, names: Sequence[str], whole: 
         raise OutputError(f"{font.path.name}: wai-font cannot remove alternates from a {handler.name} font.")
     family = handler.remove(font, concept, tuple(names), whole, output)
     return EditReport(output=str(output), glyphs=tuple(names), family=family)
+
+
+def default_edit_path(font: FontSource, family: str | None, label: str) -> Path:
+    """Where an edit goes when no path is given: beside the input, named after the family it now has (as
+    ``wai-font add`` names its outputs: ``Quicksand-Regular.ttf`` once a remove gave ``Quicksand`` back), else
+    ``STEM-label.EXT`` (``QuicksandBear-Regular-chosen.ttf``)."""
+    path = Path(font.path)
+    if family is not None and family != font.family and font.format != "designspace":
+        stem = postscript_family(family, font.family)
+        if font.is_variable and font.ttfont is not None and "fvar" in font.ttfont:
+            axes = ",".join(axis.axisTag for axis in font.ttfont["fvar"].axes)
+            return path.with_name(f"{stem}[{axes}]{path.suffix}")
+        return path.with_name(f"{stem}-{postscript_part(font.style) or 'Regular'}{path.suffix}")
+    if family is not None and family != font.family:
+        return path.with_name(f"{postscript_family(family, font.family)}{path.suffix}")
+    return path.with_name(f"{path.stem}-{label}{path.suffix}")

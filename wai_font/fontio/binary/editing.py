@@ -471,7 +471,7 @@ def _strip_glyph_tables(ttfont: TTFont, removed: Collection[str]) -> None:
 
 
 def _strip_cff(cff, old_order: Sequence[str], removed: Collection[str]) -> None:
-    for font_name in cff:
+    for font_name in cff.fontNames:
         top = cff[font_name]
         char_strings = top.CharStrings
         if char_strings.charStringsAreIndexed:
