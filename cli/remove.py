@@ -41,7 +41,7 @@ def remove(font: Path, concept: str, glyphs: str | None, output: Path | None, in
     info = inspect_font(source)
     family = family_without_concept(source.family, [c.concept for c in info.concepts], concept) if whole else None
     target = edit_output(source, output, default_edit_path(source, family, "removed"), in_place=in_place, force=force)
-    report = remove_concept(source, concept, names, whole, target)
+    report = remove_concept(source, concept, names, whole, target, force=force or in_place)
     click.echo(f"wrote {report.output}")
     click.echo(f"  removed {' '.join(report.glyphs)}" + ("" if whole else f" (the rest of {concept!r} stays)"))
     if report.family is not None:

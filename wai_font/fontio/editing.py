@@ -162,6 +162,9 @@ def edit_output(font: FontSource, output: str | Path | None, default: Path, *, i
     path = Path(font.path) if in_place else Path(output) if output is not None else default
     check_output_kind(font, path)
     if in_place:
+        if font.format == "designspace":
+            raise OutputError(f"{font.path.name}: a designspace is written with new master UFOs named after it, so not "
+                              "in place; give -o NEW.designspace.")
         if font.face is not None:
             raise OutputError(f"{font.path.name} is a collection; write the edited face with -o, not --in-place.")
         return path
@@ -208,8 +211,12 @@ def removal(font: FontSource, concept: str, glyphs: Sequence[str] = ()) -> tuple
     return names, len(chosen) == len(of_concept)
 
 
-def remove_concept(font: FontSource, concept: str, names: Sequence[str], whole: bool, output: Path) -> EditReport:
+def remove_concept(font: FontSource, concept: str, names: Sequence[str], whole: bool, output: Path, *,
+                   force: bool = False) -> EditReport:
     """Take ``names`` (from :func:`removal`) out of the font, and with ``whole`` the concept itself; write ``output``.
+
+    ``force``: replace files a format writes beside ``output`` (a designspace's UFOs), as :func:`edit_output`
+    replaced ``output``.
 
     Raises:
         OutputError: the format cannot write it, or writing failed.
@@ -217,7 +224,7 @@ def remove_concept(font: FontSource, concept: str, names: Sequence[str], whole: 
     handler = format_of(font)
     if handler.remove is None:
         raise OutputError(f"{font.path.name}: wai-font cannot remove alternates from a {handler.name} font.")
-    family = handler.remove(font, concept, tuple(names), whole, output)
+    family = handler.remove(font, concept, tuple(names), whole, output, force=force)
     return EditReport(output=str(output), glyphs=tuple(names), family=family)
 
 

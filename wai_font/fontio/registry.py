@@ -77,9 +77,10 @@ class FormatHandler:
     stylistic set and first salt value give (:func:`wai_font.fontio.editing.choose_candidate`, which has
     checked the names and the output); None where the format cannot."""
     remove: Callable[..., str | None] | None = None
-    """``remove(font, concept, names, whole, output)``: write ``output`` without the alternates ``names``
+    """``remove(font, concept, names, whole, output, *, force)``: write ``output`` without the alternates ``names``
     and, with ``whole``, without the concept's set, salt entries and marker, its family rename undone;
-    returns the family given back, or None (:func:`wai_font.fontio.editing.remove_concept`)."""
+    returns the family given back, or None (:func:`wai_font.fontio.editing.remove_concept`; ``force``: files
+    written beside ``output``, a designspace's UFOs, may be replaced)."""
 
     def matches(self, path: Path) -> bool:
         """Whether ``path`` names a font of this format, by its extension (any case)."""

@@ -107,10 +107,12 @@ def choose_binary(font: FontSource, group: CandidateGroup, chosen: str, output) 
     _save(ttfont, font, output)
 
 
-def remove_binary(font: FontSource, concept: str, names: Sequence[str], whole: bool, output) -> str | None:
+def remove_binary(font: FontSource, concept: str, names: Sequence[str], whole: bool, output, *,
+                  force: bool = False) -> str | None:
     """Write ``output``: ``font`` without the glyphs ``names`` and, with ``whole``, without ``concept``.
 
-    Returns the family given back, or None when the names stay.
+    Returns the family given back, or None when the names stay. ``force`` is for formats that write more than
+    the one output, which :func:`wai_font.fontio.editing.edit_output` checked.
     """
     ttfont = TTFont(io.BytesIO(_read_bytes(font)), fontNumber=-1 if font.face is None else font.face,
                     recalcBBoxes=False)

@@ -18,6 +18,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
+from wai_font.fontio.designspace.editing import remove_designspace
 from wai_font.fontio.designspace.inspect import inspect_designspace
 from wai_font.fontio.designspace.reader import designspace_axes, designspace_glyph_masters, open_designspace_source
 from wai_font.fontio.designspace.writer import (
@@ -62,6 +63,7 @@ DESIGNSPACE = FormatHandler(
     write_alternates=_write,
     output_kinds=OUTPUT_KINDS,
     refuse_output=refuse_output,
+    remove=remove_designspace,
 )
 """The designspace format as the registry knows it."""
 

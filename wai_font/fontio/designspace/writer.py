@@ -318,7 +318,7 @@ def write_designspace_alternates(
                                written_by_wai_font=bool(previous),
                                earlier_concepts=tuple(dict.fromkeys(r["concept"] for r in previous)))
     out = Path(output) if output is not None else default_output_path(font, concept, family_name)
-    files = _checked_outputs(font, masters, out, force)
+    files = checked_outputs(font, masters, out, force)
     warnings: list[str] = []
     outlines, points = _master_outlines(font, masters, alternates, warnings)
     move = IncludeMove(include_base(out), feature_copies_folder(out), {})
@@ -332,11 +332,11 @@ def write_designspace_alternates(
     if dry_run:
         _check_compiles(path, masters, built)
     else:
-        _write_family(path, masters, files, built, out, font.family, new_family, move)
+        write_family(path, masters, files, built, out, font.family, new_family, move)
     return replace(report, output=str(out), warnings=report.warnings + tuple(warnings))
 
 
-def _checked_outputs(font: FontSource, masters: DesignspaceMasters, out: Path, force: bool) -> dict[str, Path]:
+def checked_outputs(font: FontSource, masters: DesignspaceMasters, out: Path, force: bool) -> dict[str, Path]:
     """Step: the new UFO of each master's UFO (:func:`_output_names`), once the document and every UFO may be written.
 
     Raises:
@@ -539,7 +539,7 @@ def _check_compiles(path: Path, masters: DesignspaceMasters, built: Mapping[str,
     )
 
 
-def _write_family(path: Path, masters: DesignspaceMasters, files: Mapping[str, Path], built: Mapping[str, ufoLib2.Font],
+def write_family(path: Path, masters: DesignspaceMasters, files: Mapping[str, Path], built: Mapping[str, ufoLib2.Font],
                   out: Path, old_family: str, new_family: str | None, move: IncludeMove) -> None:
     """Save the UFOs, the copied feature files and the document into a scratch folder beside ``out``, then
     move them into place."""

@@ -10,7 +10,8 @@ what it adds is recorded in the lib and becomes features when ufo2ft compiles th
 * :mod:`~wai_font.fontio.ufo.includes`: ``include()`` statements resolved inside the project root, inlined to
   compile, rewritten (or copied) when a source is written elsewhere;
 * :mod:`~wai_font.fontio.ufo.compile`: the UFO compiled in memory by ufo2ft;
-* :mod:`~wai_font.fontio.ufo.inspect`: what ``wai-font inspect`` shows of a UFO.
+* :mod:`~wai_font.fontio.ufo.inspect`: what ``wai-font inspect`` shows of a UFO;
+* :mod:`~wai_font.fontio.ufo.editing`: a concept's alternates removed again (``wai-font remove``).
 
 A UFO has one master and no axes. Importing this package registers the format
 (:func:`wai_font.fontio.registry.register_format`).
@@ -27,6 +28,7 @@ from wai_font.fontio.glyphs import static_masters
 from wai_font.fontio.location import no_axes
 from wai_font.fontio.registry import FormatHandler, register_format
 from wai_font.fontio.types import FontSource, OutputKind, WriteReport
+from wai_font.fontio.ufo.editing import remove_ufo
 from wai_font.fontio.ufo.inspect import inspect_ufo
 from wai_font.fontio.ufo.reader import open_ufo
 from wai_font.fontio.ufo.writer import OUTPUT_KINDS, write_ufo_alternates
@@ -62,6 +64,7 @@ UFO = FormatHandler(
     axes=no_axes,
     write_alternates=_write,
     output_kinds=OUTPUT_KINDS,
+    remove=remove_ufo,
 )
 """The UFO format as the registry knows it."""
 

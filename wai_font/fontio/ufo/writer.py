@@ -217,7 +217,10 @@ def ufo_with_alternates(
                                               rewrite)
     _check_generated_features(records, features, ufo.keys(), path)
     if new_family is not None:
+        before = info_snapshot(ufo.info)
         _rename_family(ufo.info, font.family, new_family)
+        if not previous:
+            keep_info_before(ufo, before, font.family, new_family)
     report = WriteReport(
         output=str(output),
         feature_tag=tag,
@@ -444,3 +447,93 @@ def _rename_family(info: ufoLib2.objects.Info, old_family: str, new_family: str)
                        string=r.toUnicode())
             for r in records
         ]
+
+
+INFO_BEFORE_KEY = "org.waifont.namesBefore"
+"""UFO lib key: the font info fields a first rename changed and :func:`unrename_info` could not work out again,
+as ``{"values": {field: value}, "unset": [field, ...]}``; written only where there are such fields."""
+_RENAMED_FIELDS = ("familyName", "styleMapFamilyName", "openTypeNamePreferredFamilyName", "openTypeNameWWSFamilyName",
+                   "macintoshFONDName", "postscriptFontName", "postscriptFullName", "openTypeNameCompatibleFullName",
+                   "openTypeNameUniqueID", "openTypeNameRecords")
+"""The font info fields :func:`_rename_family` may change."""
+
+
+def _field_value(info: ufoLib2.objects.Info, field: str) -> object:
+    value = getattr(info, field)
+    if field == "openTypeNameRecords" and value is not None:
+        return [{"nameID": r.nameID, "platformID": r.platformID, "encodingID": r.encodingID,
+                 "languageID": r.languageID, "string": r.string} for r in value]
+    return value
+
+
+def _set_field(info: ufoLib2.objects.Info, field: str, value: object) -> None:
+    if field == "openTypeNameRecords" and value is not None:
+        value = [NameRecord(**record) for record in value]  # type: ignore[arg-type]
+    setattr(info, field, value)
+
+
+def info_snapshot(info: ufoLib2.objects.Info) -> dict[str, object]:
+    """The font info fields a rename may change, as plain values (None where unset)."""
+    return {field: _field_value(info, field) for field in _RENAMED_FIELDS}
+
+
+def _unrenamed_info(values: Mapping[str, object], current_family: str, restored_family: str) -> dict[str, object]:
+    """The fields as :func:`unrename_info` gives them back from ``values`` (:func:`info_snapshot` form)."""
+    common = 0
+    while common < min(len(current_family), len(restored_family)) and current_family[common] == restored_family[common]:
+        common += 1
+    common = current_family.rfind(" ", 0, common + 1) if common < len(current_family) else common
+    added_now, added_after = current_family[common:], restored_family[common:]
+    ps_now = postscript_part(ascii_name(added_now)).replace("-", "")
+    ps_after = postscript_part(ascii_name(added_after)).replace("-", "")
+    ps_family_now = str(values.get("postscriptFontName") or "").split("-")[0]
+    ps_family_after = (ps_family_now[: len(ps_family_now) - len(ps_now)] + ps_after
+                       if ps_now and ps_family_now.endswith(ps_now) else ps_family_now)
+
+    def family_text(text: str) -> str:
+        for old, new in ((added_now, added_after), (ascii_name(added_now), ascii_name(added_after))):
+            if old and old in text:
+                return text.replace(old, new, 1)
+        return text
+
+    def postscript_text(text: str) -> str:
+        return text.replace(ps_family_now, ps_family_after, 1) if ps_family_now and ps_family_now in text else text
+
+    result: dict[str, object] = {}
+    for field, value in values.items():
+        if not isinstance(value, (str, list)):
+            result[field] = value
+        elif field in ("postscriptFontName", "openTypeNameUniqueID"):
+            result[field] = postscript_text(value)  # type: ignore[arg-type]
+        elif field == "openTypeNameRecords":
+            records = []
+            for record in value:  # type: ignore[union-attr]
+                text = record["string"]
+                text = (family_text(text) if record["nameID"] in (1, 4, 16, 18, 21) else
+                        postscript_text(text) if record["nameID"] in (3, 6, 20, 25) else text)
+                records.append({**record, "string": text.removesuffix(";wai") if record["nameID"] == 3 else text})
+            result[field] = records
+        else:
+            result[field] = family_text(value)  # type: ignore[arg-type]
+    return result
+
+
+def keep_info_before(ufo: ufoLib2.Font, before: Mapping[str, object], old_family: str, new_family: str) -> None:
+    """After a first rename, keep under :data:`INFO_BEFORE_KEY` the fields :func:`unrename_info` would not give back."""
+    inverse = _unrenamed_info(info_snapshot(ufo.info), new_family, old_family)
+    lost = [field for field in _RENAMED_FIELDS if inverse[field] != before[field]]
+    if lost:
+        ufo.lib[INFO_BEFORE_KEY] = {"values": {f: before[f] for f in lost if before[f] is not None},
+                                    "unset": [f for f in lost if before[f] is None]}
+
+
+def unrename_info(ufo: ufoLib2.Font, current_family: str, restored_family: str, *, to_original: bool) -> None:
+    """Undo :func:`_rename_family` when ``restored_family`` became ``current_family``; with ``to_original`` (no
+    concept left) the fields the first rename kept (:data:`INFO_BEFORE_KEY`) come back and the key goes."""
+    values = _unrenamed_info(info_snapshot(ufo.info), current_family, restored_family)
+    kept = ufo.lib.pop(INFO_BEFORE_KEY, None) if to_original else None
+    if isinstance(kept, Mapping):
+        values.update(kept.get("values", {}))
+        values.update({field: None for field in kept.get("unset", [])})
+    for field, value in values.items():
+        _set_field(ufo.info, field, value)
