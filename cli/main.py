@@ -117,7 +117,8 @@ from wai_font_cli.choose import choose  # noqa: E402
 from wai_font_cli.evaluate import evaluate  # noqa: E402
 from wai_font_cli.inspect import inspect  # noqa: E402
 from wai_font_cli.remove import remove  # noqa: E402
+from wai_font_cli.review import review  # noqa: E402
 
-for _command in (add, batch, build, cache, choose, evaluate, inspect, remove):
+for _command in (add, batch, build, cache, choose, evaluate, inspect, remove, review):
     _add_verbose_option(_command)
     cli.add_command(_command)

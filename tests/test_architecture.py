@@ -20,7 +20,8 @@ HEAVY = ("torch", "diffusers", "transformers", "kornia", "accelerate", "safetens
 
 LAYERS = (
     ("wai_font_cli", "wai_font.__main__"),
-    ("wai_font.build", "wai_font.batch", "wai_font.ufo2ft", "wai_font.fontforge_plugin", "wai_font.testing"),
+    ("wai_font.build", "wai_font.batch", "wai_font.ufo2ft", "wai_font.fontforge_plugin", "wai_font.testing",
+     "wai_font.review"),
     ("wai_font.pipeline",),
     ("wai_font.store", "wai_font.evaluate", "wai_font.proof"),
     ("wai_font.optimize",),
@@ -36,9 +37,9 @@ FORMATS = ("wai_font.fontio.binary", "wai_font.fontio.ufo", "wai_font.fontio.des
 """fontio's formats, bottom to top: a format may use the core and the formats before it."""
 
 COMPILE_HALF = ("wai_font_cli.add", "wai_font_cli.inspect", "wai_font_cli.choose", "wai_font_cli.remove",
-                "wai_font_cli.edit_options", "wai_font.ufo2ft", "wai_font.fontforge_plugin", "wai_font.fontio",
+                "wai_font_cli.edit_options", "wai_font_cli.review", "wai_font.review", "wai_font.ufo2ft", "wai_font.fontforge_plugin", "wai_font.fontio",
                 "wai_font.proof")
-"""``wai-font add``, ``inspect``, ``choose``, ``remove``, the ufo2ft plugins and the FontForge plugin: fontTools
+"""``wai-font add``, ``inspect``, ``choose``, ``remove``, ``review``, the ufo2ft plugins and the FontForge plugin: fontTools
 only, no torch."""
 
 
