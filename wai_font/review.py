@@ -39,8 +39,8 @@ from wai_font.fontio.editing import (
     candidate_groups,
     choose_candidate,
     find_candidate,
-    remove_concept,
     removal,
+    remove_concept,
 )
 from wai_font.proof.preview import compile_ufo_for_preview, is_source
 from wai_font.proof.specimen import sample_pangram, sample_word
@@ -280,7 +280,7 @@ class _Handler(BaseHTTPRequestHandler):
 
     server: ReviewServer
 
-    def log_message(self, format: str, *args: object) -> None:  # noqa: A002 (the base class's name)
+    def log_message(self, format: str, *args: object) -> None:
         log.debug("review: " + format, *args)
 
     def _allowed(self) -> bool:
@@ -299,7 +299,7 @@ class _Handler(BaseHTTPRequestHandler):
         self.end_headers()
         self.wfile.write(body)
 
-    def do_GET(self) -> None:  # noqa: N802 (http.server's name)
+    def do_GET(self) -> None:
         if not self._allowed() or self.path != f"/{self.server.token}/":
             self._send(404, b"not found\n", "text/plain; charset=utf-8")
             return
@@ -310,8 +310,9 @@ class _Handler(BaseHTTPRequestHandler):
             return
         self._send(200, page, "text/html; charset=utf-8")
 
-    def do_POST(self) -> None:  # noqa: N802 (http.server's name)
-        length = int(self.headers.get("Content-Length") or 0) if (self.headers.get("Content-Length") or "0").isdigit() else -1
+    def do_POST(self) -> None:
+        declared = self.headers.get("Content-Length") or "0"
+        length = int(declared) if declared.isdigit() else -1
         if not self._allowed() or self.path != f"/{self.server.token}/save" or not 0 < length <= MAX_REQUEST_BYTES:
             self._send(404, b"not found\n", "text/plain; charset=utf-8")
             return

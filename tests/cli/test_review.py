@@ -40,7 +40,7 @@ class DevTools:
             [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--remote-debugging-pipe", "--no-first-run",
              "--disable-background-networking", "--disable-component-update", "--disable-extensions",
              f"--user-data-dir={profile}", "--window-size=1200,900", "about:blank"],
-            close_fds=False, preexec_fn=pipes_at_3_and_4,
+            close_fds=False, preexec_fn=pipes_at_3_and_4,  # noqa: PLW1509 (no threads run in this process)
             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         os.close(to_child)
         os.close(from_child)
@@ -178,7 +178,7 @@ def test_what_the_page_sends_never_reaches_the_filesystem_but_the_font_under_rev
 
 def test_review_of_a_font_without_alternates_is_one_error_line(quicksand):
     result = subprocess.run([sys.executable, "-m", "wai_font", "review", str(quicksand)], capture_output=True, text=True,
-                            timeout=120)
+                            timeout=120, check=False)
     assert result.returncode != 0
     lines = result.stderr.strip().splitlines()
     assert len(lines) == 1 and "holds no alternates wai-font added" in lines[0]

@@ -405,9 +405,14 @@ def _set_cff_names(ttfont: TTFont, names: Mapping[str, str]) -> None:
             setattr(cff.topDictIndex[0], key[4:], value)
 
 
-def _unrenamed(records: Iterable[NameRecord], cff: Mapping[str, str], postscript: str, instance_ps_ids: Collection[int],
-               current_family: str, restored_family: str, to_original: bool) -> dict[str, str]:
-    """Key -> the text :func:`unrename_binary` gives each name record and CFF name it changes."""
+def family_difference(current_family: str, restored_family: str, postscript: str) -> tuple[str, str, str, str]:
+    """What undoing a rename swaps: ``(words now, words after, PostScript family now, PostScript family after)``.
+
+    ``("Quicksand Bear Cat", "Quicksand Cat", "QuicksandBearCat-Regular")`` gives ``(" Bear Cat", " Cat",
+    "QuicksandBearCat", "QuicksandCat")``: the words after the families' common part, and the PostScript
+    family (``postscript``'s part before ``-``) with the PostScript form of those words swapped at its end
+    (unchanged where it does not end in them).
+    """
     common = 0
     while common < min(len(current_family), len(restored_family)) and current_family[common] == restored_family[common]:
         common += 1
@@ -418,6 +423,14 @@ def _unrenamed(records: Iterable[NameRecord], cff: Mapping[str, str], postscript
     ps_family_now = postscript.split("-")[0]
     ps_family_after = (ps_family_now[: len(ps_family_now) - len(ps_now)] + ps_after
                        if ps_now and ps_family_now.endswith(ps_now) else ps_family_now)
+    return added_now, added_after, ps_family_now, ps_family_after
+
+
+def _unrenamed(records: Iterable[NameRecord], cff: Mapping[str, str], postscript: str, instance_ps_ids: Collection[int],
+               current_family: str, restored_family: str, to_original: bool) -> dict[str, str]:
+    """Key -> the text :func:`unrename_binary` gives each name record and CFF name it changes."""
+    added_now, added_after, ps_family_now, ps_family_after = family_difference(current_family, restored_family,
+                                                                               postscript)
     changed: dict[str, str] = {}
     for record in records:
         text = record.toUnicode()

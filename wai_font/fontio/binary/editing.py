@@ -42,7 +42,7 @@ from fontTools.ttLib import TTFont
 from fontTools.ttLib.tables import otTables as ot
 from fontTools.ttLib.tables._g_l_y_f import Glyph
 
-from wai_font.errors import InputFontError, OutputError
+from wai_font.errors import InputFontError
 from wai_font.fontio.binary.features import (
     lookup_subtables,
     marker_single_lookups,
@@ -51,6 +51,7 @@ from wai_font.fontio.binary.features import (
 )
 from wai_font.fontio.binary.inspect import earlier_concepts
 from wai_font.fontio.binary.reader import decompile_tables
+from wai_font.fontio.binary.writer import compiled_bytes
 from wai_font.fontio.editing import CandidateGroup
 from wai_font.fontio.naming import family_without_concept, unrename_binary
 from wai_font.fontio.output import atomic_write_bytes, check_output_kind
@@ -75,14 +76,8 @@ def _read_copy(font: FontSource) -> TTFont:
 
 
 def _save(ttfont: TTFont, font: FontSource, output) -> None:
-    kind = check_output_kind(font, output)
-    ttfont.flavor = kind if kind in ("woff", "woff2") else None
-    buffer = io.BytesIO()
-    try:
-        ttfont.save(buffer)
-    except Exception as error:  # a compile failure is a bug; say where, write nothing
-        raise OutputError(f"Could not compile the edited font for {output}: {error}; nothing was written.") from error
-    atomic_write_bytes(output, buffer.getvalue())
+    """Compile (:func:`compiled_bytes`, wrapped as the output's extension says) and write atomically."""
+    atomic_write_bytes(output, compiled_bytes(ttfont, check_output_kind(font, output), output))
     log.debug("wrote %s", output)
 
 

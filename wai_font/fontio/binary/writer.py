@@ -590,7 +590,7 @@ def write_binary_alternates(
     merge = _add_features(ttfont, font, concept, rank_names, more, warnings)
     _inherit_positioning(ttfont, rank_names, warnings)
     _finish_tables(ttfont, new_family, glyf_bytes)
-    data = _compiled(ttfont, kind, output)
+    data = compiled_bytes(ttfont, kind, output)
     _save(output, data, dry_run, new_names)
     return WriteReport(
         output=str(output),
@@ -819,7 +819,7 @@ def _finish_tables(ttfont: TTFont, new_family: str | None, glyf_bytes: Mapping[s
         _restore_glyf_records(ttfont, glyf_bytes)
 
 
-def _compiled(ttfont: TTFont, kind: OutputKind, output: Path) -> bytes:
+def compiled_bytes(ttfont: TTFont, kind: OutputKind, output: Path) -> bytes:
     """Step: the whole font compiled in memory, wrapped as WOFF/WOFF2 when the output's extension says so.
 
     Raises:

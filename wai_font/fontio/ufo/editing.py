@@ -23,12 +23,21 @@ import ufoLib2
 
 from wai_font.fontio.naming import family_without_concept
 from wai_font.fontio.output import atomic_write_bytes, check_output_kind
-from wai_font.fontio.policy import FEATURE_WRITERS_KEY, UFO2FT_DEFAULT_WRITERS, is_wai_writer
+from wai_font.fontio.policy import (
+    FEATURE_WRITERS_KEY,
+    UFO2FT_DEFAULT_WRITERS,
+    is_wai_writer,
+)
 from wai_font.fontio.types import FontSource
 from wai_font.fontio.ufo.compile import compile_ufo
 from wai_font.fontio.ufo.includes import include_base, read_features, relocate_includes
 from wai_font.fontio.ufo.records import LIB_KEY, wai_records
-from wai_font.fontio.ufo.writer import feature_copies_folder, save_feature_copies, save_ufo, unrename_info
+from wai_font.fontio.ufo.writer import (
+    feature_copies_folder,
+    save_feature_copies,
+    save_ufo,
+    unrename_info,
+)
 
 
 def strip_alternates(ufo: ufoLib2.Font, removed: Collection[str]) -> None:

@@ -58,6 +58,7 @@ from wai_font.fontio.naming import (
     ascii_name,
     concept_suffix,
     default_output_path,
+    family_difference,
     output_family,
     postscript_family,
     postscript_name,
@@ -479,16 +480,8 @@ def info_snapshot(info: ufoLib2.objects.Info) -> dict[str, object]:
 
 def _unrenamed_info(values: Mapping[str, object], current_family: str, restored_family: str) -> dict[str, object]:
     """The fields as :func:`unrename_info` gives them back from ``values`` (:func:`info_snapshot` form)."""
-    common = 0
-    while common < min(len(current_family), len(restored_family)) and current_family[common] == restored_family[common]:
-        common += 1
-    common = current_family.rfind(" ", 0, common + 1) if common < len(current_family) else common
-    added_now, added_after = current_family[common:], restored_family[common:]
-    ps_now = postscript_part(ascii_name(added_now)).replace("-", "")
-    ps_after = postscript_part(ascii_name(added_after)).replace("-", "")
-    ps_family_now = str(values.get("postscriptFontName") or "").split("-")[0]
-    ps_family_after = (ps_family_now[: len(ps_family_now) - len(ps_now)] + ps_after
-                       if ps_now and ps_family_now.endswith(ps_now) else ps_family_now)
+    added_now, added_after, ps_family_now, ps_family_after = family_difference(
+        current_family, restored_family, str(values.get("postscriptFontName") or ""))
 
     def family_text(text: str) -> str:
         for old, new in ((added_now, added_after), (ascii_name(added_now), ascii_name(added_after))):
