@@ -42,5 +42,6 @@ def choose(font: Path, candidate_name: str | None, glyph: str | None, concept: s
     report = choose_candidate(source, group, chosen, target)
     click.echo(f"wrote {report.output}")
     written = inspect_font(open_font(report.output, None, include_root)).alternates
-    for name in (chosen, *(n for n in group.names if n != chosen)):
+    salt = {alt.name: alt.salt_index or 0 for alt in written}
+    for name in sorted(group.names, key=lambda n: (n != chosen, salt.get(n, 0))):
         click.echo(reached_line(group.base, name, group.concept, written))

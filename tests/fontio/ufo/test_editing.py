@@ -87,3 +87,12 @@ def test_remove_in_place_replaces_the_ufo(source, tmp_path):
     run("remove", added, "--concept", "bear", "--in-place")
     assert files(added) == files(source)
     assert sorted(path.name for path in tmp_path.iterdir() if path.name.startswith(".")) == []
+
+
+def test_a_ufo_holds_one_candidate_so_choose_has_nothing_to_reorder(source, tmp_path):
+    added = add(source, tmp_path / "Bear.ufo", "B")
+    output = run("choose", added, "B.bear")
+    assert "already" in output and "nothing written" in output
+    result = CliRunner().invoke(cli, ["choose", str(added), "--glyph", "B", "--concept", "bear", "--candidate", "2"])
+    assert result.exit_code != 0 and "has 1 candidate for 'bear'" in result.output
+    assert sorted(path.name for path in tmp_path.iterdir() if path.suffix == ".ufo") == ["Bear.ufo", source.name]

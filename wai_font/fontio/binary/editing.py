@@ -25,7 +25,8 @@ for some alternates, step by step:
 
 What cannot come back: ``head.modified`` (stamped on save, as every write does), a ``DSIG`` or empty
 table the add dropped, ``post`` format 3 (the add stored names), ``VDMX`` rows and ``vhea`` extremes
-widened for the alternate, and the delta rows a varying alternate put in HVAR's or CFF2's store (unreferenced now).
+widened for the alternate, and the delta rows a varying alternate put in HVAR's or CFF2's store (unreferenced now); the ``MRPH`` axis of a
+``--morph-axis`` build stays.
 """
 
 from __future__ import annotations
