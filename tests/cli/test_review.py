@@ -195,3 +195,15 @@ def test_a_variable_font_is_shown_at_both_ends_of_every_axis(inter_vf, tmp_path)
     assert "font-variation-settings: &quot;wght&quot; 900" in page
     # Inter's own salt leaves B alone, so its candidates are salt 2, 3 and 4.
     assert [f"&quot;salt&quot; {value}" in page for value in (2, 3, 4)] == [True, True, True]
+
+
+def test_the_page_shows_each_candidates_scores_from_the_builds_report(quicksand, tmp_path):
+    from wai_font.review import ReviewState, report_scores, review_page
+
+    font = with_candidates(quicksand, tmp_path / "Bear.ttf")
+    candidates = [{"alternate": name, "salt": rank, "scores": {"legibility": score, "style_4way": 0.5}}
+                  for rank, (name, score) in enumerate([("B.bear", 0.91), ("B.bear.2", 0.72), ("B.bear.3", 0.64)], 1)]
+    (tmp_path / "Bear.report.json").write_text(json.dumps({"glyphs": {"B": {"candidates": candidates}}}))
+    page = review_page(ReviewState(source=font, output=tmp_path / "out.ttf", scores=report_scores(font)), "token")
+    for name, score in (("B.bear", "0.910"), ("B.bear.2", "0.720"), ("B.bear.3", "0.640")):
+        assert f"{name} &middot; salt" in page and f"legibility {score}" in page
