@@ -23,6 +23,8 @@ from wai_font_cli.main import cli
 
 EB_GARAMOND = "/usr/share/fonts/opentype/ebgaramond/EBGaramond12-Italic.otf"
 DEJAVU_SERIF = "/usr/share/fonts/truetype/dejavu/DejaVuSerif.ttf"
+GENTIUM = "/usr/share/fonts/truetype/gentium/Gentium-R.ttf"
+RAMABHADRA = Path(__file__).parents[2] / "data" / "ramabhadra" / "RamabhadraSubset-Regular.ttf"
 
 
 def shaped(font: Path, text: str, features: dict, variations: dict | None = None) -> list[str]:
@@ -101,11 +103,13 @@ def test_add_then_remove_gives_every_table_back_on_the_sample_fonts(font_name, r
     assert TTFont(out).getGlyphOrder() == TTFont(font).getGlyphOrder()
 
 
-@pytest.mark.parametrize("path, glyphs", [(EB_GARAMOND, "A"), (DEJAVU_SERIF, "g")])
+@pytest.mark.parametrize("path, glyphs", [(EB_GARAMOND, "A"), (DEJAVU_SERIF, "g"), (GENTIUM, "B"), (RAMABHADRA, "B")])
 def test_add_then_remove_gives_back_real_fonts_with_a_designers_salt(path, glyphs, tmp_path):
     """EB Garamond 12 Italic: a ligature salt, and a PostScript family (EBGaramond12) the rename could not work
-    out again; DejaVu Serif: a salt of one-glyph alternate lists, which the add extends and must leave so."""
-    font = system_font(path)
+    out again; DejaVu Serif: a salt of one-glyph alternate lists, which the add extends and must leave so;
+    Gentium: no GSUB at all (the add makes one) and kerning in a legacy kern table only; Ramabhadra: only a
+    ``telu`` script, so the add gives B's text a ``latn`` script record of its own."""
+    font = path if isinstance(path, Path) else system_font(path)
     out = tmp_path / f"removed{font.suffix}"
     run("remove", added(font, tmp_path, glyphs=glyphs), "--concept", "bear", "-o", out)
     assert tables_given_back(font, out) == []

@@ -355,12 +355,12 @@ def _strip_gsub(ttfont: TTFont, removed: Collection[str], was_single: Collection
                 lookup_type == _ALTERNATE and all(len(listed) == 1 for listed in subtable.alternates.values())
                 for lookup_type, subtable in opened):
             _single_again(lookup)
-    if emptied:
-        _delete_lookups(gsub, emptied)
-    return _delete_empty_features(gsub, ttfont, emptied)
+    lost = _delete_lookups(gsub, emptied) if emptied else set()
+    return _delete_empty_features(gsub, ttfont, lost)
 
 
-def _delete_lookups(gsub, emptied: set[int]) -> None:
+def _delete_lookups(gsub, emptied: set[int]) -> set[int]:
+    """Delete the lookups ``emptied`` and remap every lookup index; returns the ids of the features that lost one."""
     remap = {}
     kept = []
     for index, lookup in enumerate(gsub.LookupList.Lookup):
@@ -372,7 +372,10 @@ def _delete_lookups(gsub, emptied: set[int]) -> None:
     variations = getattr(gsub, "FeatureVariations", None)
     for record in variations.FeatureVariationRecord if variations else ():
         features += [substitution.Feature for substitution in record.FeatureTableSubstitution.SubstitutionRecord]
+    lost = set()
     for feature in features:
+        if any(index in emptied for index in feature.LookupListIndex):
+            lost.add(id(feature))
         feature.LookupListIndex = [remap[index] for index in feature.LookupListIndex if index in remap]
     for lookup in kept:
         for lookup_type, subtable in _opened(lookup, _EXTENSION):
@@ -380,6 +383,7 @@ def _delete_lookups(gsub, emptied: set[int]) -> None:
                 for rule in _rules_with(subtable, field):
                     for record in getattr(rule, field):
                         record.LookupListIndex = remap.get(record.LookupListIndex, record.LookupListIndex)
+    return lost
 
 
 def _rules_with(subtable, field: str) -> list:
@@ -394,10 +398,12 @@ def _rules_with(subtable, field: str) -> list:
     return found
 
 
-def _delete_empty_features(gsub, ttfont: TTFont, emptied: set[int]) -> set[int]:
-    """Delete the features that lost every lookup (and language systems and scripts left with none of theirs)."""
+def _delete_empty_features(gsub, ttfont: TTFont, lost: set[int]) -> set[int]:
+    """Delete the features left without lookups by the deletion (``lost``: their ids), and the language systems and
+    scripts left with none of their features; a feature, language system or script empty before stays."""
     records = gsub.FeatureList.FeatureRecord
-    gone = {index for index, record in enumerate(records) if not record.Feature.LookupListIndex} if emptied else set()
+    gone = {index for index, record in enumerate(records)
+            if id(record.Feature) in lost and not record.Feature.LookupListIndex}
     name_ids = {getattr(records[index].Feature.FeatureParams, "UINameID", None) for index in gone} - {None}
     if gone:
         remap = {}
@@ -408,24 +414,26 @@ def _delete_empty_features(gsub, ttfont: TTFont, emptied: set[int]) -> set[int]:
                 kept.append(record)
         gsub.FeatureList.FeatureRecord = kept
         scripts = gsub.ScriptList.ScriptRecord
+        emptied_scripts = set()
         for script in scripts:
             langsys = [script.Script.DefaultLangSys] + [record.LangSys for record in script.Script.LangSysRecord]
             for system in (system for system in langsys if system is not None):
-                lost = any(index in gone for index in system.FeatureIndex)
+                lost_one = any(index in gone for index in system.FeatureIndex)
                 system.FeatureIndex = [remap[index] for index in system.FeatureIndex if index in remap]
                 if system.ReqFeatureIndex != 0xFFFF:
                     system.ReqFeatureIndex = remap.get(system.ReqFeatureIndex, 0xFFFF)
-                if lost and not system.FeatureIndex and system is script.Script.DefaultLangSys:
+                if lost_one and not system.FeatureIndex and system is script.Script.DefaultLangSys:
                     script.Script.DefaultLangSys = None  # wai-font gave it (give_default_langsys)
+                    emptied_scripts.add(id(script))
         # A script left with no language system was added for the bases' text (reach_base_scripts).
-        gsub.ScriptList.ScriptRecord = [s for s in scripts if s.Script.DefaultLangSys is not None or s.Script.LangSysRecord]
+        gsub.ScriptList.ScriptRecord = [s for s in scripts if id(s) not in emptied_scripts or s.Script.LangSysRecord]
         variations = getattr(gsub, "FeatureVariations", None)
         for record in variations.FeatureVariationRecord if variations else ():
             substitutions = record.FeatureTableSubstitution.SubstitutionRecord
             record.FeatureTableSubstitution.SubstitutionRecord = [s for s in substitutions if s.FeatureIndex not in gone]
             for substitution in record.FeatureTableSubstitution.SubstitutionRecord:
                 substitution.FeatureIndex = remap[substitution.FeatureIndex]
-    if not gsub.ScriptList.ScriptRecord and not gsub.FeatureList.FeatureRecord and not gsub.LookupList.Lookup:
+    if gone and not gsub.ScriptList.ScriptRecord and not gsub.FeatureList.FeatureRecord and not gsub.LookupList.Lookup:
         del ttfont["GSUB"]  # wai-font made it (ensure_gsub)
     return name_ids
 
