@@ -14,6 +14,37 @@ from wai_font.fontio import inspect_font, open_font, read_glyph, write_alternate
 from wai_font_cli.main import cli
 
 
+def traced(font_path: Path, glyph: str, per_curve: int = 16) -> list[np.ndarray]:
+    """Each contour of ``glyph`` as points along it, every quadratic sampled ``per_curve`` times."""
+    from fontTools.pens.basePen import BasePen
+    from fontTools.ttLib import TTFont
+
+    class Tracer(BasePen):
+        def __init__(self, glyph_set):
+            super().__init__(glyph_set)
+            self.contours: list[list[tuple[float, float]]] = []
+
+        def _moveTo(self, pt):
+            self.contours.append([pt])
+
+        def _lineTo(self, pt):
+            start, end = np.array(self.contours[-1][-1]), np.array(pt)
+            self.contours[-1] += [tuple(start + (end - start) * t) for t in np.linspace(0, 1, per_curve)[1:]]
+
+        def _qCurveToOne(self, pt1, pt2):
+            p0, p1, p2 = (np.array(p) for p in (self.contours[-1][-1], pt1, pt2))
+            self.contours[-1] += [tuple((1 - t) ** 2 * p0 + 2 * (1 - t) * t * p1 + t * t * p2)
+                                  for t in np.linspace(0, 1, per_curve)[1:]]
+
+        def _closePath(self):
+            self._lineTo(self.contours[-1][0])
+
+    font = TTFont(font_path)
+    pen = Tracer(font.getGlyphSet())
+    font.getGlyphSet()[glyph].draw(pen)
+    return [np.array(contour) for contour in pen.contours]
+
+
 def evaluated(font: Path) -> dict[str, dict]:
     """``wai-font evaluate FONT --json``, by glyph."""
     result = CliRunner().invoke(cli, ["evaluate", str(font), "--json"], catch_exceptions=False)
@@ -66,10 +97,13 @@ def test_three_candidates_are_salt_one_to_three_in_legibility_order(quicksand, t
     result = CliRunner().invoke(cli, ["add", str(quicksand), "--glyph", "B", "--concept", "bear", "--outline",
                                       str(tmp_path / "Bear-Regular.B.bear.3.svg"), "--simplify", "0.001", "-o", str(added)])
     assert result.exit_code == 0, result.output
-    # Same segments; points within a unit (the SVG keeps 0.01 units, the font rounds to whole ones).
-    back, built = outline_of(added, "B.bear"), outline_of(out, "B.bear.3")
-    assert [op for op, _ in back] == [op for op, _ in built]
-    assert np.abs(np.array([xy for _, pts in back for xy in pts]) - [xy for _, pts in built for xy in pts]).max() <= 1
+    # The same outline within a unit both ways (the SVG keeps 0.01 units, the font rounds to whole ones; where
+    # a curve's extremum lies within that rounding, one of the two may get an on-curve point there).
+    back, built = traced(added, "B.bear"), traced(out, "B.bear.3")
+    assert len(back) == len(built)
+    for one, other in ((back, built), (built, back)):
+        points, reference = np.concatenate(one), np.concatenate(other)
+        assert np.sqrt(((points[:, None, :] - reference[None, :, :]) ** 2).sum(-1)).min(axis=1).max() <= 1.5
     # The proof shows each candidate as its salt value gives it, captioned with its glyph and scores.
     from PIL import Image
 

@@ -29,6 +29,7 @@ from pathlib import Path
 
 import pytest
 from click.testing import CliRunner
+from fontTools.ttLib import TTFont
 from wai_font_cli.main import cli
 
 from tests.fontio.helpers import shape_names
@@ -39,6 +40,12 @@ ROOT = Path(__file__).resolve().parents[1]
 DOCS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 RECIPE_B_ADD = "wai-font add Font.ufo --concept bear --glyph B --outline B.bear.svg -o Font-Bear.ufo"
 """Recipe B's command (docs/toolchain.md, in prose): it writes the UFO the fontmake lines compile."""
+DESIGNER_COMMANDS = (
+    "wai-font choose QuicksandBear-Regular.ttf B.bear.3 --in-place",
+    "wai-font remove QuicksandBear-Regular.ttf --concept bear --glyphs e -o QuicksandBear-Regular-B.ttf",
+    "wai-font remove QuicksandBear-Regular.ttf --concept bear",
+)
+"""docs/toolchain.md's choose and remove, run on a TINY build of B and e with three candidates."""
 GLYPHS_COMMANDS = ("wai-font add FamiljenGrotesk.glyphs --glyph B --concept bear --outline B.bear.svg -o "
                    "FamiljenGroteskBear.glyphs", "fontmake -g FamiljenGroteskBear.glyphs -o variable")
 """docs/toolchain.md's Glyphs recipe, run on Familjen Grotesk (tests/data/familjen-grotesk)."""
@@ -154,7 +161,7 @@ def documented() -> dict[str, Path]:
 
 def test_every_documented_command_is_listed_and_every_command_block_is_fenced() -> None:
     commands = documented()
-    runs = ({TINY_BUILD, "python -m wai_font.testing.tiny_model TINY", *GLYPHS_COMMANDS}
+    runs = ({TINY_BUILD, "python -m wai_font.testing.tiny_model TINY", *GLYPHS_COMMANDS, *DESIGNER_COMMANDS}
             | {c for c in commands if c.startswith("fontmake")})
     assert sorted(set(commands) - set(SKIPPED) - runs) == []  # a new command: run it below or skip it with a reason
     assert sorted(set(SKIPPED) - set(commands)) == []  # a skipped command the docs no longer have
@@ -198,6 +205,26 @@ def test_the_glyphs_commands_run_as_written(project: Project) -> None:
     font = next((project.root / "variable_ttf").glob("*.ttf"))
     for weight in (400.0, 700.0):
         assert shape_names(font, "B", {"ss01": True}, variations={"wght": weight}) == ["B.bear"]
+
+
+def test_the_choose_and_remove_commands_run_as_written(project: Project, tiny_model_dir: Path) -> None:
+    listed = [c for c in shell_commands(ROOT / "docs" / "toolchain.md") if c.startswith(("wai-font choose", "wai-font remove"))]
+    assert listed == list(DESIGNER_COMMANDS)
+    run(project, f"wai-font build sample_fonts/Quicksand-Regular.ttf --concept bear --glyphs B,e --candidates 3 "
+                 f"--steps 1 --model {tiny_model_dir} -o QuicksandBear-Regular.ttf")
+    font = project.root / "QuicksandBear-Regular.ttf"
+    run(project, DESIGNER_COMMANDS[0])
+    assert shape_names(font, "B", {"ss01": True}) == ["B.bear.3"]
+    assert shape_names(font, "B", {"salt": 1}) == ["B.bear.3"]
+    run(project, DESIGNER_COMMANDS[1])
+    kept = project.root / "QuicksandBear-Regular-B.ttf"
+    assert shape_names(kept, "Be", {"ss01": True}) == ["B.bear.3", "e"]
+    run(project, DESIGNER_COMMANDS[2])
+    original = project.root / "sample_fonts" / "Quicksand-Regular.ttf"
+    back = project.root / "Quicksand-Regular.ttf"
+    for features in ({}, {"ss01": True}, {"salt": 1}, {"salt": 3}):
+        assert shape_names(back, "Bear", features) == shape_names(original, "Bear", features)
+    assert TTFont(back).getGlyphOrder() == TTFont(original).getGlyphOrder()
 
 
 @pytest.mark.slow

@@ -150,8 +150,13 @@ def test_cff_uses_line_operators(written):
 def test_cleaned_alternate_is_designer_clean(written):
     _, clean, raw = written
     assert_designer_clean(clean, "B.bear")
-    # Without the cleanup the warped bowls have extrema between their points: the check above bites.
-    assert max(overshoot(kind, p) for kind, p in pieces(raw, "B.bear")) > 3.0
+    if raw.suffix == ".ttf":
+        # The TrueType writer's quadratic conversion gives every extremum inside a curve a point of its own
+        # (what FontForge's validation asks), so even the uncleaned alternate is clean there.
+        assert_designer_clean(raw, "B.bear")
+    else:
+        # Without the cleanup the warped bowls have extrema between their points: the check above bites.
+        assert max(overshoot(kind, p) for kind, p in pieces(raw, "B.bear")) > 3.0
 
 
 def test_add_cleans_an_edited_svg(tmp_path, quicksand):
