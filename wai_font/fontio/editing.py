@@ -189,7 +189,8 @@ def choose_candidate(font: FontSource, group: CandidateGroup, chosen: str, outpu
         return EditReport(output="", glyphs=(chosen,))
     handler = format_of(font)
     if handler.choose is None:
-        raise OutputError(f"{font.path.name}: wai-font cannot reorder candidates in a {handler.name} font.")
+        raise OutputError(f"{font.path.name}: wai-font cannot reorder candidates in a {handler.name} font; "
+                          "choose in the binary font a build writes.")
     handler.choose(font, group, chosen, output)
     return EditReport(output=str(output), glyphs=(chosen,))
 
@@ -223,7 +224,9 @@ def remove_concept(font: FontSource, concept: str, names: Sequence[str], whole: 
     """
     handler = format_of(font)
     if handler.remove is None:
-        raise OutputError(f"{font.path.name}: wai-font cannot remove alternates from a {handler.name} font.")
+        raise OutputError(f"{font.path.name}: wai-font cannot remove alternates from a {handler.name} font yet; "
+                          "start again from the source the alternates were added to, or delete the glyphs and "
+                          "wai-font's feature entries in the font editor.")
     family = handler.remove(font, concept, tuple(names), whole, output, force=force)
     return EditReport(output=str(output), glyphs=tuple(names), family=family)
 

@@ -305,3 +305,13 @@ def test_the_fonts_own_salt_keeps_its_values_and_ours_follows_them(code: str, va
     assert [shape_names(built, "\U000104b0", {"salt": value}) for value in (1, 2, 3)] == values
     info = inspect_font(open_font(tmp_path / "Bear.glyphs"))
     assert [a.salt_index for a in info.alternates] == [int(said.split()[1])]
+
+
+def test_remove_on_a_glyphs_source_is_one_line_and_writes_nothing(tmp_path: Path) -> None:
+    result = _add(OSAGE, tmp_path / "Bear.glyphs", "u104B0", "bear", svg_folder=tmp_path)
+    assert result.exit_code == 0, result.output
+    before = sorted(p.name for p in tmp_path.iterdir())
+    removed = run("remove", tmp_path / "Bear.glyphs", "--concept", "bear")
+    assert removed.exit_code == 6
+    assert removed.output.count("\n") == 1 and "Bear.glyphs: wai-font cannot remove alternates from a glyphs font" in removed.output
+    assert "Traceback" not in removed.output and sorted(p.name for p in tmp_path.iterdir()) == before
