@@ -102,7 +102,9 @@ def test_import_alternate_adds_the_glyph_its_stylistic_set_and_salt(request, fix
     assert [w.split(" name ")[0] for w in found["bear_warnings"]] == (
         ["Cantarell-Regular.otf: the contextual lookups 'ccmp' Glyph Composition/Decomposition in Latin lookup 2"]
         if fixture == "cantarell" else [])
-    assert found["bear"] == ["B.bear", bear_set, 1] and found["cat"] == ["B.cat", cat_set, 2]
+    # Cantarell's own salt (l -> l.ss01) keeps salt=1, where B stays B; ours follow it, as `wai-font add` gives them.
+    first = 2 if fixture == "cantarell" else 1
+    assert found["bear"] == ["B.bear", bear_set, first] and found["cat"] == ["B.cat", cat_set, first + 1]
     assert bear_set.startswith("ss") and cat_set.startswith("ss") and bear_set < cat_set
     # FontForge's lookups: one single substitution per set, one alternate lookup under salt holding both.
     kinds = {tag: kind for kind, tags in found["features"].values() for tag in tags}
@@ -125,12 +127,16 @@ def test_import_alternate_adds_the_glyph_its_stylistic_set_and_salt(request, fix
     assert shape_names(out, "Bear")[0] == "B"
     assert shape_names(out, "Bear", {bear_set: True})[0] == "B.bear"
     assert shape_names(out, "Bear", {cat_set: True})[0] == "B.cat"
-    assert shape_names(out, "Bear", {"salt": 1})[0] == "B.bear"
-    assert shape_names(out, "Bear", {"salt": 2})[0] == "B.cat"
+    assert shape_names(out, "Bear", {"salt": first})[0] == "B.bear"
+    assert shape_names(out, "Bear", {"salt": first + 1})[0] == "B.cat"
+    if fixture == "cantarell":  # text with salt on shapes as it did in the font
+        for text in ("Bear", "label"):
+            assert shape_names(out, text, {"salt": 1}) == shape_names(font_path, text, {"salt": 1})
     ttfont = TTFont(out)
     if "aalt" in {r.FeatureTag for r in TTFont(font_path)["GSUB"].table.FeatureList.FeatureRecord}:
         # Cantarell has aalt: FontForge rebuilt it (in its own order), and glyph palettes list both alternates.
-        assert {shape_names(out, "Bear", {"aalt": index})[0] for index in (1, 2)} == {"B.bear", "B.cat"}
+        # B itself is among them, as it stands in first in the salt list (FontForge's rebuild orders them its way).
+        assert {shape_names(out, "Bear", {"aalt": index})[0] for index in (1, 2, 3)} == {"B", "B.bear", "B.cat"}
     names = {r.FeatureTag: ttfont["name"].getDebugName(r.Feature.FeatureParams.UINameID)
              for r in ttfont["GSUB"].table.FeatureList.FeatureRecord if r.FeatureTag in (bear_set, cat_set)}
     assert names == {bear_set: "bear", cat_set: "cat"}

@@ -43,7 +43,7 @@ from wai_font.extras import INSTALL_COMPILE
 from wai_font.fontio.naming import alternate_glyph_name, concept_suffix
 from wai_font.fontio.policy import first_free_set
 from wai_font.fontio.svg import read_glyph_svg
-from wai_font.fontio.ufo.features import alternate_feature_blocks
+from wai_font.fontio.ufo.features import DesignerSalt, alternate_feature_blocks
 from wai_font.fontio.ufo.writer import draw_alternate
 from wai_font.geometry import clean_outline
 
@@ -69,8 +69,10 @@ class ImportedAlternate:
     """The new glyph (``B.bear``)."""
     feature_tag: str | None
     """The stylistic set that reaches it, None when all twenty were taken (salt only)."""
-    salt_index: int
-    """The value of ``salt`` that gives it (1 for the first alternate of its base)."""
+    salt_index: int | None
+    """The value of ``salt`` that gives it: 1 for the first alternate of its base in a font whose salt is
+    none or wai-font's, after the font's own values otherwise; None where the font's own salt replaces the
+    base at every value."""
     warnings: tuple[str, ...] = ()
 
 
@@ -95,6 +97,7 @@ def import_alternate(font, svg: Path, glyph: str, concept: str) -> ImportedAlter
     existing = _feature_tags(font)
     tag = first_free_set(existing)
     salt_alternates = _salt_alternates(font, base)
+    designer = _designer_salt(font, base)
 
     new = font.createChar(-1, name)
     _draw(font, new, contours, name)
@@ -105,8 +108,9 @@ def import_alternate(font, svg: Path, glyph: str, concept: str) -> ImportedAlter
     positioning_warnings = inherit_positioning(font, base, name)
 
     record = {"base": base, "name": name, "concept": concept, "feature": tag or ""}
-    blocks = alternate_feature_blocks([record], existing, _label(font))
+    blocks = [_named_salt(block) for block in alternate_feature_blocks([record], existing, _label(font), designer)]
     warnings = list(positioning_warnings)
+    salt: int | None
     if salt_alternates is not None:
         # One alternate list per base, so salt=2 reaches the second concept: extend the existing one.
         subtable, alternates = salt_alternates
@@ -114,8 +118,13 @@ def import_alternate(font, svg: Path, glyph: str, concept: str) -> ImportedAlter
         font[base].addPosSub(subtable, (*alternates, name))
         blocks = [block for block in blocks if block.name != "salt"]
         salt = len(alternates) + 1
+    elif base in designer.fixed:
+        salt = None
+        warnings.append(f"The font's own salt replaces {base} at every value, so no salt value gives {name}"
+                        f"{'; it is reached by ' + tag if tag else ''}.")
     else:
-        salt = 1
+        # After the font's own salt (which leaves the base alone) the base stands in once: salt=1 shapes as before.
+        salt = 2 if designer.present else 1
     # FontForge rebuilds aalt from every feature; the block the policy writes for files is not needed.
     blocks = [block for block in blocks if block.name != "aalt"]
     _merge_features(font, blocks)
@@ -123,7 +132,7 @@ def import_alternate(font, svg: Path, glyph: str, concept: str) -> ImportedAlter
         font.buildOrReplaceAALTFeatures()
     if tag is None:
         warnings.append(f"All twenty stylistic sets of {_label(font)} are taken; {concept!r} is reachable through salt only.")
-    log.debug("imported %s into %s (%s, salt %d)", name, _label(font), tag, salt)
+    log.debug("imported %s into %s (%s, salt %s)", name, _label(font), tag, salt)
     return ImportedAlternate(name=name, feature_tag=tag, salt_index=salt, warnings=tuple(warnings))
 
 
@@ -305,13 +314,41 @@ def _language_systems(font) -> list[tuple[str, str]]:
 
 def _salt_alternates(font, base: str) -> tuple[str, tuple[str, ...]] | None:
     """The alternate subtable of a ``salt`` lookup that covers ``base``, and its alternates there."""
-    salt_lookups = {lookup for lookup in font.gsub_lookups
-                    if any(tag == "salt" for tag, _ in font.getLookupInfo(lookup)[2])}
+    salt_lookups = set(_salt_lookups(font))
     for entry in font[base].getPosSub("*"):
         subtable, kind, *alternates = entry
         if kind == "AltSubs" and font.getLookupOfSubtable(subtable) in salt_lookups:
             return subtable, tuple(alternates)
     return None
+
+
+WAI_SALT_LOOKUP = "wai_font_salt"
+"""The name of the salt lookup an import merges (FontForge keeps it), which tells it from the font's own."""
+
+
+def _salt_lookups(font) -> list[str]:
+    return [lookup for lookup in font.gsub_lookups if any(tag == "salt" for tag, _ in font.getLookupInfo(lookup)[2])]
+
+
+def _designer_salt(font, base: str) -> DesignerSalt:
+    """The font's own salt, as far as the new alternate's salt value depends on it (wai-font's lookups left out)."""
+    own = {lookup for lookup in _salt_lookups(font) if not lookup.startswith(WAI_SALT_LOOKUP)}
+    fixed = any(kind == "Substitution" and font.getLookupOfSubtable(subtable) in own
+                for subtable, kind, *_ in font[base].getPosSub("*"))
+    return DesignerSalt(present=bool(own), fixed=frozenset([base]) if fixed else frozenset())
+
+
+def _named_salt(block):
+    """Our salt block with its rules in a lookup named :data:`WAI_SALT_LOOKUP`; other blocks as they are."""
+    from fontTools.feaLib import ast
+
+    if block.name != "salt":
+        return block
+    lookup = ast.LookupBlock(WAI_SALT_LOOKUP)
+    lookup.statements = list(block.statements)
+    named = ast.FeatureBlock("salt")
+    named.statements = [lookup]
+    return named
 
 
 def _merge_features(font, blocks) -> None:
@@ -357,7 +394,8 @@ def _import_menu(data, font) -> None:
     except (WaiFontError, OSError) as error:  # one line in a dialog, never a traceback (FontForge raises OSError)
         fontforge.postError(MENU, str(error))
         return
-    reached = f"{done.feature_tag} and salt={done.salt_index}" if done.feature_tag else f"salt={done.salt_index}"
+    reached = " and ".join(part for part in (done.feature_tag, done.salt_index and f"salt={done.salt_index}")
+                           if part) or "no feature"
     fontforge.postNotice(MENU, "\n".join([f"Added {done.name}, reached by {reached}.", *done.warnings]))
 
 
