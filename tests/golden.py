@@ -38,6 +38,13 @@ FONTS = {
 }
 """Each kind of input wai-font reads, by a sample font of that kind."""
 
+GOLDEN_THREADS = 2
+"""torch's intra-op threads while the golden commands run (the recorded digests are a 2-core machine's).
+
+A batched UNet call (the batch's ``bear = "B,e"``) rounds differently with another thread count: run with
+one thread, the batch wrote other bytes into its SVGs. Pinned, the digests hold whatever the machine's
+core count (a different CPU instruction set can still round differently)."""
+
 LEFT_OUT = (".report.json", ".proof.png", ".specimen.html", ".summary.json", ".png")
 """Files whose bytes hold timings, absolute paths or library versions."""
 
@@ -60,7 +67,18 @@ def _invoke(args: list[str]) -> None:
 
 
 def run_all(model: Path, work: Path) -> dict[str, dict[str, str]]:
-    """Run every golden command into ``work`` and return the digests of what each wrote."""
+    """Run every golden command into ``work`` with :data:`GOLDEN_THREADS` torch threads; the digests of what each wrote."""
+    import torch
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(GOLDEN_THREADS)
+    try:
+        return _run_all(model, work)
+    finally:
+        torch.set_num_threads(threads)
+
+
+def _run_all(model: Path, work: Path) -> dict[str, dict[str, str]]:
     out: dict[str, dict[str, str]] = {}
     for kind, name in FONTS.items():
         source = SAMPLES / name
