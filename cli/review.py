@@ -27,11 +27,12 @@ def review(font: Path, port: int, open_browser: bool, output: Path | None, in_pl
     Saves go to -o OUT, else FONT_STEM-reviewed.EXT beside FONT; --in-place saves into FONT itself.
     """
     from wai_font.fontio import open_font
-    from wai_font.fontio.editing import candidate_groups, default_edit_path, edit_output
+    from wai_font.fontio.editing import candidate_groups, check_editable, default_edit_path, edit_output
     from wai_font.review import ReviewServer, ReviewState, report_scores
 
     source = open_font(font, face, include_root)
     candidate_groups(source)  # refuses a font without wai-font alternates before serving
+    check_editable(source)
     target = edit_output(source, output, default_edit_path(source, None, "reviewed"), in_place=in_place, force=force)
     state = ReviewState(source=Path(font), output=target, face=face, include_root=include_root,
                         scores=report_scores(Path(font)))

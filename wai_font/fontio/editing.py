@@ -149,6 +149,18 @@ def _group_for_glyph(font: FontSource, groups: Sequence[CandidateGroup], glyph: 
                      f"{', '.join(g.base for g in groups)}.")
 
 
+def check_editable(font: FontSource) -> None:
+    """Refuse a font whose format can neither reorder candidates nor remove alternates (before a review serves it).
+
+    Raises:
+        OutputError: naming the format and what to do instead.
+    """
+    handler = format_of(font)
+    if handler.choose is None and handler.remove is None:
+        raise OutputError(f"{font.path.name}: wai-font cannot choose or remove alternates in a {handler.name} font, "
+                          "so a review could save nothing; review the binary font a build of it writes.")
+
+
 def edit_output(font: FontSource, output: str | Path | None, default: Path, *, in_place: bool, force: bool) -> Path:
     """Where an edit writes: ``output``, else the input itself with ``in_place``, else ``default``; checked.
 

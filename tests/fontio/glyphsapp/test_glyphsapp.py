@@ -307,7 +307,7 @@ def test_the_fonts_own_salt_keeps_its_values_and_ours_follows_them(code: str, va
     assert [a.salt_index for a in info.alternates] == [int(said.split()[1])]
 
 
-def test_remove_on_a_glyphs_source_is_one_line_and_writes_nothing(tmp_path: Path) -> None:
+def test_remove_and_review_on_a_glyphs_source_are_one_line_and_write_nothing(tmp_path: Path) -> None:
     result = _add(OSAGE, tmp_path / "Bear.glyphs", "u104B0", "bear", svg_folder=tmp_path)
     assert result.exit_code == 0, result.output
     before = sorted(p.name for p in tmp_path.iterdir())
@@ -315,3 +315,7 @@ def test_remove_on_a_glyphs_source_is_one_line_and_writes_nothing(tmp_path: Path
     assert removed.exit_code == 6
     assert removed.output.count("\n") == 1 and "Bear.glyphs: wai-font cannot remove alternates from a glyphs font" in removed.output
     assert "Traceback" not in removed.output and sorted(p.name for p in tmp_path.iterdir()) == before
+    # A review would save nothing, so it refuses before serving.
+    reviewed = run("review", tmp_path / "Bear.glyphs", "--port", "0")
+    assert reviewed.exit_code == 6 and "so a review could save nothing" in reviewed.output
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
