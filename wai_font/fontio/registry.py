@@ -87,6 +87,24 @@ class FormatHandler:
         return Path(path).suffix.lower() in self.extensions
 
 
+def source_writer(write: Callable[..., WriteReport]) -> Callable[..., WriteReport]:
+    """A source format's writer, ``write(font, concept, alternates, output, *, family_name, keep_family, force,
+    dry_run)``, as :attr:`FormatHandler.write_alternates` is called.
+
+    A source (UFO, designspace, Glyphs) finds the output's kind again from its path and takes neither a morph
+    axis nor candidates, which :func:`wai_font.fontio.writing.write_alternates` refused before calling it.
+    """
+
+    def write_alternates(font: FontSource, concept: str, alternates: Mapping[str, object], output: Path,
+                         kind: OutputKind, *, family_name: str | None = None, keep_family: bool = False,
+                         force: bool = False, dry_run: bool = False, morph_axis: bool = False,
+                         more: Mapping[str, object] | None = None) -> WriteReport:
+        return write(font, concept, alternates, output, family_name=family_name, keep_family=keep_family,
+                     force=force, dry_run=dry_run)
+
+    return write_alternates
+
+
 _HANDLERS: list[FormatHandler] = []
 
 

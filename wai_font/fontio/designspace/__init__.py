@@ -15,41 +15,15 @@ Importing this package registers the format (:func:`wai_font.fontio.registry.reg
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from pathlib import Path
-
 from wai_font.fontio.designspace.editing import remove_designspace
 from wai_font.fontio.designspace.inspect import inspect_designspace
 from wai_font.fontio.designspace.reader import designspace_axes, designspace_glyph_masters, open_designspace_source
 from wai_font.fontio.designspace.writer import (
     OUTPUT_KINDS,
-    AlternateOutline,
     refuse_output,
     write_designspace_alternates,
 )
-from wai_font.fontio.registry import FormatHandler, register_format
-from wai_font.fontio.types import FontSource, OutputKind, WriteReport
-
-
-def _write(
-    font: FontSource,
-    concept: str,
-    alternates: Mapping[str, AlternateOutline],
-    output: Path,
-    kind: OutputKind,
-    *,
-    family_name: str | None = None,
-    keep_family: bool = False,
-    force: bool = False,
-    dry_run: bool = False,
-    morph_axis: bool = False,
-    more: Mapping[str, Sequence[object]] | None = None,
-) -> WriteReport:
-    """The registry's write call as :func:`write_designspace_alternates` takes it (which finds the kind again); a
-    designspace takes neither a morph axis nor candidates, which :func:`wai_font.fontio.writing.write_alternates`
-    refused."""
-    return write_designspace_alternates(font, concept, alternates, output, family_name=family_name,
-                                        keep_family=keep_family, force=force, dry_run=dry_run)
+from wai_font.fontio.registry import FormatHandler, register_format, source_writer
 
 
 DESIGNSPACE = FormatHandler(
@@ -60,7 +34,7 @@ DESIGNSPACE = FormatHandler(
     inspect=inspect_designspace,
     glyph_masters=designspace_glyph_masters,
     axes=designspace_axes,
-    write_alternates=_write,
+    write_alternates=source_writer(write_designspace_alternates),
     output_kinds=OUTPUT_KINDS,
     refuse_output=refuse_output,
     remove=remove_designspace,

@@ -18,9 +18,6 @@ Importing it registers the format (:func:`wai_font.fontio.registry.register_form
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from pathlib import Path
-
 from wai_font.fontio.glyphsapp.inspect import inspect_glyphs
 from wai_font.fontio.glyphsapp.reader import (
     glyphs_axes,
@@ -29,32 +26,10 @@ from wai_font.fontio.glyphsapp.reader import (
 )
 from wai_font.fontio.glyphsapp.writer import (
     OUTPUT_KINDS,
-    AlternateOutline,
     refuse_output,
     write_glyphs_alternates,
 )
-from wai_font.fontio.registry import FormatHandler, register_format
-from wai_font.fontio.types import FontSource, OutputKind, WriteReport
-
-
-def _write(
-    font: FontSource,
-    concept: str,
-    alternates: Mapping[str, AlternateOutline],
-    output: Path,
-    kind: OutputKind,
-    *,
-    family_name: str | None = None,
-    keep_family: bool = False,
-    force: bool = False,
-    dry_run: bool = False,
-    morph_axis: bool = False,
-    more: Mapping[str, Sequence[object]] | None = None,
-) -> WriteReport:
-    """The registry's write call as :func:`write_glyphs_alternates` takes it; a Glyphs source takes neither a
-    morph axis nor candidates, which :func:`wai_font.fontio.writing.write_alternates` refused."""
-    return write_glyphs_alternates(font, concept, alternates, output, family_name=family_name,
-                                   keep_family=keep_family, force=force, dry_run=dry_run)
+from wai_font.fontio.registry import FormatHandler, register_format, source_writer
 
 
 GLYPHS = FormatHandler(
@@ -65,7 +40,7 @@ GLYPHS = FormatHandler(
     inspect=inspect_glyphs,
     glyph_masters=glyphs_glyph_masters,
     axes=glyphs_axes,
-    write_alternates=_write,
+    write_alternates=source_writer(write_glyphs_alternates),
     output_kinds=OUTPUT_KINDS,
     refuse_output=refuse_output,
 )

@@ -19,39 +19,13 @@ A UFO has one master and no axes. Importing this package registers the format
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
-from pathlib import Path
-
-import numpy as np
-
 from wai_font.fontio.glyphs import static_masters
 from wai_font.fontio.location import no_axes
-from wai_font.fontio.registry import FormatHandler, register_format
-from wai_font.fontio.types import FontSource, OutputKind, WriteReport
+from wai_font.fontio.registry import FormatHandler, register_format, source_writer
 from wai_font.fontio.ufo.editing import remove_ufo
 from wai_font.fontio.ufo.inspect import inspect_ufo
 from wai_font.fontio.ufo.reader import open_ufo
 from wai_font.fontio.ufo.writer import OUTPUT_KINDS, write_ufo_alternates
-
-
-def _write(
-    font: FontSource,
-    concept: str,
-    alternates: Mapping[str, Sequence[np.ndarray]],
-    output: Path,
-    kind: OutputKind,
-    *,
-    family_name: str | None = None,
-    keep_family: bool = False,
-    force: bool = False,
-    dry_run: bool = False,
-    morph_axis: bool = False,
-    more: Mapping[str, Sequence[object]] | None = None,
-) -> WriteReport:
-    """The registry's write call as :func:`write_ufo_alternates` takes it (which finds the kind again); a UFO
-    takes neither a morph axis nor candidates, which :func:`wai_font.fontio.writing.write_alternates` refused."""
-    return write_ufo_alternates(font, concept, alternates, output, family_name=family_name, keep_family=keep_family,
-                                force=force, dry_run=dry_run)
 
 
 UFO = FormatHandler(
@@ -62,7 +36,7 @@ UFO = FormatHandler(
     inspect=inspect_ufo,
     glyph_masters=static_masters,
     axes=no_axes,
-    write_alternates=_write,
+    write_alternates=source_writer(write_ufo_alternates),
     output_kinds=OUTPUT_KINDS,
     remove=remove_ufo,
 )
