@@ -51,6 +51,7 @@ from wai_font.fontio.binary.features import (
     markers_by_name_id,
 )
 from wai_font.fontio.binary.inspect import earlier_concepts
+from wai_font.fontio.binary.kerning import MARK_ATTACHMENT_ARRAYS
 from wai_font.fontio.binary.reader import decompile_tables
 from wai_font.fontio.binary.writer import compiled_bytes
 from wai_font.fontio.editing import CandidateGroup
@@ -230,15 +231,9 @@ def _strip_positioning(lookup_type: int, subtable, removed: Collection[str]) -> 
             subtable.ClassDef2 = _classes_without(subtable.ClassDef2, removed)
         case 3:
             subtable.EntryExitRecord = _parallel(subtable, "Coverage", subtable.EntryExitRecord, removed)
-        case 4:
-            _strip_marks(subtable, removed, "MarkCoverage", "MarkArray", "MarkRecord")
-            _strip_marks(subtable, removed, "BaseCoverage", "BaseArray", "BaseRecord")
-        case 5:
-            _strip_marks(subtable, removed, "MarkCoverage", "MarkArray", "MarkRecord")
-            _strip_marks(subtable, removed, "LigatureCoverage", "LigatureArray", "LigatureAttach")
-        case 6:
-            _strip_marks(subtable, removed, "Mark1Coverage", "Mark1Array", "MarkRecord")
-            _strip_marks(subtable, removed, "Mark2Coverage", "Mark2Array", "Mark2Record")
+        case 4 | 5 | 6:
+            for fields in MARK_ATTACHMENT_ARRAYS[lookup_type]:
+                _strip_marks(subtable, removed, *fields)
         case 7 | 8:
             _strip_contextual(subtable, removed)
         case _:

@@ -112,6 +112,15 @@ def _pair_pos(subtable, pairs: Mapping[str, str]) -> None:
         subtable.ClassDef2 = _copied_classes(subtable.ClassDef2, pairs)
 
 
+MARK_ATTACHMENT_ARRAYS: dict[int, tuple[tuple[str, str, str], tuple[str, str, str]]] = {
+    4: (("MarkCoverage", "MarkArray", "MarkRecord"), ("BaseCoverage", "BaseArray", "BaseRecord")),
+    5: (("MarkCoverage", "MarkArray", "MarkRecord"), ("LigatureCoverage", "LigatureArray", "LigatureAttach")),
+    6: (("Mark1Coverage", "Mark1Array", "MarkRecord"), ("Mark2Coverage", "Mark2Array", "Mark2Record")),
+}
+"""GPOS mark-to-base, mark-to-ligature and mark-to-mark (lookup types 4-6): the (coverage, array, records)
+attribute names of each side, whose records run parallel to the coverage."""
+
+
 def _mark_records(subtable, pairs: Mapping[str, str], coverage: str, array: str, records: str) -> None:
     container = getattr(subtable, array)
     setattr(subtable, coverage, _extend_parallel(getattr(subtable, coverage), getattr(container, records), pairs))
@@ -125,15 +134,9 @@ def _positioning_subtable(lookup_type: int, subtable, pairs: Mapping[str, str]) 
             _pair_pos(subtable, pairs)
         case 3:
             subtable.Coverage = _extend_parallel(subtable.Coverage, subtable.EntryExitRecord, pairs)
-        case 4:
-            _mark_records(subtable, pairs, "MarkCoverage", "MarkArray", "MarkRecord")
-            _mark_records(subtable, pairs, "BaseCoverage", "BaseArray", "BaseRecord")
-        case 5:
-            _mark_records(subtable, pairs, "MarkCoverage", "MarkArray", "MarkRecord")
-            _mark_records(subtable, pairs, "LigatureCoverage", "LigatureArray", "LigatureAttach")
-        case 6:
-            _mark_records(subtable, pairs, "Mark1Coverage", "Mark1Array", "MarkRecord")
-            _mark_records(subtable, pairs, "Mark2Coverage", "Mark2Array", "Mark2Record")
+        case 4 | 5 | 6:
+            for fields in MARK_ATTACHMENT_ARRAYS[lookup_type]:
+                _mark_records(subtable, pairs, *fields)
         case _:
             pass
 
