@@ -49,6 +49,7 @@ from wai_font.fontio.binary.features import (
     marker_single_lookups,
     marker_text,
     markers_by_name_id,
+    retype_lookup,
 )
 from wai_font.fontio.binary.inspect import earlier_concepts
 from wai_font.fontio.binary.kerning import MARK_ATTACHMENT_ARRAYS
@@ -311,19 +312,8 @@ def _is_empty(lookup_type: int, subtable) -> bool:
 
 def _single_again(lookup: ot.Lookup) -> None:
     """A lookup of one-glyph alternate lists back as the single substitutions wai-font turned it from."""
-    subtables = []
-    for subtable in lookup.SubTable:
-        inner = subtable.ExtSubTable if lookup.LookupType == _EXTENSION else subtable
-        single = otl.buildSingleSubstSubtable({glyph: listed[0] for glyph, listed in inner.alternates.items()})
-        if lookup.LookupType == _EXTENSION:
-            subtable.ExtensionLookupType = _SINGLE
-            subtable.ExtSubTable = single
-            subtables.append(subtable)
-        else:
-            subtables.append(single)
-    lookup.SubTable = subtables
-    if lookup.LookupType != _EXTENSION:
-        lookup.LookupType = _SINGLE
+    retype_lookup(lookup, _SINGLE, lambda alternate: otl.buildSingleSubstSubtable(
+        {glyph: listed[0] for glyph, listed in alternate.alternates.items()}))
 
 
 def _strip_gsub(ttfont: TTFont, removed: Collection[str], was_single: Collection[int]) -> set[int]:

@@ -50,7 +50,7 @@ import copy
 import io
 import json
 import re
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import uharfbuzz as hb
@@ -339,21 +339,32 @@ def _to_alternate_lookup(lookup: ot.Lookup) -> None:
     ``sub g by g.alt`` and ``sub g from [g.alt]`` are the same for feature value 1, so the lookup does
     for the font exactly what it did, and a list can now take a second alternate.
     """
-    converted = []
-    for subtable in lookup.SubTable:
-        single = subtable.ExtSubTable if lookup.LookupType == _EXTENSION_SUBST else subtable
+
+    def alternate_of(single) -> ot.AlternateSubst:
         alternate = ot.AlternateSubst()
         alternate.Format = 1
         alternate.alternates = {glyph: [replacement] for glyph, replacement in single.mapping.items()}
+        return alternate
+
+    retype_lookup(lookup, _ALTERNATE_SUBST, alternate_of)
+
+
+def retype_lookup(lookup: ot.Lookup, lookup_type: int, convert: Callable[[object], object]) -> None:
+    """Give ``lookup`` every subtable ``convert`` makes of its own, as lookups of ``lookup_type``.
+
+    An extension lookup (type 7) stays one: each wrapper keeps its place and takes the new subtable.
+    """
+    converted = []
+    for subtable in lookup.SubTable:
         if lookup.LookupType == _EXTENSION_SUBST:
-            subtable.ExtensionLookupType = _ALTERNATE_SUBST
-            subtable.ExtSubTable = alternate
+            subtable.ExtSubTable = convert(subtable.ExtSubTable)
+            subtable.ExtensionLookupType = lookup_type
             converted.append(subtable)
         else:
-            converted.append(alternate)
+            converted.append(convert(subtable))
     lookup.SubTable = converted
     if lookup.LookupType != _EXTENSION_SUBST:
-        lookup.LookupType = _ALTERNATE_SUBST
+        lookup.LookupType = lookup_type
 
 
 def _extend_alternates(gsub: ot.GSUB, tag: str, base: str, alts: Sequence[str], extended: set[int],
