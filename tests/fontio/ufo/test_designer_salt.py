@@ -15,10 +15,9 @@ import ufo2ft
 import ufoLib2
 from click.testing import CliRunner
 
-from wai_font.fontio import open_font, read_glyph
-from wai_font.fontio.svg import glyph_svg
 from wai_font_cli.main import cli
 
+from tests.cli import write_outline_svg
 from tests.fontio.helpers import shape_names
 
 
@@ -40,12 +39,8 @@ def _source(sample_ufo: Path, folder: Path, salt: str, alternates: tuple[str, ..
 
 
 def _add(source: Path, folder: Path) -> tuple[Path, str]:
-    """`wai-font add` of a wider B as B.bear; the written UFO compiled to TTF by ufo2ft, and add's output."""
-    font = open_font(source)
-    glyph = read_glyph(font, "B")
-    svg = folder / "B.bear.svg"
-    svg.write_text(glyph_svg([c * [1.05, 1.0] for c in glyph.contours], ascender=font.metrics.ascender,
-                             descender=font.metrics.descender, advance=glyph.advance, name="B.bear"))
+    """`wai-font add` of a warped B as B.bear; the written UFO compiled to TTF by ufo2ft, and add's output."""
+    svg = write_outline_svg(source, "B", folder / "B.bear.svg")
     output = folder / "Out.ufo"
     result = CliRunner().invoke(cli, ["add", str(source), "--glyph", "B", "--concept", "bear", "--outline", str(svg),
                                       "-o", str(output)])
