@@ -87,7 +87,7 @@ from wai_font.fontio.policy import (
     salt_lists,
 )
 from wai_font.fontio.types import FontSource, OutputKind, VaryingOutline, WriteReport
-from wai_font.fontio.ufo.features import padded_salt_list, record_tags, salt_values
+from wai_font.fontio.ufo.features import DesignerSalt, padded_salt_list, record_tags, salt_values
 
 if TYPE_CHECKING:
     from glyphsLib.classes import GSFont
@@ -214,9 +214,10 @@ def write_glyphs_alternates(
     glyph_texts = {base: _glyph_text(font, masters, base, names[base], alternates[base], suffix, warnings)
                    for base in alternates}
     texts = _read_texts(path)
-    main = _edited_main(path, texts.main, masters, gsfont, glyph_texts, names, tag, concept, records, font.family,
-                        new_family)
-    values = salt_values(records, glyphs_designer_salt(gsfont))
+    designer = glyphs_designer_salt(gsfont)
+    main = _edited_main(path, texts.main, masters, gsfont, glyph_texts, names, tag, concept, records, designer,
+                        font.family, new_family)
+    values = salt_values(records, designer)
     warnings += [f"The font's own salt in {path.name} replaces {base} at every value, so no salt value gives "
                  f"{name}; {('it is reached by ' + tag) if tag else 'nothing reaches it'}."
                  for base, name in names.items() if values[name] is None]
@@ -320,7 +321,7 @@ def _glyph_text(font: FontSource, masters: GlyphsMasters, base: str, name: str, 
 
 
 def _feature_texts(gsfont: GSFont, version: int, tag: str | None, concept: str, names: Mapping[str, str],
-                   records: Sequence[Mapping[str, str]]) -> tuple[str | None, str, str | None]:
+                   records: Sequence[Mapping[str, str]], designer: DesignerSalt) -> tuple[str | None, str, str | None]:
     """The new stylistic set's entry, wai-font's salt entry and (where needed) its aalt entry."""
     from glyphsLib.classes import GSFeature
 
@@ -332,7 +333,6 @@ def _feature_texts(gsfont: GSFont, version: int, tag: str | None, concept: str, 
         else:
             feature.notes = f"Name: {concept}"
         stylistic = _serialized(feature, version)
-    designer = glyphs_designer_salt(gsfont)
     padded = {base: padded_salt_list(base, alts, designer) for base, alts in salt_lists(records).items()}
     salt = GSFeature("salt", "".join(f"sub {base} from [{' '.join(alts)}];\n" for base, alts in padded.items()
                                      if alts is not None))
@@ -350,7 +350,7 @@ def _feature_texts(gsfont: GSFont, version: int, tag: str | None, concept: str, 
 
 def _edited_main(path: Path, text: str, masters: GlyphsMasters, gsfont: GSFont, glyph_texts: Mapping[str, str],
                  names: Mapping[str, str], tag: str | None, concept: str, records: Sequence[Mapping[str, str]],
-                 old_family: str, new_family: str | None) -> str:
+                 designer: DesignerSalt, old_family: str, new_family: str | None) -> str:
     """The main file's text with the glyphs (a ``.glyphs`` file), features, record and family spliced in."""
     root = _parsed(path, text, "the file")
     version = masters.format_version
@@ -370,7 +370,7 @@ def _edited_main(path: Path, text: str, masters: GlyphsMasters, gsfont: GSFont, 
                 raise InputFontError(f"{path}: the glyph {base!r} glyphsLib reads is not in the file's text; save it again in Glyphs.")
             edits.append((item.end, item.end, ",\n" + glyph_texts[base]))
     edits += _kerning_edits(text, root, names)
-    edits += _feature_edits(path, root, gsfont, version, tag, concept, names, records)
+    edits += _feature_edits(path, root, gsfont, version, tag, concept, names, records, designer)
     edits += _record_edits(path, root, version, records)
     if new_family is not None:
         edits += _family_edits(root, version, old_family, new_family)
@@ -421,8 +421,9 @@ def _insertion_point(root: Node, key: str) -> int:
 
 
 def _feature_edits(path: Path, root: Node, gsfont: GSFont, version: int, tag: str | None, concept: str,
-                   names: Mapping[str, str], records: Sequence[Mapping[str, str]]) -> list[tuple[int, int, str]]:
-    stylistic, salt, aalt = _feature_texts(gsfont, version, tag, concept, names, records)
+                   names: Mapping[str, str], records: Sequence[Mapping[str, str]],
+                   designer: DesignerSalt) -> list[tuple[int, int, str]]:
+    stylistic, salt, aalt = _feature_texts(gsfont, version, tag, concept, names, records, designer)
     features = root.get("features")
     new = [text for text in (stylistic,) if text]
     edits = []
