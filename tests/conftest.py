@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
@@ -26,6 +27,15 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
     for item in items:
         if "slow" in item.keywords:
             item.add_marker(skip)
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _no_user_glyph_cache(tmp_path_factory: pytest.TempPathFactory) -> Iterator[None]:
+    """Fixtures wider than one test (a module's interrupted build) get a cache of the session's, never the
+    user's own: a user's earlier build of the same glyph would be a cache hit there and change the test."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("WAI_FONT_CACHE", str(tmp_path_factory.mktemp("session_glyph_cache")))
+        yield
 
 
 @pytest.fixture(autouse=True)
